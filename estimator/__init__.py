@@ -1,0 +1,1 @@
+"""The odometry filter (numpy/numba only; knows nothing of MuJoCo, rerun or Dask)."""

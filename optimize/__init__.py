@@ -1,0 +1,1 @@
+"""Metrics, objective, PSO tuning, validation, sensitivity sweep and reports."""

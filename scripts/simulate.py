@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Simulate maneuvers in MuJoCo and write their Drive files (NAME.npz) into --out.
+
+    python scripts/simulate.py straight circle --out runs/sim [--json]
+
+With no names, all reference maneuvers run. Every maneuver is simulated before anything is
+written, so bad input leaves no partial output.
+"""
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+from sim.drive import simulate
+from sim.errors import OdobenchError
+from sim.library import REFERENCE, maneuver_by_name
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument(
+        "names",
+        nargs="*",
+        metavar="NAME",
+        help=f"maneuvers to run (default: all of {', '.join(REFERENCE)})",
+    )
+    p.add_argument("--out", required=True, type=Path, help="directory for the Drive files")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    return p.parse_args(argv)
+
+
+def summary_row(result) -> dict:
+    d = result.drive
+    return {
+        "maneuver": d.name,
+        "distance_m": round(d.distance, 4),
+        "duration_s": round(d.duration, 4),
+        "end_x": round(float(d.x[-1]), 4),
+        "end_y": round(float(d.y[-1]), 4),
+        "end_yaw": round(float(d.yaw[-1]), 5),
+        "realtime_factor": round(result.realtime_factor, 1),
+    }
+
+
+def print_table(rows: list[dict]) -> None:
+    print(
+        f"{'maneuver':<12}{'dist m':>9}{'time s':>9}{'end x m':>10}{'end y m':>10}"
+        f"{'end yaw °':>11}{'× real time':>13}"
+    )
+    for r in rows:
+        print(
+            f"{r['maneuver']:<12}{r['distance_m']:>9.3f}{r['duration_s']:>9.2f}{r['end_x']:>10.3f}"
+            f"{r['end_y']:>10.3f}{math.degrees(r['end_yaw']):>11.2f}{r['realtime_factor']:>13.0f}"
+        )
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        if args.out.exists() and not args.out.is_dir():
+            raise OdobenchError(f"--out: '{args.out}' exists and is not a directory")
+        maneuvers = [maneuver_by_name(n) for n in (args.names or list(REFERENCE))]
+        results = [
+            simulate(m)
+            for m in tqdm(maneuvers, desc="simulating", unit="maneuver", disable=args.json or None)
+        ]
+    except OdobenchError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    for r in results:
+        r.drive.save(args.out / f"{r.drive.name}.npz")
+    rows = [summary_row(r) for r in results]
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        print_table(rows)
+        print(f"wrote {len(rows)} drive files to {args.out}/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,125 @@
+"""The Drive: ground truth and ideal sensor signals of one simulated maneuver, and its file.
+
+File format (``NAME.npz``, readable with numpy alone: ``np.load(path)``): one 1-D float64
+array per named column, all of length T, sampled every ``sample_time`` s, plus ``meta``, a
+0-d unicode array holding a JSON object. Columns:
+
+- ``t`` (s), ``x``, ``y`` (m, COG in the world frame), ``yaw`` (rad, unwrapped, CCW),
+  ``v`` (m/s, signed COG speed), ``beta`` (rad, ±π/2), ``omega`` (rad/s), ``dist`` (m,
+  travelled distance of the COG);
+- for each wheel w in fl, fr, rl, rr: ``eps_w`` (rad, direction of the contact point's
+  velocity, ε = δ + α with the tyre slip angle α; within ±π/2 but for the slip at the
+  steering stops), ``steer_w`` (rad, steering joint angle), ``wheel_angle_w``
+  (rad, cumulative rotation), ``wheel_speed_w`` (m/s, rotation rate × tyre radius);
+- ``yaw_rate`` (rad/s, the gyro's z axis).
+
+Every row describes one instant: the state and the sensor readings of that state.
+"""
+
+import json
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from sim.errors import OdobenchError
+
+WHEELS = ("fl", "fr", "rl", "rr")
+SCALAR_COLUMNS = ("t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate")
+WHEEL_COLUMNS = ("eps", "steer", "wheel_angle", "wheel_speed")
+FORMAT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class DriveMeta:
+    """maneuver: name; model_hash: of the MJCF files; physics_step, sample_time: s."""
+
+    maneuver: str
+    model_hash: str
+    physics_step: float
+    sample_time: float
+    versions: dict
+    maneuver_definition: dict
+    format_version: int = FORMAT_VERSION
+
+
+@dataclass(frozen=True)
+class Drive:
+    """Truth and ideal signals: (T,) per scalar, (T, 4) per wheel quantity (fl, fr, rl, rr)."""
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    yaw: np.ndarray
+    v: np.ndarray
+    beta: np.ndarray
+    omega: np.ndarray
+    dist: np.ndarray
+    yaw_rate: np.ndarray
+    eps: np.ndarray
+    steer: np.ndarray
+    wheel_angle: np.ndarray
+    wheel_speed: np.ndarray
+    meta: DriveMeta
+
+    def __post_init__(self):
+        n = len(self.t)
+        for f in fields(self):
+            if f.name == "meta":
+                continue
+            a = getattr(self, f.name)
+            shape = (n, 4) if f.name in WHEEL_COLUMNS else (n,)
+            if a.shape != shape:
+                raise OdobenchError(
+                    f"Drive: column '{f.name}' has shape {a.shape}, expected {shape}"
+                )
+            if not np.all(np.isfinite(a)):
+                raise OdobenchError(f"Drive: column '{f.name}' holds non-finite values")
+
+    @property
+    def name(self) -> str:
+        return self.meta.maneuver
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+    @property
+    def distance(self) -> float:
+        return float(self.dist[-1])
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Named 1-D columns as in the file."""
+        out = {name: getattr(self, name) for name in SCALAR_COLUMNS}
+        for name in WHEEL_COLUMNS:
+            for i, w in enumerate(WHEELS):
+                out[f"{name}_{w}"] = getattr(self, name)[:, i]
+        return out
+
+    def save(self, path: str | Path) -> Path:
+        """Write the Drive as ``path`` (.npz); returns the path written."""
+        path = Path(path)
+        np.savez(path, meta=np.array(json.dumps(asdict(self.meta))), **self.columns())
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Drive":
+        path = Path(path)
+        if not path.is_file():
+            raise OdobenchError(f"drive file: no such file '{path}'")
+        with np.load(path, allow_pickle=False) as f:
+            try:
+                meta = DriveMeta(**json.loads(str(f["meta"])))
+                cols = {name: f[name] for name in SCALAR_COLUMNS}
+                for name in WHEEL_COLUMNS:
+                    cols[name] = np.stack([f[f"{name}_{w}"] for w in WHEELS], axis=1)
+            except KeyError as e:
+                raise OdobenchError(f"drive file '{path}': missing column {e}") from None
+            except (TypeError, ValueError) as e:
+                raise OdobenchError(f"drive file '{path}': bad metadata ({e})") from None
+        if meta.format_version != FORMAT_VERSION:
+            raise OdobenchError(
+                f"drive file '{path}': format_version {meta.format_version}, "
+                f"expected {FORMAT_VERSION}"
+            )
+        return cls(meta=meta, **cols)

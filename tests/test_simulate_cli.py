@@ -1,0 +1,52 @@
+"""scripts/simulate.py end to end: files, JSON summary, and errors that write nothing."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "simulate.py"
+
+
+def run(*args):
+    return subprocess.run(
+        [sys.executable, str(SCRIPT), *map(str, args)], capture_output=True, text=True, timeout=300
+    )
+
+
+def test_writes_drives_and_prints_json(tmp_path):
+    out = tmp_path / "sim"
+    r = run("straight", "spin", "--out", out, "--json")
+    assert r.returncode == 0, r.stderr
+    rows = json.loads(r.stdout)
+    assert [row["maneuver"] for row in rows] == ["straight", "spin"]
+    keys = {"maneuver", "distance_m", "duration_s", "end_x", "end_y", "end_yaw", "realtime_factor"}
+    assert all(set(row) == keys for row in rows)
+    assert rows[0]["end_x"] == pytest.approx(10, rel=0.02)
+    assert rows[1]["end_yaw"] == pytest.approx(np.pi, abs=np.radians(2))
+    assert sorted(p.name for p in out.iterdir()) == ["spin.npz", "straight.npz"]
+
+
+@pytest.mark.parametrize("args", [("straight", "nope"), ("--help-me",)])
+def test_bad_names_write_nothing(tmp_path, args):
+    out = tmp_path / "sim"
+    r = run(*args, "--out", out)
+    assert r.returncode != 0
+    assert not out.exists()
+
+
+def test_unknown_name_is_named_in_the_error(tmp_path):
+    r = run("nope", "--out", tmp_path / "sim")
+    assert "unknown name 'nope'" in r.stderr
+
+
+def test_output_that_is_a_file_is_refused(tmp_path):
+    target = tmp_path / "file"
+    target.write_text("keep me")
+    r = run("straight", "--out", target)
+    assert r.returncode == 2
+    assert "not a directory" in r.stderr
+    assert target.read_text() == "keep me"
