@@ -3,7 +3,8 @@
 
     python scripts/bench.py [PART...] [--json]
 
-Parts: sim (MuJoCo real-time factor on one core, best of --repeat runs).
+Parts: sim (MuJoCo real-time factor on one core), sensors (corruption throughput for a
+10-minute Drive and 32 repetitions). Each is the best of --repeat runs.
 """
 
 import argparse
@@ -39,7 +40,37 @@ def bench_sim(repeat: int) -> dict:
     }
 
 
-PARTS: dict[str, Callable[[int], dict]] = {"sim": bench_sim}
+def ten_minute_drive():
+    """A 10-minute Drive (a slow circle, repeated), simulated once per process."""
+    from sim.drive import simulate
+    from sim.maneuver import Hold, Maneuver, Stop
+
+    circle = Hold(1.5, 0.0, 1.5 / 8.0, 600.0 - 13.0)
+    return simulate(Maneuver("bench-10min", (Stop(), circle, Stop()))).drive
+
+
+def bench_sensors(repeat: int) -> dict:
+    from sim.sensors.config import SensorConfig
+    from sim.sensors.corrupt import corrupt
+
+    drive, reps = ten_minute_drive(), 32
+    config = SensorConfig.parse("W5-S2-G4")
+    corrupt(drive, config, seed=0, reps=2)  # warm-up
+    walls = []
+    for i in range(repeat):
+        start = time.perf_counter()
+        corrupt(drive, config, seed=i, reps=reps)
+        walls.append(time.perf_counter() - start)
+    samples = len(drive.t) * reps
+    return {
+        "sensors_samples_x_reps_per_s": round(samples / min(walls)),
+        "sensors_drive_s": round(drive.duration, 1),
+        "sensors_reps": reps,
+        "sensors_wall_s": round(min(walls), 4),
+    }
+
+
+PARTS: dict[str, Callable[[int], dict]] = {"sim": bench_sim, "sensors": bench_sensors}
 
 
 def main(argv=None) -> int:

@@ -2,9 +2,11 @@
 """Simulate maneuvers in MuJoCo and write their Drive files (NAME.npz) into --out.
 
     python scripts/simulate.py straight circle --out runs/sim [--json]
+        [--sensors W5-S2-G4 --reps 8 --seed 0]
 
-With no names, all reference maneuvers run. Every maneuver is simulated before anything is
-written, so bad input leaves no partial output.
+With no names, all reference maneuvers run. With --sensors, each Drive's ideal signals are
+also corrupted into --reps Monte-Carlo measurement sets, written as NAME.<CFG>.meas.npz.
+Every maneuver is simulated before anything is written, so bad input leaves no partial output.
 """
 
 import argparse
@@ -18,6 +20,9 @@ from tqdm import tqdm
 from sim.drive import simulate
 from sim.errors import OdobenchError
 from sim.library import REFERENCE, maneuver_by_name
+from sim.sensors.config import SensorConfig
+from sim.sensors.corrupt import corrupt
+from sim.sensors.measurements import measurement_path, save_measurements
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -32,6 +37,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     )
     p.add_argument("--out", required=True, type=Path, help="directory for the Drive files")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--sensors", metavar="CFG", help="also write measurements, e.g. W5-S2-G4")
+    p.add_argument("--reps", type=int, default=1, help="Monte-Carlo repetitions (--sensors)")
+    p.add_argument("--seed", type=int, default=0, help="experiment seed (--sensors)")
     return p.parse_args(argv)
 
 
@@ -65,17 +73,25 @@ def main(argv=None) -> int:
     try:
         if args.out.exists() and not args.out.is_dir():
             raise OdobenchError(f"--out: '{args.out}' exists and is not a directory")
+        config = SensorConfig.parse(args.sensors) if args.sensors else None
         maneuvers = [maneuver_by_name(n) for n in (args.names or list(REFERENCE))]
         results = [
             simulate(m)
             for m in tqdm(maneuvers, desc="simulating", unit="maneuver", disable=args.json or None)
         ]
+        measurements = [
+            corrupt(r.drive, config, seed=args.seed, reps=args.reps) if config else None
+            for r in results
+        ]
     except OdobenchError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
-    for r in results:
+    for r, meas in zip(results, measurements, strict=True):
         r.drive.save(args.out / f"{r.drive.name}.npz")
+        if meas is not None:
+            path = measurement_path(args.out, r.drive, config)
+            save_measurements(path, meas, r.drive, config, seed=args.seed)
     rows = [summary_row(r) for r in results]
     if args.json:
         print(json.dumps(rows, indent=2))

@@ -149,6 +149,7 @@ def _record(
         model_hash=vehicle.model_hash,
         physics_step=vehicle.timestep,
         sample_time=sample_time,
+        tyre_radius=vehicle.geometry.tyre_radius,
         versions=dict(_versions()),
         maneuver_definition=maneuver.to_dict(),
     )

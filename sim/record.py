@@ -32,12 +32,14 @@ FORMAT_VERSION = 1
 
 @dataclass(frozen=True)
 class DriveMeta:
-    """maneuver: name; model_hash: of the MJCF files; physics_step, sample_time: s."""
+    """maneuver: name; model_hash: of the MJCF files; physics_step, sample_time: s;
+    tyre_radius: m (turns wheel angles into distance)."""
 
     maneuver: str
     model_hash: str
     physics_step: float
     sample_time: float
+    tyre_radius: float
     versions: dict
     maneuver_definition: dict
     format_version: int = FORMAT_VERSION

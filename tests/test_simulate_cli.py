@@ -50,3 +50,27 @@ def test_output_that_is_a_file_is_refused(tmp_path):
     assert r.returncode == 2
     assert "not a directory" in r.stderr
     assert target.read_text() == "keep me"
+
+
+def test_sensors_write_measurements_next_to_the_drive(tmp_path):
+    out = tmp_path / "sim"
+    r = run("spin", "--out", out, "--sensors", "W5-S2-G4", "--reps", "3", "--seed", "4")
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["spin.W5-S2-G4.meas.npz", "spin.npz"]
+    with np.load(out / "spin.W5-S2-G4.meas.npz") as f:
+        assert f["meas_yaw_rate"].shape == (3, len(f["t"]))
+        assert json.loads(str(f["meta"]))["seed"] == 4
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--sensors", "W9-S1-G1"), "wheel class"),
+        (("--sensors", "W5-S2-G4", "--reps", "0"), "reps"),
+    ],
+)
+def test_bad_sensor_options_write_nothing(tmp_path, args, message):
+    out = tmp_path / "sim"
+    r = run("spin", "--out", out, *args)
+    assert r.returncode == 2 and message in r.stderr
+    assert not out.exists()

@@ -1,0 +1,106 @@
+"""Ideal signals of a Drive -> Monte-Carlo measurements in the observation order of eq. 2.
+
+Channels (the last axis, 9): wheel speeds fl, fr, rl, rr (m/s), yaw rate (rad/s), steering
+angles fl, fr, rl, rr (rad). Every repetition k draws from its own generators, derived with
+``SeedSequence(seed, spawn_key=(config, maneuver, k, stream))``: repetition k is the same
+whether 1 or 100 are drawn, and each sensor (and gyro component) has its own stream.
+"""
+
+import zlib
+from collections.abc import Sequence
+
+import numpy as np
+
+from sim.errors import OdobenchError
+from sim.record import WHEELS, Drive
+from sim.sensors.config import SensorConfig
+from sim.sensors.gyro import measure_yaw_rate
+from sim.sensors.steering import measure_steering
+from sim.sensors.wheel import measure_wheel_speeds
+
+CHANNELS = (
+    *(f"wheel_speed_{w}" for w in WHEELS),
+    "yaw_rate",
+    *(f"steer_{w}" for w in WHEELS),
+)
+STREAMS = ("wheel", "steering", "gyro_arw", "gyro_bis", "gyro_rrw")
+
+
+def _key(text: str) -> int:
+    """A stable 32-bit key of a name (Python's hash() is salted per process)."""
+    return zlib.crc32(text.encode())
+
+
+def repetition_seeds(
+    seed: int, config: SensorConfig, maneuver: str, reps: int, first: int = 0
+) -> list[np.random.SeedSequence]:
+    """SeedSequences of repetitions first … first + reps − 1."""
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise OdobenchError(f"seed must be an integer >= 0, got {seed!r}")
+    if not isinstance(reps, (int, np.integer)) or reps < 1:
+        raise OdobenchError(f"reps must be an integer >= 1, got {reps!r}")
+    base = (_key(config.name), _key(maneuver))
+    return [
+        np.random.SeedSequence(int(seed), spawn_key=(*base, k)) for k in range(first, first + reps)
+    ]
+
+
+def _stream_generators(rep_seed: np.random.SeedSequence) -> dict[str, np.random.Generator]:
+    return {
+        name: np.random.default_rng(
+            np.random.SeedSequence(rep_seed.entropy, spawn_key=(*rep_seed.spawn_key, i))
+        )
+        for i, name in enumerate(STREAMS)
+    }
+
+
+def _check_drive(drive: Drive) -> None:
+    if not isinstance(drive, Drive):
+        raise OdobenchError(f"drive: expected a sim.record.Drive, got {type(drive).__name__}")
+    if len(drive.t) < 2:
+        raise OdobenchError(f"drive '{drive.name}': needs at least 2 samples, has {len(drive.t)}")
+    dt = np.diff(drive.t)
+    if np.abs(dt - drive.meta.sample_time).max() > 1e-9:
+        raise OdobenchError(
+            f"drive '{drive.name}': time column is not uniform at sample_time "
+            f"{drive.meta.sample_time} s"
+        )
+    if not drive.meta.tyre_radius > 0:
+        raise OdobenchError(f"drive '{drive.name}': tyre_radius must be > 0")
+
+
+def corrupt(
+    drive: Drive,
+    config: SensorConfig,
+    *,
+    seed: int | None = None,
+    reps: int = 1,
+    seeds: Sequence[np.random.SeedSequence] | None = None,
+) -> np.ndarray:
+    """Measurements (reps, T, 9) float64 of ``drive`` through the sensors of ``config``.
+
+    Give either ``seed`` (with ``reps``; repetitions 0 … reps − 1) or ``seeds`` (one
+    SeedSequence per repetition, e.g. from :func:`repetition_seeds` with ``first``).
+    """
+    _check_drive(drive)
+    if not isinstance(config, SensorConfig):
+        raise OdobenchError(f"config: expected a SensorConfig, got {type(config).__name__}")
+    if (seed is None) == (seeds is None):
+        raise OdobenchError("corrupt: give exactly one of seed (with reps) or seeds")
+    if seeds is None:
+        seeds = repetition_seeds(seed, config, drive.name, reps)
+    streams = [_stream_generators(s) for s in seeds]
+    dt = drive.meta.sample_time
+
+    out = np.empty((len(streams), len(drive.t), len(CHANNELS)))
+    out[..., 0:4] = measure_wheel_speeds(
+        drive.wheel_angle, config.wheel, drive.meta.tyre_radius, dt, [s["wheel"] for s in streams]
+    )
+    out[..., 4] = measure_yaw_rate(
+        drive.yaw_rate,
+        config.gyro,
+        dt,
+        [(s["gyro_arw"], s["gyro_bis"], s["gyro_rrw"]) for s in streams],
+    )
+    out[..., 5:9] = measure_steering(drive.steer, config.steering, [s["steering"] for s in streams])
+    return out

@@ -1,0 +1,71 @@
+"""Gyro error model checked with a peer's tool (allantools) and a PSD fit (scipy)."""
+
+import math
+
+import allantools
+import numpy as np
+import pytest
+from scipy.signal import welch
+
+from sim.sensors.config import GyroSpec, deg_per_h, deg_per_sqrt_h
+from sim.sensors.gyro import measure_yaw_rate
+
+DT = 0.01
+N = int(3600 / DT)  # one hour at 100 Hz, standing still
+TAUS = np.logspace(-1, 2.5, 36)
+
+
+def stationary(spec: GyroSpec, seed: int = 7) -> np.ndarray:
+    generators = [tuple(np.random.default_rng([seed, i]) for i in range(3))]
+    return measure_yaw_rate(np.zeros(N), spec, DT, generators)[0]
+
+
+def allan(y: np.ndarray):
+    taus, adev, _, _ = allantools.oadev(y, rate=1 / DT, data_type="freq", taus=TAUS)
+    return taus, adev
+
+
+def test_arw_is_the_allan_deviation_at_one_second():
+    spec = GyroSpec(arw=deg_per_sqrt_h(1.0), bis=0.0, rrw=0.0, resolution=0.0)
+    taus, adev = allan(stationary(spec))
+    assert np.interp(1.0, taus, adev) == pytest.approx(spec.arw, rel=0.10)
+    slope = np.polyfit(np.log(taus), np.log(adev), 1)[0]
+    assert slope == pytest.approx(-0.5, abs=0.05)
+
+
+def test_bias_instability_is_the_flat_allan_floor():
+    spec = GyroSpec(arw=0.0, bis=deg_per_h(17.0), rrw=0.0, resolution=0.0)
+    taus, adev = allan(stationary(spec))
+    inside = (taus >= 1) & (taus <= 100)
+    assert adev[inside].min() == pytest.approx(spec.bis, rel=0.30)
+    flat = np.polyfit(np.log(taus[inside]), np.log(adev[inside]), 1)[0]
+    assert abs(flat) < 0.1
+
+
+def test_bias_instability_has_a_one_over_f_spectrum():
+    spec = GyroSpec(arw=0.0, bis=deg_per_h(17.0), rrw=0.0, resolution=0.0)
+    f, psd = welch(stationary(spec), fs=1 / DT, nperseg=2**16)
+    band = (f > 0.01) & (f < 5.0)
+    slope = np.polyfit(np.log(f[band]), np.log(psd[band]), 1)[0]
+    assert slope == pytest.approx(-1.0, abs=0.2)
+
+
+def test_rate_random_walk_rises_with_slope_one_half():
+    rrw = deg_per_h(17.0) * math.sqrt(3 / 1000)
+    spec = GyroSpec(arw=0.0, bis=0.0, rrw=rrw, resolution=0.0)
+    taus, adev = allan(stationary(spec))
+    long = taus >= 10
+    assert np.polyfit(np.log(taus[long]), np.log(adev[long]), 1)[0] == pytest.approx(0.5, abs=0.1)
+    assert np.interp(3.0, taus, adev) == pytest.approx(rrw * math.sqrt(3.0 / 3), rel=0.2)
+
+
+def test_deterministic_errors_and_resolution():
+    true = np.linspace(-0.5, 0.5, 1001)
+    spec = GyroSpec(
+        arw=0, bis=0, rrw=0, resolution=math.radians(0.01), bias=0.002, scale_error=0.01
+    )
+    gens = [tuple(np.random.default_rng(i) for i in range(3))]
+    out = measure_yaw_rate(true, spec, DT, gens)[0]
+    np.testing.assert_allclose(out, 1.01 * true + 0.002, atol=spec.resolution / 2 + 1e-15)
+    steps = out / spec.resolution
+    np.testing.assert_allclose(steps, np.round(steps), atol=1e-9)
