@@ -4,7 +4,8 @@
     python scripts/bench.py [PART...] [--json]
 
 Parts: sim (MuJoCo real-time factor on one core), sensors (corruption throughput for a
-10-minute Drive and 32 repetitions). Each is the best of --repeat runs.
+10-minute Drive and 32 repetitions), ukf (filter-steps per second on one core against filterpy,
+and the peak memory of a tuning-sized call). Timings are the best of --repeat runs.
 """
 
 import argparse
@@ -70,7 +71,90 @@ def bench_sensors(repeat: int) -> dict:
     }
 
 
-PARTS: dict[str, Callable[[int], dict]] = {"sim": bench_sim, "sensors": bench_sensors}
+def bench_ukf(repeat: int) -> dict:
+    """Filter-steps per second on one core for N = 1 … 4096 filters, filterpy on the same data,
+    and the peak memory of a tuning-sized call (32 particles × 16 repetitions × 60 000 samples)."""
+    import resource
+
+    import numba
+    from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+
+    from estimator import model
+    from estimator.noise import TABLE1
+    from estimator.sigma_points import ALPHA, BETA, KAPPA, regularized_sqrt, weights
+    from estimator.ukf import run_filters
+    from sim.drive import default_vehicle
+    from sim.sensors.config import SensorConfig
+    from sim.sensors.corrupt import corrupt
+
+    drive, reps = ten_minute_drive(), 16
+    r_xy = default_vehicle().geometry.r_xy
+    meas = corrupt(drive, SensorConfig.parse("real-um7"), seed=0, reps=reps)
+    starts = np.zeros((reps, 3))
+
+    def call(n: int, samples: int, grid_points: int = 1):
+        record = np.linspace(0, samples - 1, grid_points).astype(int)
+        return run_filters(
+            meas[:, :samples], rows=np.arange(n) % reps,
+            q_diag=np.tile(TABLE1.q_diag(), (n, 1)), r_diag=np.tile(TABLE1.r_diag(), (n, 1)),
+            start_poses=starts, r_xy=r_xy, dt=drive.meta.sample_time,
+            record_at=np.tile(record, (reps, 1)),
+        )  # fmt: skip
+
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    call(1, 10)  # compile
+    rates = {}
+    for n in (1, 64, 1024, 4096):
+        samples = 20000 if n == 1 else 1000
+        best = float("inf")
+        for _ in range(repeat):
+            start = time.perf_counter()
+            steps = call(n, samples).filter_steps
+            best = min(best, time.perf_counter() - start)
+        rates[str(n)] = round(steps / best)
+
+    _, _, scale = weights(10)
+    points = MerweScaledSigmaPoints(10, alpha=ALPHA, beta=BETA, kappa=KAPPA,
+                                    sqrt_method=lambda a: regularized_sqrt(a, scale))  # fmt: skip
+    ukf = UnscentedKalmanFilter(
+        dim_x=10, dim_z=9, dt=drive.meta.sample_time, points=points,
+        fx=lambda x, dt, shares: model.process(x, dt, r_xy, shares),
+        hx=lambda x: model.observe(x, r_xy), x_mean_fn=model.mean_x, state_add=model.add_x,
+    )  # fmt: skip
+    ukf.x = model.initial_state((0, 0, 0), meas[0, 0], r_xy)
+    ukf.P = model.initial_covariance(TABLE1.q_diag(), TABLE1.r_diag())
+    ukf.Q, ukf.R = np.diag(TABLE1.q_diag()), np.diag(TABLE1.r_diag())
+    n_fp = 300
+    start = time.perf_counter()
+    for z in meas[0, 1 : n_fp + 1]:
+        ukf.predict(shares=model.hold_shares(ukf.x, r_xy))
+        ukf.update(z)
+    filterpy_rate = n_fp / (time.perf_counter() - start)
+
+    numba.set_num_threads(threads)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    start = time.perf_counter()
+    tuning = call(32 * reps, 60000, grid_points=100)
+    wall = time.perf_counter() - start
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return {
+        "ukf_steps_per_s": rates,
+        "filterpy_steps_per_s": round(filterpy_rate),
+        "ukf_tuning_call": {
+            "filters": 32 * reps, "samples": 60000, "threads": threads,
+            "wall_s": round(wall, 2), "steps_per_s": round(tuning.filter_steps / wall),
+            "peak_rss_mib": round(peak), "peak_rss_before_call_mib": round(before),
+            "diverged": int(tuning.diverged.sum()),
+        },
+    }  # fmt: skip
+
+
+PARTS: dict[str, Callable[[int], dict]] = {
+    "sim": bench_sim,
+    "sensors": bench_sensors,
+    "ukf": bench_ukf,
+}
 
 
 def main(argv=None) -> int:

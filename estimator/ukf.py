@@ -1,0 +1,553 @@
+"""The batched UKF: N independent filters stepped together in one compiled kernel.
+
+The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with the model of
+``estimator.model``); the layout is built for throughput:
+
+- filters are processed in chunks of ``C`` lanes; every array is (component, lane), flat, so
+  the innermost loops run over lanes and LLVM vectorizes them (the transcendentals come from
+  ``estimator.fastmath``, which vectorize, not libm); a chunk's working set (~1 MiB) stays in
+  L2 for the whole time loop; chunks run in parallel (numba ``prange``);
+- covariances are stored as packed lower triangles (55 and 45 numbers);
+- every filter has its own Q and R and reads its measurements through ``rows``, so
+  P particles × R repetitions share R measurement series without copies;
+- a filter whose covariance stops being positive definite, or whose state or measurement is not
+  finite, is marked diverged at that step; its lane is reset to a harmless state and its
+  remaining outputs stay NaN, while the other lanes are computed exactly as alone (lanes never
+  mix, and the only floating-point flag used — FMA contraction — is the same in vector and
+  scalar code);
+- poses are written only at requested sample indices (e.g. a travelled-distance grid), so
+  memory is O(filters × grid), not O(filters × samples).
+"""
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numba import prange
+
+from estimator import model
+from estimator.fastmath import FLAGS, atan, atan2, sincos
+from estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, weights
+from sim.errors import OdobenchError
+
+# Lanes per chunk, a compile-time constant: every array is flat, indexed (component · C + lane),
+# so LLVM sees constant distances between rows and vectorizes without runtime alias checks.
+C = 64  # ~1 MiB of working set
+N = model.N_STATE
+M = model.N_MEAS
+NS = 2 * N + 1
+NP = N * (N + 1) // 2
+MP = M * (M + 1) // 2
+WM, WC, SCALE = weights(N)
+HALF_PI = math.pi / 2
+BETA_LO, BETA_HI = model.BETA_GAP
+JIT = dict(cache=True, error_model="numpy", fastmath=FLAGS)
+
+
+@numba.njit(inline="always", **JIT)
+def _wrap_half_pi(a):
+    return a - math.pi * math.floor(a / math.pi + 0.5)
+
+
+@numba.njit(inline="always", **JIT)
+def _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g):
+    """φ (rad, mod π) and the eigenvalue gap of f_β from the wheel directions' sin/cos;
+    g = (rx0..rx3, ry0..ry3)."""
+    m0 = g[0] * c0 + g[4] * s0
+    m1 = g[1] * c1 + g[5] * s1
+    m2 = g[2] * c2 + g[6] * s2
+    m3 = g[3] * c3 + g[7] * s3
+    mm = m0 * m0 + m1 * m1 + m2 * m2 + m3 * m3 + model.MM_FLOOR
+    amx = s0 * m0 + s1 * m1 + s2 * m2 + s3 * m3
+    amy = -(c0 * m0 + c1 * m1 + c2 * m2 + c3 * m3)
+    a = s0 * s0 + s1 * s1 + s2 * s2 + s3 * s3 - amx * amx / mm
+    b = -(s0 * c0 + s1 * c1 + s2 * c2 + s3 * c3) - amx * amy / mm
+    d = c0 * c0 + c1 * c1 + c2 * c2 + c3 * c3 - amy * amy / mm
+    phi = 0.5 * atan2(2.0 * b, a - d) + HALF_PI
+    gap = math.sqrt((a - d) * (a - d) + 4.0 * b * b) / (a + d)
+    return phi, gap
+
+
+@numba.njit(inline="always", **JIT)
+def _turn(previous, sp, cp, dir_x, dir_y, share):
+    """turn_towards of estimator.model for one angle with known sin/cos."""
+    cross = cp * dir_y - sp * dir_x
+    dot = cp * dir_x + sp * dir_y
+    step = atan(cross / dot) if cross != 0.0 else 0.0
+    return previous + share * step
+
+
+@numba.njit(inline="always", **JIT)
+def _fold_eps(e):
+    return _wrap_half_pi(e) if abs(e) > HALF_PI + model.EPS_FOLD_MARGIN else e
+
+
+@numba.njit(**JIT)
+def _cholesky(a, out, n, scale, floor_from, floor, ok, tmp, inv):
+    """Lane-wise Cholesky of scale · A (packed lower, n(n+1)/2 rows of C lanes) into ``out``.
+
+    Diagonal entries from ``floor_from`` on are floored at floor · scale first. A lane whose
+    pivot is not > 0 gets ok = False (its factor is then garbage, but finite)."""
+    for j in range(n):
+        jj = (j * (j + 1) // 2 + j) * C
+        for i in range(C):
+            tmp[i] = max(a[jj + i] * scale, floor * scale) if j >= floor_from else a[jj + i] * scale
+        for k in range(j):
+            jk = (j * (j + 1) // 2 + k) * C
+            for i in range(C):
+                tmp[i] -= out[jk + i] * out[jk + i]
+        for i in range(C):
+            good = tmp[i] > 0.0 and tmp[i] < np.inf
+            ok[i] = ok[i] and good
+            piv = math.sqrt(tmp[i]) if good else 1.0
+            out[jj + i] = piv
+            inv[i] = 1.0 / piv
+        for r in range(j + 1, n):
+            rj = (r * (r + 1) // 2 + j) * C
+            for i in range(C):
+                tmp[i] = a[rj + i] * scale
+            for k in range(j):
+                rk = (r * (r + 1) // 2 + k) * C
+                jk = (j * (j + 1) // 2 + k) * C
+                for i in range(C):
+                    tmp[i] -= out[rk + i] * out[jk + i]
+            for i in range(C):
+                out[rj + i] = tmp[i] * inv[i]
+
+
+@numba.njit(**JIT)
+def _sigma_points(x, chol, sig):
+    """sig (NS, N, C): x, x + columns of chol, x − columns of chol."""
+    for s in range(N):
+        for i in range(C):
+            sig[s * C + i] = x[s * C + i]
+    for k in range(N):
+        plus, minus = (1 + k) * N * C, (1 + N + k) * N * C
+        for s in range(N):
+            if s >= k:
+                sk = (s * (s + 1) // 2 + k) * C
+                for i in range(C):
+                    sig[plus + s * C + i] = x[s * C + i] + chol[sk + i]
+                    sig[minus + s * C + i] = x[s * C + i] - chol[sk + i]
+            else:
+                for i in range(C):
+                    sig[plus + s * C + i] = x[s * C + i]
+                    sig[minus + s * C + i] = x[s * C + i]
+
+
+@numba.njit(**JIT)
+def _shares(x, g, wb, we):
+    """model.hold_shares for every lane: wb (C,), we (4, C)."""
+    h2 = model.HOLD_SPEED * model.HOLD_SPEED
+    for i in range(C):
+        v, w = x[3 * C + i], x[4 * C + i]
+        sb, cb = sincos(x[5 * C + i])
+        s0, c0 = sincos(x[6 * C + i])
+        s1, c1 = sincos(x[7 * C + i])
+        s2, c2 = sincos(x[8 * C + i])
+        s3, c3 = sincos(x[9 * C + i])
+        for k in range(4):
+            ux = v * cb - g[4 + k] * w
+            uy = v * sb + g[k] * w
+            sp2 = ux * ux + uy * uy
+            we[k * C + i] = sp2 / (sp2 + h2)
+        _, gap = _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g)
+        u = min(max((gap - BETA_LO) / (BETA_HI - BETA_LO), 0.0), 1.0)
+        wb[i] = u * u * (3.0 - 2.0 * u)
+
+
+@numba.njit(**JIT)
+def _process(sig, out, g, dt, wb, we):
+    """model.process for every sigma point and lane."""
+    rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
+    for j in range(NS):
+        o = j * N * C
+        for i in range(C):
+            px, py, th = sig[o + i], sig[o + C + i], sig[o + 2 * C + i]
+            v, w, b = sig[o + 3 * C + i], sig[o + 4 * C + i], sig[o + 5 * C + i]
+            e0, e1 = sig[o + 6 * C + i], sig[o + 7 * C + i]
+            e2, e3 = sig[o + 8 * C + i], sig[o + 9 * C + i]
+            s0, c0 = sincos(e0)
+            s1, c1 = sincos(e1)
+            s2, c2 = sincos(e2)
+            s3, c3 = sincos(e3)
+            sh, ch = sincos(b + th + w * dt * 0.5)
+            sb, cb = sincos(b)
+            phi, _ = _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g)
+            vs, vc = v * sb, v * cb
+            out[o + i] = px + v * dt * ch
+            out[o + C + i] = py + v * dt * sh
+            out[o + 2 * C + i] = th + w * dt
+            out[o + 3 * C + i] = v
+            out[o + 4 * C + i] = w
+            out[o + 5 * C + i] = b + wb[i] * _wrap_half_pi(phi - b)
+            out[o + 6 * C + i] = _turn(e0, s0, c0, vc - ry0 * w, vs + rx0 * w, we[i])
+            out[o + 7 * C + i] = _turn(e1, s1, c1, vc - ry1 * w, vs + rx1 * w, we[C + i])
+            out[o + 8 * C + i] = _turn(e2, s2, c2, vc - ry2 * w, vs + rx2 * w, we[2 * C + i])
+            out[o + 9 * C + i] = _turn(e3, s3, c3, vc - ry3 * w, vs + rx3 * w, we[3 * C + i])
+
+
+@numba.njit(**JIT)
+def _observe(sig, out, g):
+    """model.observe for every sigma point and lane."""
+    rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
+    for j in range(NS):
+        o, q = j * N * C, j * M * C
+        for i in range(C):
+            v, w, b = sig[o + 3 * C + i], sig[o + 4 * C + i], sig[o + 5 * C + i]
+            e0, e1 = sig[o + 6 * C + i], sig[o + 7 * C + i]
+            e2, e3 = sig[o + 8 * C + i], sig[o + 9 * C + i]
+            sb, cb = sincos(b)
+            s0, c0 = sincos(e0)
+            s1, c1 = sincos(e1)
+            s2, c2 = sincos(e2)
+            s3, c3 = sincos(e3)
+            out[q + i] = v * (c0 * cb + s0 * sb) + w * (rx0 * s0 - ry0 * c0)
+            out[q + C + i] = v * (c1 * cb + s1 * sb) + w * (rx1 * s1 - ry1 * c1)
+            out[q + 2 * C + i] = v * (c2 * cb + s2 * sb) + w * (rx2 * s2 - ry2 * c2)
+            out[q + 3 * C + i] = v * (c3 * cb + s3 * sb) + w * (rx3 * s3 - ry3 * c3)
+            out[q + 4 * C + i] = w
+            out[q + 5 * C + i] = e0
+            out[q + 6 * C + i] = e1
+            out[q + 7 * C + i] = e2
+            out[q + 8 * C + i] = e3
+
+
+@numba.njit(**JIT)
+def _mean_and_deviations(pts, n, mean):
+    """mean (n, C) = Σ_j WM_j pts_j; then pts_j -= mean (pts (NS, n, C))."""
+    for s in range(n):
+        for i in range(C):
+            mean[s * C + i] = WM[0] * pts[s * C + i]
+        for j in range(1, NS):
+            o = (j * n + s) * C
+            for i in range(C):
+                mean[s * C + i] += WM[j] * pts[o + i]
+    if n == N:  # ε means fold to their rolling branch
+        for s in range(6, N):
+            for i in range(C):
+                mean[s * C + i] = _fold_eps(mean[s * C + i])
+    for j in range(NS):
+        for s in range(n):
+            o = (j * n + s) * C
+            for i in range(C):
+                pts[o + i] -= mean[s * C + i]
+
+
+@numba.njit(**JIT)
+def _covariance(dev, n, noise, out):
+    """out (packed) = Σ_j WC_j dev_j dev_jᵀ + diag(noise), dev (NS, n, C), noise (n, C)."""
+    for a in range(n):
+        for b in range(a + 1):
+            ab = (a * (a + 1) // 2 + b) * C
+            for i in range(C):
+                out[ab + i] = WC[0] * dev[a * C + i] * dev[b * C + i]
+            for j in range(1, NS):
+                oa, ob = (j * n + a) * C, (j * n + b) * C
+                for i in range(C):
+                    out[ab + i] += WC[j] * dev[oa + i] * dev[ob + i]
+        aa = (a * (a + 1) // 2 + a) * C
+        for i in range(C):
+            out[aa + i] += noise[a * C + i]
+
+
+@numba.njit(**JIT)
+def _cross_covariance(chol, dz, pxz):
+    """Pxz (N, M, C) of the resampled points, whose state deviations are ±(columns of chol):
+    Pxz = WC Σ_k L_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ."""
+    for a in range(N):
+        for m in range(M):
+            am = (a * M + m) * C
+            for i in range(C):
+                pxz[am + i] = 0.0
+            for k in range(a + 1):
+                ak = (a * (a + 1) // 2 + k) * C
+                zp, zn = ((1 + k) * M + m) * C, ((1 + N + k) * M + m) * C
+                for i in range(C):
+                    pxz[am + i] += chol[ak + i] * (dz[zp + i] - dz[zn + i])
+            for i in range(C):
+                pxz[am + i] *= WC[1]
+
+
+@numba.njit(**JIT)
+def _whiten(pxz, schol, u, tmp):
+    """U = Pxz L⁻ᵀ (N, M, C) for S = L Lᵀ: forward substitution L u_a = pxz_a per state row.
+
+    With it K = U L⁻¹, K (z − ẑ) = U (L⁻¹ (z − ẑ)) and K S Kᵀ = U Uᵀ: no inverse, no back
+    substitution."""
+    for a in range(N):
+        for m in range(M):
+            for i in range(C):
+                tmp[i] = pxz[(a * M + m) * C + i]
+            for k in range(m):
+                mk = (m * (m + 1) // 2 + k) * C
+                for i in range(C):
+                    tmp[i] -= schol[mk + i] * u[(a * M + k) * C + i]
+            mm = (m * (m + 1) // 2 + m) * C
+            for i in range(C):
+                u[(a * M + m) * C + i] = tmp[i] / schol[mm + i]
+
+
+@numba.njit(**JIT)
+def _correct(xm, u, schol, z, zm, x, p, y, tmp):
+    """x = xm + U L⁻¹ (z − ẑ) (steering innovations wrapped, ε folded); P −= U Uᵀ."""
+    for m in range(M):
+        for i in range(C):
+            d = z[m * C + i] - zm[m * C + i]
+            tmp[i] = _wrap_half_pi(d) if m >= 5 else d
+        for k in range(m):
+            mk = (m * (m + 1) // 2 + k) * C
+            for i in range(C):
+                tmp[i] -= schol[mk + i] * y[k * C + i]
+        mm = (m * (m + 1) // 2 + m) * C
+        for i in range(C):
+            y[m * C + i] = tmp[i] / schol[mm + i]
+    for a in range(N):
+        for i in range(C):
+            tmp[i] = xm[a * C + i]
+        for m in range(M):
+            for i in range(C):
+                tmp[i] += u[(a * M + m) * C + i] * y[m * C + i]
+        for i in range(C):
+            x[a * C + i] = _fold_eps(tmp[i]) if a >= 6 else tmp[i]
+    for a in range(N):
+        for b in range(a + 1):
+            ab = (a * (a + 1) // 2 + b) * C
+            for m in range(M):
+                ua, ub = (a * M + m) * C, (b * M + m) * C
+                for i in range(C):
+                    p[ab + i] -= u[ua + i] * u[ub + i]
+
+
+@numba.njit(**JIT)
+def _initial(meas, rows, start, qt, rt, g, x, p):
+    """model.initial_state / initial_covariance for every lane."""
+    for i in range(C):
+        z = meas[rows[i], 0]
+        sn = np.empty(4)
+        cs = np.empty(4)
+        for k in range(4):
+            sn[k], cs[k] = sincos(z[5 + k])
+        phi, _ = _rigid_direction(sn[0], sn[1], sn[2], sn[3], cs[0], cs[1], cs[2], cs[3], g)
+        beta = _wrap_half_pi(phi)
+        sb, cb = sincos(beta)
+        w = z[4]
+        num, den = 0.0, 0.0
+        for k in range(4):
+            a = cs[k] * cb + sn[k] * sb
+            num += a * (z[k] - w * (g[k] * sn[k] - g[4 + k] * cs[k]))
+            den += a * a
+        pose = start[rows[i]]
+        state = (pose[0], pose[1], pose[2], num / den, w, beta, z[5], z[6], z[7], z[8])
+        diag = (qt[i], qt[C + i], qt[2 * C + i], rt[i] / 4, rt[4 * C + i], rt[5 * C + i],
+                rt[5 * C + i], rt[6 * C + i], rt[7 * C + i], rt[8 * C + i])  # fmt: skip
+        for ab in range(NP):
+            p[ab * C + i] = 0.0
+        for a in range(N):
+            x[a * C + i] = state[a]
+            p[(a * (a + 1) // 2 + a) * C + i] = diag[a]
+
+
+@numba.njit(**JIT)
+def _filter_chunk(meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, out, diverged_at):
+    """Run filters lo … lo + C − 1 (as far as they exist) over all their samples; returns the
+    filter-steps done."""
+    n_filters = rows_all.size
+    real = min(C, n_filters - lo)
+    x, xm, x_old = np.empty(N * C), np.empty(N * C), np.empty(N * C)
+    p, p_old, chol = np.empty(NP * C), np.empty(NP * C), np.empty(NP * C)
+    sig, prop = np.empty(NS * N * C), np.empty(NS * N * C)
+    zs, zm, z = np.empty(NS * M * C), np.empty(M * C), np.empty(M * C)
+    szz, schol = np.empty(MP * C), np.empty(MP * C)
+    pxz, gain, y = np.empty(N * M * C), np.empty(N * M * C), np.empty(M * C)
+    qt, rt = np.ones(N * C), np.ones(M * C)
+    wb, we = np.empty(C), np.empty(4 * C)
+    ok, active, alive = np.ones(C, np.bool_), np.zeros(C, np.bool_), np.zeros(C, np.bool_)
+    tmp, inv = np.empty(C), np.empty(C)
+    next_g = np.zeros(C, np.int64)
+    rows = np.zeros(C, np.int64)  # padding lanes read series 0 and stay inactive
+    length = np.zeros(C, np.int64)
+    for i in range(real):
+        rows[i] = rows_all[lo + i]
+        length[i] = lengths[rows[i]]
+        alive[i] = True
+        for s in range(N):
+            qt[s * C + i] = q[lo + i, s]
+        for s in range(M):
+            rt[s * C + i] = r[lo + i, s]
+    _initial(meas, rows, start, qt, rt, g, x, p)
+    n_record = record_at.shape[1]
+    for i in range(real):
+        _record(x, rows[i], record_at, next_g, 0, out, lo, i, n_record)
+    steps = 0
+    for t in range(1, length.max()):
+        n_active = 0
+        for i in range(C):
+            active[i] = alive[i] and t < length[i]
+            n_active += active[i]
+            ok[i] = True
+        if n_active == 0:
+            break
+        steps += n_active
+        for i in range(C):
+            row = rows[i]
+            for k in range(M):
+                v = meas[row, t, k] if active[i] else 0.0
+                ok[i] = ok[i] and (v - v == 0.0)  # finite
+                z[k * C + i] = v if active[i] else 0.0
+        x_old[:] = x
+        p_old[:] = p
+
+        # predict
+        _shares(x, g, wb, we)
+        _cholesky(p, chol, N, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
+        _sigma_points(x, chol, sig)
+        _process(sig, prop, g, dt, wb, we)
+        _mean_and_deviations(prop, N, xm)
+        _covariance(prop, N, qt, p)
+        # update
+        _cholesky(p, chol, N, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
+        _sigma_points(xm, chol, sig)
+        _observe(sig, zs, g)
+        _mean_and_deviations(zs, M, zm)
+        _covariance(zs, M, rt, szz)
+        _cross_covariance(chol, zs, pxz)
+        _cholesky(szz, schol, M, 1.0, M, 0.0, ok, tmp, inv)
+        _whiten(pxz, schol, gain, tmp)
+        _correct(xm, gain, schol, z, zm, x, p, y, tmp)
+
+        for i in range(C):
+            if not active[i]:
+                for s in range(N):
+                    x[s * C + i] = x_old[s * C + i]
+                for ab in range(NP):
+                    p[ab * C + i] = p_old[ab * C + i]
+                continue
+            good = ok[i]
+            for s in range(N):
+                good = good and (x[s * C + i] - x[s * C + i] == 0.0)
+            for a in range(N):
+                aa = (a * (a + 1) // 2 + a) * C + i
+                good = good and (p[aa] - p[aa] == 0.0)
+            if good:
+                _record(x, rows[i], record_at, next_g, t, out, lo, i, n_record)
+            else:  # diverged: park the lane on a harmless state, never record again
+                alive[i] = False
+                diverged_at[lo + i] = t
+                for s in range(N):
+                    x[s * C + i] = 0.0
+                for ab in range(NP):
+                    p[ab * C + i] = 0.0
+                for a in range(N):
+                    p[(a * (a + 1) // 2 + a) * C + i] = 1e-2
+    return steps
+
+
+@numba.njit(**JIT)
+def _record(x, row, record_at, next_g, t, out, lo, i, n_record):
+    """Write lane i's state (its first out.shape[2] components) at every grid point due at t."""
+    k = next_g[i]
+    while k < n_record and record_at[row, k] == t:
+        for s in range(out.shape[2]):
+            out[lo + i, k, s] = x[s * C + i]
+        k += 1
+    next_g[i] = k
+
+
+@numba.njit(parallel=True, **JIT)
+def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, steps):
+    n_chunks = (rows.size + C - 1) // C
+    for ch in prange(n_chunks):
+        steps[ch] = _filter_chunk(meas, rows, lengths, q, r, start, record_at, g, dt, ch * C,
+                                  out, div)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class FilterResult:
+    """poses: (N, G, 3) x, y (m), θ (rad) at the requested samples — (N, G, 10) whole states
+    with ``full_state`` — NaN where a filter had diverged or the sample lies beyond its series;
+    diverged_at: (N,) step of divergence, −1 for none; filter_steps: steps computed in all."""
+
+    poses: np.ndarray
+    diverged_at: np.ndarray
+    filter_steps: int
+
+    @property
+    def diverged(self) -> np.ndarray:
+        return self.diverged_at >= 0
+
+
+def _array(name, value, shape, dtype=np.float64):
+    a = np.ascontiguousarray(value, dtype=dtype)
+    if a.shape != shape:
+        raise OdobenchError(f"ukf: {name} must have shape {shape}, got {a.shape}")
+    return a
+
+
+def run_filters(
+    measurements: np.ndarray,
+    *,
+    rows: np.ndarray,
+    q_diag: np.ndarray,
+    r_diag: np.ndarray,
+    start_poses: np.ndarray,
+    r_xy: np.ndarray,
+    dt: float,
+    lengths: np.ndarray | None = None,
+    record_at: np.ndarray | None = None,
+    full_state: bool = False,
+) -> FilterResult:
+    """Run N filters over shared measurement series.
+
+    measurements: (S, T, 9) series (wheel speeds m/s, yaw rate rad/s, steering rad);
+    rows: (N,) which series each filter reads; q_diag (N, 10), r_diag (N, 9) variances;
+    start_poses: (S, 3) the true start pose of each series; r_xy: (4, 2) m; dt: s;
+    lengths: (S,) valid samples of each series (default T; shorter series are padded);
+    record_at: (S, G) ascending sample indices to write the pose at, −1 for none
+    (default: every sample, G = T); full_state: record all 10 state components, not the pose.
+    """
+    meas = np.ascontiguousarray(measurements, dtype=np.float64)
+    if meas.ndim != 3 or meas.shape[2] != model.N_MEAS or meas.shape[1] < 1:
+        raise OdobenchError(f"ukf: measurements must have shape (S, T, 9), got {meas.shape}")
+    n_series, n_samples, _ = meas.shape
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    if rows.ndim != 1 or rows.size == 0:
+        raise OdobenchError(f"ukf: rows must be a non-empty 1-D array, got shape {rows.shape}")
+    if rows.min() < 0 or rows.max() >= n_series:
+        raise OdobenchError(
+            f"ukf: rows must index the {n_series} series, got {rows.min()}..{rows.max()}"
+        )
+    n = rows.size
+    q = _array("q_diag", q_diag, (n, model.N_STATE))
+    r = _array("r_diag", r_diag, (n, model.N_MEAS))
+    for name, a in (("q_diag", q), ("r_diag", r)):
+        if not np.all(np.isfinite(a)) or np.any(a <= 0):
+            raise OdobenchError(f"ukf: {name} must hold finite variances > 0")
+    start = _array("start_poses", start_poses, (n_series, 3))
+    r_xy = _array("r_xy", r_xy, (4, 2))
+    if not (math.isfinite(dt) and dt > 0):
+        raise OdobenchError(f"ukf: dt must be a finite number > 0, got {dt}")
+    if lengths is None:
+        lengths = np.full(n_series, n_samples)
+    lengths = _array("lengths", lengths, (n_series,), np.int64)
+    if lengths.min() < 1 or lengths.max() > n_samples:
+        raise OdobenchError(f"ukf: lengths must lie in 1..{n_samples}")
+    if record_at is None:
+        record_at = np.broadcast_to(np.arange(n_samples), (n_series, n_samples))
+    record_at = np.ascontiguousarray(record_at, dtype=np.int64)
+    if record_at.ndim != 2 or record_at.shape[0] != n_series:
+        raise OdobenchError(
+            f"ukf: record_at must have shape ({n_series}, G), got {record_at.shape}"
+        )
+    valid = record_at >= 0
+    if np.any(record_at >= n_samples) or np.any(np.diff(np.where(valid, record_at, n_samples)) < 0):
+        raise OdobenchError("ukf: record_at must hold ascending sample indices (−1 at the end)")
+
+    poses = np.full((n, record_at.shape[1], model.N_STATE if full_state else 3), np.nan)
+    diverged_at = np.full(n, -1, np.int64)
+    steps = np.zeros((n + C - 1) // C, np.int64)
+    geometry = np.concatenate([r_xy[:, 0], r_xy[:, 1]])
+    _filter_all(meas, rows, lengths, q, r, start, record_at, geometry, float(dt), poses,
+                diverged_at, steps)  # fmt: skip
+    return FilterResult(poses=poses, diverged_at=diverged_at, filter_steps=int(steps.sum()))

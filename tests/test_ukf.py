@@ -1,0 +1,161 @@
+"""The batched UKF against its readable reference and filterpy; batching, robustness, accuracy."""
+
+import numpy as np
+import pytest
+from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+
+from estimator import model
+from estimator.noise import TABLE1, noise_diagonals
+from estimator.reference import run_reference
+from estimator.sigma_points import ALPHA, BETA, KAPPA, regularized_sqrt, weights
+from estimator.ukf import run_filters
+from sim.errors import OdobenchError
+from sim.sensors.config import SensorConfig
+from sim.sensors.corrupt import corrupt
+
+DT = 0.01
+STEPS = 2000
+
+
+@pytest.fixture(scope="module")
+def circle_meas(drives):
+    """(drive, 4 noisy repetitions (4, 2000, 9)) of the circle with the real-um7 sensors."""
+    _, d = drives["circle"]
+    return d, corrupt(d, SensorConfig.parse("real-um7"), seed=11, reps=4)[:, :STEPS]
+
+
+def run(meas, q, r, r_xy, **kw):
+    n = len(q)
+    return run_filters(meas, rows=kw.pop("rows", np.zeros(n, int)), q_diag=q, r_diag=r,
+                       start_poses=np.zeros((len(meas), 3)), r_xy=r_xy, dt=DT, **kw)  # fmt: skip
+
+
+def filterpy_run(meas, q, r, r_xy):
+    """filterpy 2.0's UKF with the same model functions, sigma points and square root."""
+    _, _, scale = weights(10)
+    points = MerweScaledSigmaPoints(10, alpha=ALPHA, beta=BETA, kappa=KAPPA,
+                                    sqrt_method=lambda a: regularized_sqrt(a, scale))  # fmt: skip
+    ukf = UnscentedKalmanFilter(
+        dim_x=10, dim_z=9, dt=DT, points=points,
+        fx=lambda x, dt, shares: model.process(x, dt, r_xy, shares),
+        hx=lambda x: model.observe(x, r_xy), x_mean_fn=model.mean_x, state_add=model.add_x,
+    )  # fmt: skip
+    ukf.x = model.initial_state((0, 0, 0), meas[0], r_xy)
+    ukf.P = model.initial_covariance(q, r)
+    ukf.Q, ukf.R = np.diag(q), np.diag(r)
+    states = [ukf.x.copy()]
+    for z in meas[1:]:
+        ukf.predict(shares=model.hold_shares(ukf.x, r_xy))
+        ukf.update(z)
+        states.append(ukf.x.copy())
+    return np.array(states)
+
+
+def test_agrees_with_filterpy_and_the_reference_in_every_state(circle_meas, vehicle):
+    _, meas = circle_meas
+    r_xy = vehicle.geometry.r_xy
+    q, r = TABLE1.q_diag(), TABLE1.r_diag()
+    fast = run(meas[:1], q[None], r[None], r_xy, full_state=True)
+    assert not fast.diverged.any()
+    oracle = filterpy_run(meas[0], q, r, r_xy)
+    np.testing.assert_allclose(fast.poses[0], oracle, atol=1e-8, rtol=0)
+    poses, diverged_at = run_reference(meas[0], q, r, (0, 0, 0), r_xy, DT)
+    assert diverged_at == -1
+    np.testing.assert_allclose(fast.poses[0, :, :3], poses, atol=1e-8, rtol=0)
+    # the run is not trivial: the filter moved 15 m and turned
+    assert np.hypot(*oracle[-1, :2]) > 10 and abs(oracle[-1, 2]) > 1
+
+
+def test_each_filter_of_a_batch_gets_exactly_its_solo_result(circle_meas, vehicle):
+    _, meas = circle_meas
+    r_xy = vehicle.geometry.r_xy
+    rng = np.random.default_rng(5)
+    tuned = TABLE1.tuned() * 10 ** rng.uniform(-1, 1, (70, 7))  # 70 filters: two chunks
+    q, r = noise_diagonals(tuned)
+    rows = np.arange(70) % 4
+    batch = run(meas, q, r, r_xy, rows=rows)
+    for k in (0, 3, 63, 64, 69):
+        solo = run(meas[rows[k] : rows[k] + 1], q[k : k + 1], r[k : k + 1], r_xy)
+        np.testing.assert_array_equal(batch.poses[k], solo.poses[0])
+
+
+def test_shared_measurements_through_rows(circle_meas, vehicle):
+    """Particles × repetitions read repetition series by index: the same as copying them."""
+    _, meas = circle_meas
+    r_xy = vehicle.geometry.r_xy
+    q, r = noise_diagonals(np.tile(TABLE1.tuned(), (8, 1)))
+    rows = np.array([0, 1, 2, 3, 0, 1, 2, 3])
+    shared = run(meas, q, r, r_xy, rows=rows)
+    copied = run(meas[rows], q, r, r_xy, rows=np.arange(8))
+    np.testing.assert_array_equal(shared.poses, copied.poses)
+    np.testing.assert_array_equal(shared.poses[0], shared.poses[4])
+
+
+def test_absurd_noise_and_nan_are_flagged_and_leave_the_others_untouched(circle_meas, vehicle):
+    _, meas = circle_meas
+    r_xy = vehicle.geometry.r_xy
+    tuned = np.tile(TABLE1.tuned(), (6, 1))
+    tuned[1] = 1e-12
+    tuned[2] = 1e6
+    tuned[3, 4:] = 1e6  # measurements ignored: dead reckoning on nothing
+    q, r = noise_diagonals(tuned)
+    bad = meas.copy()
+    bad[1, 700, 4] = np.nan
+    rows = np.array([0, 0, 0, 0, 1, 2])  # filter 4 reads the series with the NaN
+    res = run(bad, q, r, r_xy, rows=rows)
+    assert res.diverged_at[4] == 700
+    assert np.all(np.isnan(res.poses[4, 700:])) and np.all(np.isfinite(res.poses[4, :700]))
+    for k in (1, 2, 3):  # absurd: flagged where the covariance broke, else finite throughout
+        assert res.diverged[k] or np.all(np.isfinite(res.poses[k])), k
+    clean = run(meas, q[[0, 5]], r[[0, 5]], r_xy, rows=np.array([0, 2]))
+    np.testing.assert_array_equal(res.poses[0], clean.poses[0])
+    np.testing.assert_array_equal(res.poses[5], clean.poses[1])
+    assert not res.diverged[[0, 5]].any()
+
+
+@pytest.mark.parametrize("name", ["straight", "crab90", "circle"])
+def test_table1_filter_on_ideal_signals_ends_within_one_percent(drives, vehicle, name):
+    _, d = drives[name]
+    ideal = np.concatenate([d.wheel_speed, d.yaw_rate[:, None], d.steer], axis=1)[None]
+    res = run_filters(ideal, rows=np.zeros(1, int), q_diag=TABLE1.q_diag()[None],
+                      r_diag=TABLE1.r_diag()[None], start_poses=[[d.x[0], d.y[0], d.yaw[0]]],
+                      r_xy=vehicle.geometry.r_xy, dt=DT)  # fmt: skip
+    end = res.poses[0, -1]
+    assert np.hypot(end[0] - d.x[-1], end[1] - d.y[-1]) < 0.01 * d.distance
+
+
+def test_distance_grid_recording_and_padding(circle_meas, vehicle):
+    """Poses only at requested samples; a shorter series stops and pads with NaN."""
+    _, meas = circle_meas
+    r_xy = vehicle.geometry.r_xy
+    q, r = TABLE1.q_diag()[None].repeat(2, 0), TABLE1.r_diag()[None].repeat(2, 0)
+    grid = np.array([[0, 100, 500, 1999], [0, 100, 500, 1999]])
+    full = run(meas[:2], q, r, r_xy, rows=np.array([0, 1]))
+    part = run(meas[:2], q, r, r_xy, rows=np.array([0, 1]), record_at=grid,
+               lengths=np.array([2000, 600]))  # fmt: skip
+    np.testing.assert_array_equal(part.poses[0], full.poses[0, grid[0]])
+    np.testing.assert_array_equal(part.poses[1, :3], full.poses[1, grid[1, :3]])
+    assert np.all(np.isnan(part.poses[1, 3]))
+    assert part.filter_steps == 1999 + 599
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        (dict(q_diag=-np.ones((1, 10))), "q_diag"),
+        (dict(r_diag=np.ones((1, 8))), "r_diag"),
+        (dict(rows=np.array([5])), "rows"),
+        (dict(measurements=np.ones((1, 10, 8))), "measurements"),
+        (dict(start_poses=np.zeros((2, 3))), "start_poses"),
+        (dict(record_at=np.array([[5, 3]])), "ascending"),
+        (dict(lengths=np.array([0])), "lengths"),
+        (dict(dt=0.0), "dt"),
+    ],
+)
+def test_bad_input_is_refused(vehicle, change, match):
+    kw = dict(measurements=np.ones((1, 10, 9)), rows=np.zeros(1, int), q_diag=np.ones((1, 10)),
+              r_diag=np.ones((1, 9)), start_poses=np.zeros((1, 3)), r_xy=vehicle.geometry.r_xy,
+              dt=DT)  # fmt: skip
+    kw.update(change)
+    with pytest.raises(OdobenchError, match=match):
+        run_filters(**kw)
