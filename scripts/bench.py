@@ -5,7 +5,8 @@
 
 Parts: sim (MuJoCo real-time factor on one core), sensors (corruption throughput for a
 10-minute Drive and 32 repetitions), ukf (filter-steps per second on one core against filterpy,
-and the peak memory of a tuning-sized call). Timings are the best of --repeat runs.
+and the peak memory of a tuning-sized call), datasets (DSA + DSE from a cold cache).
+Timings are the best of --repeat runs.
 """
 
 import argparse
@@ -150,10 +151,30 @@ def bench_ukf(repeat: int) -> dict:
     }  # fmt: skip
 
 
+def bench_datasets(repeat: int) -> dict:
+    """Wall time to simulate DSA and DSE from a cold (empty) cache, one core."""
+    import tempfile
+
+    from sim.datasets import load_dataset
+
+    walls = []
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory() as cache:
+            start = time.perf_counter()
+            sizes = {name: load_dataset(name, cache=cache) for name in ("DSA", "DSE")}
+            walls.append(time.perf_counter() - start)
+    simulated = sum(d.duration for ds in sizes.values() for d in ds.sources)
+    return {
+        "datasets_cold_cache_s": round(min(walls), 2),
+        "datasets_simulated_s": round(simulated, 1),
+    }
+
+
 PARTS: dict[str, Callable[[int], dict]] = {
     "sim": bench_sim,
     "sensors": bench_sensors,
     "ukf": bench_ukf,
+    "datasets": bench_datasets,
 }
 
 

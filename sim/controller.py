@@ -86,3 +86,15 @@ def servo_commands(maneuver: Maneuver, geometry: Geometry, t: np.ndarray) -> Ser
             f"({geometry.max_wheel_rate:g} rad/s)"
         )
     return ServoCommands(t=t, steer=steer, wheel_rate=wheel_rate)
+
+
+def resteer_time(previous, following, geometry: Geometry, *, least: float = 1.0) -> float:
+    """Shortest Stop (s, at least ``least``) in which the wheels turn from the directions of
+    twist ``previous`` to those of twist ``following`` (each (vx, vy, ω); rest: straight)."""
+
+    def directions(twist):
+        steer, _, moving = wheel_commands(*twist, geometry.r_xy)
+        return np.where(moving, steer, 0.0)
+
+    turn = np.abs(directions(following) - directions(previous)).max()
+    return max(least, 1.5 * turn / STEER_RATE_MAX + SETTLE_S + 0.05)

@@ -38,16 +38,21 @@ class Hold:
     """Drive at a constant target twist for ``duration`` s once the transition into it ends.
 
     v: signed speed at the COG (m/s); beta: its direction in the vehicle frame (rad, ±π/2);
-    omega: yaw rate (rad/s).
+    omega: yaw rate (rad/s); ramp: the transition into it lasts at least this long (s), and
+    longer where the acceleration limits need it.
     """
 
     v: float
     beta: float
     omega: float
     duration: float
+    ramp: float = 0.0  # s, least duration of the transition into this hold
 
     def __post_init__(self):
         _finite("Hold", v=self.v, beta=self.beta, omega=self.omega, duration=self.duration)
+        _finite("Hold", ramp=self.ramp)
+        if self.ramp < 0:
+            raise OdobenchError(f"Hold: ramp must be >= 0 s, got {self.ramp}")
         if abs(self.beta) > HALF_PI + 1e-12:
             raise OdobenchError(
                 f"Hold: beta must lie within ±90°, got {math.degrees(self.beta):.2f}°"
@@ -138,9 +143,11 @@ class Maneuver:
         pieces: list[Piece] = []
         t, current = 0.0, _REST
 
-        def ramp_to(target):
+        def ramp_to(target, least=0.0):
             nonlocal t, current
-            duration = self.transition_time(current, target)
+            duration = max(self.transition_time(current, target), least)
+            if target == current:
+                duration = 0.0
             if duration > 0:
                 pieces.append(Piece(PieceKind.RAMP, t, t + duration, current, target))
                 t += duration
@@ -148,7 +155,7 @@ class Maneuver:
 
         for step in self.steps:
             if isinstance(step, Hold):
-                ramp_to(step.components)
+                ramp_to(step.components, step.ramp)
                 kind = PieceKind.HOLD
             else:
                 ramp_to(_REST)
@@ -184,9 +191,25 @@ class Maneuver:
             "accel_max": self.accel_max,
             "yaw_accel_max": self.yaw_accel_max,
             "steps": [
-                {"hold": [s.v, s.beta, s.omega, s.duration]}
+                {"hold": [s.v, s.beta, s.omega, s.duration, s.ramp]}
                 if isinstance(s, Hold)
                 else {"stop": s.duration}
                 for s in self.steps
             ],
         }
+
+
+def planned_path(maneuver: Maneuver, dt: float = 1e-3):
+    """The path the target profile describes, integrated without slip from pose (0, 0, 0).
+
+    Returns t (n,) s and poses (n, 3): x, y (m), yaw (rad); the last row is the pose the
+    maneuver is meant to end in.
+    """
+    t = np.arange(0.0, maneuver.duration + dt, dt)
+    vx, vy, omega = maneuver.twist(t + dt / 2)  # midpoint rule
+    yaw = np.concatenate([[0.0], np.cumsum(omega * dt)])
+    mid = yaw[:-1] + omega * dt / 2
+    c, s = np.cos(mid), np.sin(mid)
+    x = np.concatenate([[0.0], np.cumsum((c * vx - s * vy) * dt)])
+    y = np.concatenate([[0.0], np.cumsum((s * vx + c * vy) * dt)])
+    return np.concatenate([t, [t[-1] + dt]]), np.stack([x, y, yaw], axis=1)

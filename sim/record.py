@@ -90,6 +90,20 @@ class Drive:
     def distance(self) -> float:
         return float(self.dist[-1])
 
+    def segment(self, first: int, last: int, name: str) -> "Drive":
+        """Rows first … last (inclusive) as a Drive of its own named ``name``: time and
+        travelled distance restart at 0, the pose stays in world coordinates."""
+        if not 0 <= first < last < len(self.t):
+            raise OdobenchError(f"Drive.segment: need 0 <= first < last < {len(self.t)}")
+        rows = slice(first, last + 1)
+        cols = {
+            f.name: getattr(self, f.name)[rows].copy() for f in fields(self) if f.name != "meta"
+        }
+        cols["t"] -= cols["t"][0]
+        cols["dist"] -= cols["dist"][0]
+        meta = DriveMeta(**{**asdict(self.meta), "maneuver": name})
+        return Drive(meta=meta, **cols)
+
     def columns(self) -> dict[str, np.ndarray]:
         """Named 1-D columns as in the file."""
         out = {name: getattr(self, name) for name in SCALAR_COLUMNS}

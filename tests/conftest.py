@@ -19,3 +19,17 @@ def drives():
         m = maneuver_by_name(name)
         out[name] = (m, simulate(m).drive)
     return out
+
+
+@pytest.fixture(scope="session")
+def drive_cache(tmp_path_factory):
+    """A Drive cache of this test session only."""
+    return tmp_path_factory.mktemp("drive-cache")
+
+
+@pytest.fixture(scope="session")
+def datasets(drive_cache):
+    """DSA and DSE simulated once per session: name -> DatasetDrives."""
+    from sim.datasets import load_dataset
+
+    return {name: load_dataset(name, cache=drive_cache) for name in ("DSA", "DSE")}

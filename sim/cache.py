@@ -1,0 +1,55 @@
+"""On-disk cache of simulated Drives, keyed by model, maneuver, sample time and code version.
+
+The key hashes the MJCF files (``Vehicle.model_hash``), the maneuver definition, the sample
+time, the MuJoCo version and the source of the modules that shape a Drive, so any change to
+them simulates anew. The directory is ``ODOBENCH_CACHE`` or ``.cache/drives`` in the
+repository (ignored by git); files are written atomically.
+"""
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import mujoco
+
+from sim.drive import SAMPLE_TIME, default_vehicle, simulate
+from sim.maneuver import Maneuver
+from sim.record import Drive
+from sim.vehicle import MODELS_DIR, Vehicle
+
+DEFAULT_DIR = MODELS_DIR.parent / ".cache" / "drives"
+_SOURCES = ("drive.py", "controller.py", "maneuver.py", "record.py", "kinematics.py", "vehicle.py")
+
+
+def cache_dir(path: str | Path | None = None) -> Path:
+    return Path(path or os.environ.get("ODOBENCH_CACHE") or DEFAULT_DIR)
+
+
+def code_version() -> str:
+    h = hashlib.sha256(mujoco.__version__.encode())
+    for name in _SOURCES:
+        h.update((Path(__file__).parent / name).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def drive_key(maneuver: Maneuver, vehicle: Vehicle, sample_time: float = SAMPLE_TIME) -> str:
+    spec = {"model": vehicle.model_hash, "maneuver": maneuver.to_dict(),
+            "sample_time": sample_time, "code": code_version()}  # fmt: skip
+    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:20]
+
+
+def cached_simulate(maneuver: Maneuver, *, vehicle: Vehicle | None = None,
+                    directory: str | Path | None = None) -> tuple[Drive, bool]:  # fmt: skip
+    """The Drive of ``maneuver``, from the cache if there; returns (drive, was_cached)."""
+    vehicle = vehicle or default_vehicle()
+    folder = cache_dir(directory)
+    path = folder / f"{maneuver.name}-{drive_key(maneuver, vehicle)}.npz"
+    if path.is_file():
+        return Drive.load(path), True
+    drive = simulate(maneuver, vehicle=vehicle).drive
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")
+    drive.save(tmp)
+    os.replace(tmp, path)
+    return drive, False

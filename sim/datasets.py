@@ -1,0 +1,64 @@
+"""The two datasets as lists of test cases (Drives): DSA's maneuvers and DSE's segments."""
+
+from dataclasses import dataclass
+from enum import Enum
+from pathlib import Path
+
+from tqdm import tqdm
+
+from sim.cache import cached_simulate
+from sim.drive import default_vehicle
+from sim.dsa import dsa_maneuvers
+from sim.dse import DSEParams, dse_maneuver, split_segments
+from sim.errors import OdobenchError
+from sim.feasible import feasible_set_for
+from sim.record import Drive
+
+
+class Dataset(Enum):
+    DSA = "DSA"
+    DSE = "DSE"
+
+    @classmethod
+    def parse(cls, text: str) -> "Dataset":
+        try:
+            return cls(str(text).upper())
+        except ValueError:
+            raise OdobenchError(f"dataset: expected DSA or DSE, got {text!r}") from None
+
+
+@dataclass(frozen=True)
+class DatasetDrives:
+    """cases: the test cases; source: the simulated Drives they come from (DSE: one);
+    cached: how many of the sources came from the cache."""
+
+    dataset: Dataset
+    cases: list[Drive]
+    sources: list[Drive]
+    cached: int
+
+
+def load_dataset(
+    dataset: Dataset | str,
+    *,
+    cache: str | Path | None = None,
+    dse: DSEParams | None = None,
+    progress: bool = False,
+) -> DatasetDrives:
+    """Simulate (or load from the cache) a dataset's Drives."""
+    dataset = dataset if isinstance(dataset, Dataset) else Dataset.parse(dataset)
+    dse = dse or DSEParams()
+    vehicle = default_vehicle()
+    geometry = vehicle.geometry
+    if dataset is Dataset.DSA:
+        maneuvers = [m.maneuver for m in dsa_maneuvers(geometry)]
+    else:
+        maneuvers = [dse_maneuver(geometry, feasible_set_for(geometry.r_xy), dse)[0]]
+    sources, cached = [], 0
+    for m in tqdm(maneuvers, desc=f"simulating {dataset.value}", unit="maneuver",
+                  disable=not progress, leave=False):  # fmt: skip
+        drive, hit = cached_simulate(m, vehicle=vehicle, directory=cache)
+        sources.append(drive)
+        cached += hit
+    cases = sources if dataset is Dataset.DSA else split_segments(sources[0], dse.segment_m)
+    return DatasetDrives(dataset=dataset, cases=cases, sources=sources, cached=cached)
