@@ -49,9 +49,16 @@ N_STATE = 10
 N_MEAS = 9
 STATE_NAMES = ("x", "y", "theta", "v", "omega", "beta", "eps_fl", "eps_fr", "eps_rl", "eps_rr")
 MEAS_NAMES = (
-    "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr", "yaw_rate",
-    "steer_fl", "steer_fr", "steer_rl", "steer_rr",
-)  # fmt: skip
+    "wheel_speed_fl",
+    "wheel_speed_fr",
+    "wheel_speed_rl",
+    "wheel_speed_rr",
+    "yaw_rate",
+    "steer_fl",
+    "steer_fr",
+    "steer_rl",
+    "steer_rr",
+)
 V, OMEGA, BETA = 3, 4, 5
 EPS = slice(6, 10)
 EPS_FOLD_MARGIN = np.pi / 18  # 10°: beyond ±(90° + margin) the mean of ε folds back by π

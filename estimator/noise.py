@@ -12,9 +12,14 @@ import numpy as np
 from sim.errors import OdobenchError
 
 TUNED = (
-    "sigma_v", "sigma_omega", "sigma_beta", "sigma_eps",
-    "sigma_wheel_speed", "sigma_yaw_rate", "sigma_steer",
-)  # fmt: skip
+    "sigma_v",
+    "sigma_omega",
+    "sigma_beta",
+    "sigma_eps",
+    "sigma_wheel_speed",
+    "sigma_yaw_rate",
+    "sigma_steer",
+)
 MOTION_SIGMA = 1e-6  # σ_x (m), σ_y (m), σ_θ (rad) of Table 1, kept fixed (paper, III.B.1)
 
 
@@ -54,8 +59,15 @@ class NoiseParams:
 
     def q_diag(self) -> np.ndarray:
         """(10,) the diagonal of Q."""
-        s = [self.sigma_x, self.sigma_y, self.sigma_theta, self.sigma_v, self.sigma_omega,
-             self.sigma_beta, *[self.sigma_eps] * 4]  # fmt: skip
+        s = [
+            self.sigma_x,
+            self.sigma_y,
+            self.sigma_theta,
+            self.sigma_v,
+            self.sigma_omega,
+            self.sigma_beta,
+            *[self.sigma_eps] * 4,
+        ]
         return np.square(s)
 
     def r_diag(self) -> np.ndarray:

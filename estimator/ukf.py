@@ -340,8 +340,18 @@ def _initial(meas, rows, start, qt, rt, g, x, p):
             den += a * a
         pose = start[rows[i]]
         state = (pose[0], pose[1], pose[2], num / den, w, beta, z[5], z[6], z[7], z[8])
-        diag = (qt[i], qt[C + i], qt[2 * C + i], rt[i] / 4, rt[4 * C + i], rt[5 * C + i],
-                rt[5 * C + i], rt[6 * C + i], rt[7 * C + i], rt[8 * C + i])  # fmt: skip
+        diag = (
+            qt[i],
+            qt[C + i],
+            qt[2 * C + i],
+            rt[i] / 4,
+            rt[4 * C + i],
+            rt[5 * C + i],
+            rt[5 * C + i],
+            rt[6 * C + i],
+            rt[7 * C + i],
+            rt[8 * C + i],
+        )
         for ab in range(NP):
             p[ab * C + i] = 0.0
         for a in range(N):
@@ -459,8 +469,9 @@ def _record(x, row, record_at, next_g, t, out, lo, i, n_record):
 def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, steps):
     n_chunks = (rows.size + C - 1) // C
     for ch in prange(n_chunks):
-        steps[ch] = _filter_chunk(meas, rows, lengths, q, r, start, record_at, g, dt, ch * C,
-                                  out, div)  # fmt: skip
+        steps[ch] = _filter_chunk(
+            meas, rows, lengths, q, r, start, record_at, g, dt, ch * C, out, div
+        )
 
 
 @dataclass(frozen=True)
@@ -548,6 +559,7 @@ def run_filters(
     diverged_at = np.full(n, -1, np.int64)
     steps = np.zeros((n + C - 1) // C, np.int64)
     geometry = np.concatenate([r_xy[:, 0], r_xy[:, 1]])
-    _filter_all(meas, rows, lengths, q, r, start, record_at, geometry, float(dt), poses,
-                diverged_at, steps)  # fmt: skip
+    _filter_all(
+        meas, rows, lengths, q, r, start, record_at, geometry, float(dt), poses, diverged_at, steps
+    )
     return FilterResult(poses=poses, diverged_at=diverged_at, filter_steps=int(steps.sum()))

@@ -96,11 +96,15 @@ def bench_ukf(repeat: int) -> dict:
     def call(n: int, samples: int, grid_points: int = 1):
         record = np.linspace(0, samples - 1, grid_points).astype(int)
         return run_filters(
-            meas[:, :samples], rows=np.arange(n) % reps,
-            q_diag=np.tile(TABLE1.q_diag(), (n, 1)), r_diag=np.tile(TABLE1.r_diag(), (n, 1)),
-            start_poses=starts, r_xy=r_xy, dt=drive.meta.sample_time,
+            meas[:, :samples],
+            rows=np.arange(n) % reps,
+            q_diag=np.tile(TABLE1.q_diag(), (n, 1)),
+            r_diag=np.tile(TABLE1.r_diag(), (n, 1)),
+            start_poses=starts,
+            r_xy=r_xy,
+            dt=drive.meta.sample_time,
             record_at=np.tile(record, (reps, 1)),
-        )  # fmt: skip
+        )
 
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
@@ -116,13 +120,19 @@ def bench_ukf(repeat: int) -> dict:
         rates[str(n)] = round(steps / best)
 
     _, _, scale = weights(10)
-    points = MerweScaledSigmaPoints(10, alpha=ALPHA, beta=BETA, kappa=KAPPA,
-                                    sqrt_method=lambda a: regularized_sqrt(a, scale))  # fmt: skip
+    points = MerweScaledSigmaPoints(
+        10, alpha=ALPHA, beta=BETA, kappa=KAPPA, sqrt_method=lambda a: regularized_sqrt(a, scale)
+    )
     ukf = UnscentedKalmanFilter(
-        dim_x=10, dim_z=9, dt=drive.meta.sample_time, points=points,
+        dim_x=10,
+        dim_z=9,
+        dt=drive.meta.sample_time,
+        points=points,
         fx=lambda x, dt, shares: model.process(x, dt, r_xy, shares),
-        hx=lambda x: model.observe(x, r_xy), x_mean_fn=model.mean_x, state_add=model.add_x,
-    )  # fmt: skip
+        hx=lambda x: model.observe(x, r_xy),
+        x_mean_fn=model.mean_x,
+        state_add=model.add_x,
+    )
     ukf.x = model.initial_state((0, 0, 0), meas[0, 0], r_xy)
     ukf.P = model.initial_covariance(TABLE1.q_diag(), TABLE1.r_diag())
     ukf.Q, ukf.R = np.diag(TABLE1.q_diag()), np.diag(TABLE1.r_diag())
@@ -143,12 +153,16 @@ def bench_ukf(repeat: int) -> dict:
         "ukf_steps_per_s": rates,
         "filterpy_steps_per_s": round(filterpy_rate),
         "ukf_tuning_call": {
-            "filters": 32 * reps, "samples": 60000, "threads": threads,
-            "wall_s": round(wall, 2), "steps_per_s": round(tuning.filter_steps / wall),
-            "peak_rss_mib": round(peak), "peak_rss_before_call_mib": round(before),
+            "filters": 32 * reps,
+            "samples": 60000,
+            "threads": threads,
+            "wall_s": round(wall, 2),
+            "steps_per_s": round(tuning.filter_steps / wall),
+            "peak_rss_mib": round(peak),
+            "peak_rss_before_call_mib": round(before),
             "diverged": int(tuning.diverged.sum()),
         },
-    }  # fmt: skip
+    }
 
 
 def bench_datasets(repeat: int) -> dict:

@@ -34,13 +34,18 @@ def code_version() -> str:
 
 
 def drive_key(maneuver: Maneuver, vehicle: Vehicle, sample_time: float = SAMPLE_TIME) -> str:
-    spec = {"model": vehicle.model_hash, "maneuver": maneuver.to_dict(),
-            "sample_time": sample_time, "code": code_version()}  # fmt: skip
+    spec = {
+        "model": vehicle.model_hash,
+        "maneuver": maneuver.to_dict(),
+        "sample_time": sample_time,
+        "code": code_version(),
+    }
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:20]
 
 
-def cached_simulate(maneuver: Maneuver, *, vehicle: Vehicle | None = None,
-                    directory: str | Path | None = None) -> tuple[Drive, bool]:  # fmt: skip
+def cached_simulate(
+    maneuver: Maneuver, *, vehicle: Vehicle | None = None, directory: str | Path | None = None
+) -> tuple[Drive, bool]:
     """The Drive of ``maneuver``, from the cache if there; returns (drive, was_cached)."""
     vehicle = vehicle or default_vehicle()
     folder = cache_dir(directory)

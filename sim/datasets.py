@@ -55,8 +55,13 @@ def load_dataset(
     else:
         maneuvers = [dse_maneuver(geometry, feasible_set_for(geometry.r_xy), dse)[0]]
     sources, cached = [], 0
-    for m in tqdm(maneuvers, desc=f"simulating {dataset.value}", unit="maneuver",
-                  disable=not progress, leave=False):  # fmt: skip
+    for m in tqdm(
+        maneuvers,
+        desc=f"simulating {dataset.value}",
+        unit="maneuver",
+        disable=not progress,
+        leave=False,
+    ):
         drive, hit = cached_simulate(m, vehicle=vehicle, directory=cache)
         sources.append(drive)
         cached += hit

@@ -54,8 +54,14 @@ class _Plan:
         probe = Hold(v, math.radians(beta_deg), 0.0, 0.0)
         return self._add(probe, abs(distance) / speed)
 
-    def arc(self, radius: float, yaw_deg: float, speed: float = SLOW, beta_deg: float = 0.0,
-            backwards: bool = False) -> "_Plan":  # fmt: skip
+    def arc(
+        self,
+        radius: float,
+        yaw_deg: float,
+        speed: float = SLOW,
+        beta_deg: float = 0.0,
+        backwards: bool = False,
+    ) -> "_Plan":
         """Turn by yaw (°) with the ICR at lateral distance |radius| m, left for radius > 0."""
         v = -speed if backwards else speed
         omega = v / radius
@@ -102,28 +108,54 @@ def _conventional(geometry):
     for side, s in _sides():
         for radius, yaw in ((5.0, 30.0), (6.0, 28.0)):
             name = f"parallel-{side}-r{radius:g}"
-            yield _Plan(name, geometry, f"conventional parallel parking to the {side}, "
-                        f"reversing on {radius:g} m arcs of {yaw:g}°") \
-                .move(9.0, speed=CRUISE) \
-                .arc(s * radius, -s * yaw, backwards=True) \
-                .arc(-s * radius, s * yaw, backwards=True) \
-                .move(0.8)  # fmt: skip
-    yield _Plan("parallel-right-long", geometry, "conventional parallel parking to the right "
-                "after a longer approach") \
-        .move(14.0, speed=CRUISE).arc(-5.0, 30.0, backwards=True) \
-        .arc(5.0, -30.0, backwards=True).move(0.8)  # fmt: skip
+            yield (
+                _Plan(
+                    name,
+                    geometry,
+                    f"conventional parallel parking to the {side}, "
+                    f"reversing on {radius:g} m arcs of {yaw:g}°",
+                )
+                .move(9.0, speed=CRUISE)
+                .arc(s * radius, -s * yaw, backwards=True)
+                .arc(-s * radius, s * yaw, backwards=True)
+                .move(0.8)
+            )
+    yield (
+        _Plan(
+            "parallel-right-long",
+            geometry,
+            "conventional parallel parking to the right after a longer approach",
+        )
+        .move(14.0, speed=CRUISE)
+        .arc(-5.0, 30.0, backwards=True)
+        .arc(5.0, -30.0, backwards=True)
+        .move(0.8)
+    )
 
 
 def _crab(geometry):
     """Drive alongside the space, then crab sideways into it."""
     for side, s in _sides():
         for lateral in (2.0, 2.6):
-            yield _Plan(f"crab-{side}-{lateral:g}m", geometry,
-                        f"sideways parallel parking {lateral:g} m to the {side}") \
-                .move(10.0, speed=CRUISE).move(lateral, beta_deg=s * 90.0)  # fmt: skip
-    yield _Plan("crab-right-reversed", geometry, "backs up alongside the space, then crabs "
-                "2.3 m to the right") \
-        .move(10.0, speed=CRUISE).move(-4.0).move(2.3, beta_deg=-90.0)  # fmt: skip
+            yield (
+                _Plan(
+                    f"crab-{side}-{lateral:g}m",
+                    geometry,
+                    f"sideways parallel parking {lateral:g} m to the {side}",
+                )
+                .move(10.0, speed=CRUISE)
+                .move(lateral, beta_deg=s * 90.0)
+            )
+    yield (
+        _Plan(
+            "crab-right-reversed",
+            geometry,
+            "backs up alongside the space, then crabs 2.3 m to the right",
+        )
+        .move(10.0, speed=CRUISE)
+        .move(-4.0)
+        .move(2.3, beta_deg=-90.0)
+    )
 
 
 def _diagonal(geometry):
@@ -131,9 +163,15 @@ def _diagonal(geometry):
     for side, s in _sides():
         for angle in (45.0, 60.0):
             distance = 2.3 / math.sin(math.radians(angle))
-            yield _Plan(f"diagonal-{side}-{angle:g}", geometry,
-                        f"diagonal crab parking at {angle:g}° to the {side}") \
-                .move(10.0, speed=CRUISE).move(distance, beta_deg=s * angle)  # fmt: skip
+            yield (
+                _Plan(
+                    f"diagonal-{side}-{angle:g}",
+                    geometry,
+                    f"diagonal crab parking at {angle:g}° to the {side}",
+                )
+                .move(10.0, speed=CRUISE)
+                .move(distance, beta_deg=s * angle)
+            )
 
 
 def _perpendicular(geometry):
@@ -141,32 +179,48 @@ def _perpendicular(geometry):
     for side, s in _sides():
         for forwards in (True, False):
             direction = "forwards" if forwards else "backwards"
-            yield _Plan(f"perpendicular-{side}-{direction}", geometry,
-                        f"perpendicular parking to the {side}, rotating on the spot and "
-                        f"driving in {direction}") \
-                .move(10.0, speed=CRUISE) \
-                .rotate(s * 90.0 if forwards else -s * 90.0) \
-                .move(5.0 if forwards else -5.0)  # fmt: skip
+            yield (
+                _Plan(
+                    f"perpendicular-{side}-{direction}",
+                    geometry,
+                    f"perpendicular parking to the {side}, rotating on the spot and "
+                    f"driving in {direction}",
+                )
+                .move(10.0, speed=CRUISE)
+                .rotate(s * 90.0 if forwards else -s * 90.0)
+                .move(5.0 if forwards else -5.0)
+            )
 
 
 def _opposite(geometry):
     """Cross the street diagonally to a space on the other side."""
     for side, s in _sides():
         for width in (5.0, 6.5):
-            yield _Plan(f"opposite-{side}-{width:g}m", geometry,
-                        f"parking across a {width:g} m street on the {side}") \
-                .move(6.0, speed=CRUISE) \
-                .move(width / math.sin(math.radians(65)), beta_deg=s * 65.0) \
-                .move(1.5, beta_deg=s * 90.0)  # fmt: skip
+            yield (
+                _Plan(
+                    f"opposite-{side}-{width:g}m",
+                    geometry,
+                    f"parking across a {width:g} m street on the {side}",
+                )
+                .move(6.0, speed=CRUISE)
+                .move(width / math.sin(math.radians(65)), beta_deg=s * 65.0)
+                .move(1.5, beta_deg=s * 90.0)
+            )
 
 
 def _leaving(geometry):
     """Start parked, crab out of the space, drive off."""
     for side, s in _sides():
         for away in (8.0, 12.0):
-            yield _Plan(f"leave-{side}-{away:g}m", geometry,
-                        f"leaving a space to the {side} sideways, then {away:g} m ahead") \
-                .move(2.3, beta_deg=s * 90.0).move(away, speed=CRUISE)  # fmt: skip
+            yield (
+                _Plan(
+                    f"leave-{side}-{away:g}m",
+                    geometry,
+                    f"leaving a space to the {side} sideways, then {away:g} m ahead",
+                )
+                .move(2.3, beta_deg=s * 90.0)
+                .move(away, speed=CRUISE)
+            )
 
 
 def _narrow_turn(geometry):
@@ -174,9 +228,16 @@ def _narrow_turn(geometry):
     for turn in (180.0, -180.0):
         for back in (8.0, 12.0):
             way = "left" if turn > 0 else "right"
-            yield _Plan(f"narrow-turn-{way}-{back:g}m", geometry,
-                        f"turning {way} on the spot in a narrow street, back {back:g} m") \
-                .move(8.0, speed=CRUISE).rotate(turn).move(back, speed=CRUISE)  # fmt: skip
+            yield (
+                _Plan(
+                    f"narrow-turn-{way}-{back:g}m",
+                    geometry,
+                    f"turning {way} on the spot in a narrow street, back {back:g} m",
+                )
+                .move(8.0, speed=CRUISE)
+                .rotate(turn)
+                .move(back, speed=CRUISE)
+            )
 
 
 def _garage(geometry):
@@ -184,15 +245,28 @@ def _garage(geometry):
     for side, s in _sides():
         for yaw in (45.0, 60.0):
             # crab at 40° while yawing about an ICR 3 m to the side (|y_ICR| = 3 cos 40° > r_y)
-            yield _Plan(f"garage-{side}-{yaw:g}", geometry,
-                        f"angled parking to the {side}: crab and yaw by {yaw:g}° together, "
-                        "then straight in") \
-                .move(8.0, speed=CRUISE) \
-                .arc(s * 3.0, s * yaw, beta_deg=s * 40.0) \
-                .move(4.0)  # fmt: skip
-    yield _Plan("garage-right-90", geometry, "into a garage on the right: crab, rotate on "
-                "the spot, reverse in") \
-        .move(8.0, speed=CRUISE).move(2.0, beta_deg=-90.0).rotate(90.0).move(-5.0)  # fmt: skip
+            yield (
+                _Plan(
+                    f"garage-{side}-{yaw:g}",
+                    geometry,
+                    f"angled parking to the {side}: crab and yaw by {yaw:g}° together, "
+                    "then straight in",
+                )
+                .move(8.0, speed=CRUISE)
+                .arc(s * 3.0, s * yaw, beta_deg=s * 40.0)
+                .move(4.0)
+            )
+    yield (
+        _Plan(
+            "garage-right-90",
+            geometry,
+            "into a garage on the right: crab, rotate on the spot, reverse in",
+        )
+        .move(8.0, speed=CRUISE)
+        .move(2.0, beta_deg=-90.0)
+        .rotate(90.0)
+        .move(-5.0)
+    )
 
 
 SCENARIOS = {

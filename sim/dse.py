@@ -107,10 +107,13 @@ def dse_maneuver(geometry: Geometry, feasible: FeasibleSet, params: DSEParams | 
         steps.append(Hold(*_twist(state), params.hold_s, ramp=params.transition_s))
         previous = current
     maneuver = Maneuver(
-        "DSE", tuple(steps), accel_max=2.0, yaw_accel_max=2.0,
+        "DSE",
+        tuple(steps),
+        accel_max=2.0,
+        yaw_accel_max=2.0,
         description=f"{len(states)} stationary states, {params.hold_s:g} s each, "
         f"{params.transition_s:g} s transitions",
-    )  # fmt: skip
+    )
     return maneuver, states
 
 
@@ -124,10 +127,15 @@ def split_segments(drive: Drive, segment_m: float) -> list[Drive]:
     each starting at its own true pose; consecutive segments share their boundary sample."""
     if not (math.isfinite(segment_m) and segment_m > 0):
         raise OdobenchError(f"segment_m must be a finite number > 0, got {segment_m}")
+    # each cut at the first sample a full segment length past the previous cut, so every
+    # full segment reaches segment_m (by less than one sample's travel more)
     bounds = [0]
-    for k in range(1, int(drive.distance // segment_m) + 1):
-        bounds.append(int(np.searchsorted(drive.dist, k * segment_m)))
-    if drive.distance - drive.dist[bounds[-1]] > 1e-6 or len(bounds) == 1:
+    while True:
+        nxt = int(np.searchsorted(drive.dist, drive.dist[bounds[-1]] + segment_m))
+        if nxt >= len(drive.t):
+            break
+        bounds.append(nxt)
+    if bounds[-1] < len(drive.t) - 1:
         bounds.append(len(drive.t) - 1)
     return [
         drive.segment(i0, i1, f"{drive.name}-{k + 1:02d}")

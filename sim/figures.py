@@ -30,20 +30,23 @@ def _vehicle_outline(ax, x, y, yaw, length=4.5, width=1.8, **style):
     ax.plot(pts[:, 0], pts[:, 1], **style)
 
 
-def state_coverage_figure(dsa: Sequence[Drive], dse: Sequence[Drive], feasible: FeasibleSet,
-                          path: Path) -> Path:  # fmt: skip
+def state_coverage_figure(
+    dsa: Sequence[Drive], dse: Sequence[Drive], feasible: FeasibleSet, path: Path
+) -> Path:
     """Fig. 17: (v, β, ω) of both datasets over the feasible boundary surfaces."""
     plt = _pyplot()
     fig = plt.figure(figsize=(8, 6.5))
     ax = fig.add_subplot(projection="3d")
     vv, bb, ww = feasible.boundary(31, 25)
     for k in range(2):
-        ax.plot_surface(vv[k] * 3.6, np.degrees(bb[k]), ww[k], color="grey", alpha=0.15,
-                        linewidth=0)  # fmt: skip
+        ax.plot_surface(
+            vv[k] * 3.6, np.degrees(bb[k]), ww[k], color="grey", alpha=0.15, linewidth=0
+        )
     for drives, colour, label in ((dsa, "tab:pink", "DSA"), (dse, "tab:green", "DSE")):
         s = state_samples(drives)[::20]
-        ax.scatter(s[:, 0] * 3.6, np.degrees(s[:, 2]), s[:, 1], s=2, c=colour, label=label,
-                   alpha=0.6)  # fmt: skip
+        ax.scatter(
+            s[:, 0] * 3.6, np.degrees(s[:, 2]), s[:, 1], s=2, c=colour, label=label, alpha=0.6
+        )
     ax.set_xlabel("v (km/h)")
     ax.set_ylabel("β (°)")
     ax.set_zlabel("ω (rad/s)")
@@ -67,8 +70,9 @@ def dse_path_figure(dse_source: Drive, segments: Sequence[Drive], path: Path) ->
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"DSE: {dse_source.distance:.0f} m, {dse_source.duration:.0f} s, "
-                 f"{len(segments)} segments")  # fmt: skip
+    ax.set_title(
+        f"DSE: {dse_source.distance:.0f} m, {dse_source.duration:.0f} s, {len(segments)} segments"
+    )
     ax.legend(fontsize=7, ncol=2)
     ax2.plot(dse_source.t, dse_source.v * 3.6, label="v (km/h)")
     ax2.plot(dse_source.t, np.degrees(dse_source.beta) / 10, label="β (10°)")

@@ -90,8 +90,8 @@ def test_dse_states_are_feasible_and_totals_near_table_5(datasets, vehicle, feas
 
 def test_dse_segments(datasets):
     segs = datasets["DSE"].cases
-    assert all(s.distance <= 25.0 + 0.05 for s in segs)
-    assert all(s.distance >= 24.9 for s in segs[:-1])
+    assert all(25.0 <= s.distance <= 25.05 for s in segs[:-1])  # 25 m, plus under a sample
+    assert 0 < segs[-1].distance <= 25.05
     source = datasets["DSE"].sources[0]
     for a, b in itertools.pairwise(segs):  # each starts where the last ended
         assert (a.x[-1], a.y[-1], a.yaw[-1]) == (b.x[0], b.y[0], b.yaw[0])

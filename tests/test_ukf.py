@@ -26,20 +26,34 @@ def circle_meas(drives):
 
 def run(meas, q, r, r_xy, **kw):
     n = len(q)
-    return run_filters(meas, rows=kw.pop("rows", np.zeros(n, int)), q_diag=q, r_diag=r,
-                       start_poses=np.zeros((len(meas), 3)), r_xy=r_xy, dt=DT, **kw)  # fmt: skip
+    return run_filters(
+        meas,
+        rows=kw.pop("rows", np.zeros(n, int)),
+        q_diag=q,
+        r_diag=r,
+        start_poses=np.zeros((len(meas), 3)),
+        r_xy=r_xy,
+        dt=DT,
+        **kw,
+    )
 
 
 def filterpy_run(meas, q, r, r_xy):
     """filterpy 2.0's UKF with the same model functions, sigma points and square root."""
     _, _, scale = weights(10)
-    points = MerweScaledSigmaPoints(10, alpha=ALPHA, beta=BETA, kappa=KAPPA,
-                                    sqrt_method=lambda a: regularized_sqrt(a, scale))  # fmt: skip
+    points = MerweScaledSigmaPoints(
+        10, alpha=ALPHA, beta=BETA, kappa=KAPPA, sqrt_method=lambda a: regularized_sqrt(a, scale)
+    )
     ukf = UnscentedKalmanFilter(
-        dim_x=10, dim_z=9, dt=DT, points=points,
+        dim_x=10,
+        dim_z=9,
+        dt=DT,
+        points=points,
         fx=lambda x, dt, shares: model.process(x, dt, r_xy, shares),
-        hx=lambda x: model.observe(x, r_xy), x_mean_fn=model.mean_x, state_add=model.add_x,
-    )  # fmt: skip
+        hx=lambda x: model.observe(x, r_xy),
+        x_mean_fn=model.mean_x,
+        state_add=model.add_x,
+    )
     ukf.x = model.initial_state((0, 0, 0), meas[0], r_xy)
     ukf.P = model.initial_covariance(q, r)
     ukf.Q, ukf.R = np.diag(q), np.diag(r)
@@ -117,9 +131,15 @@ def test_absurd_noise_and_nan_are_flagged_and_leave_the_others_untouched(circle_
 def test_table1_filter_on_ideal_signals_ends_within_one_percent(drives, vehicle, name):
     _, d = drives[name]
     ideal = np.concatenate([d.wheel_speed, d.yaw_rate[:, None], d.steer], axis=1)[None]
-    res = run_filters(ideal, rows=np.zeros(1, int), q_diag=TABLE1.q_diag()[None],
-                      r_diag=TABLE1.r_diag()[None], start_poses=[[d.x[0], d.y[0], d.yaw[0]]],
-                      r_xy=vehicle.geometry.r_xy, dt=DT)  # fmt: skip
+    res = run_filters(
+        ideal,
+        rows=np.zeros(1, int),
+        q_diag=TABLE1.q_diag()[None],
+        r_diag=TABLE1.r_diag()[None],
+        start_poses=[[d.x[0], d.y[0], d.yaw[0]]],
+        r_xy=vehicle.geometry.r_xy,
+        dt=DT,
+    )
     end = res.poses[0, -1]
     assert np.hypot(end[0] - d.x[-1], end[1] - d.y[-1]) < 0.01 * d.distance
 
@@ -131,8 +151,9 @@ def test_distance_grid_recording_and_padding(circle_meas, vehicle):
     q, r = TABLE1.q_diag()[None].repeat(2, 0), TABLE1.r_diag()[None].repeat(2, 0)
     grid = np.array([[0, 100, 500, 1999], [0, 100, 500, 1999]])
     full = run(meas[:2], q, r, r_xy, rows=np.array([0, 1]))
-    part = run(meas[:2], q, r, r_xy, rows=np.array([0, 1]), record_at=grid,
-               lengths=np.array([2000, 600]))  # fmt: skip
+    part = run(
+        meas[:2], q, r, r_xy, rows=np.array([0, 1]), record_at=grid, lengths=np.array([2000, 600])
+    )
     np.testing.assert_array_equal(part.poses[0], full.poses[0, grid[0]])
     np.testing.assert_array_equal(part.poses[1, :3], full.poses[1, grid[1, :3]])
     assert np.all(np.isnan(part.poses[1, 3]))
@@ -153,9 +174,15 @@ def test_distance_grid_recording_and_padding(circle_meas, vehicle):
     ],
 )
 def test_bad_input_is_refused(vehicle, change, match):
-    kw = dict(measurements=np.ones((1, 10, 9)), rows=np.zeros(1, int), q_diag=np.ones((1, 10)),
-              r_diag=np.ones((1, 9)), start_poses=np.zeros((1, 3)), r_xy=vehicle.geometry.r_xy,
-              dt=DT)  # fmt: skip
+    kw = dict(
+        measurements=np.ones((1, 10, 9)),
+        rows=np.zeros(1, int),
+        q_diag=np.ones((1, 10)),
+        r_diag=np.ones((1, 9)),
+        start_poses=np.zeros((1, 3)),
+        r_xy=vehicle.geometry.r_xy,
+        dt=DT,
+    )
     kw.update(change)
     with pytest.raises(OdobenchError, match=match):
         run_filters(**kw)

@@ -1,0 +1,59 @@
+"""Shared pieces of the command lines (tune, validate, compare_datasets)."""
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from optimize.tuning import TuneSettings
+from sim.errors import OdobenchError
+
+BUNDLE_CASES = {"DSA": ("crab-right-2m", "opposite-right-5m")}  # the paper's Fig. 16 examples
+
+
+def reps_arg(text: str) -> int | str:
+    if text == "auto":
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer or 'auto', got {text!r}") from None
+
+
+def add_tuning_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--particles", type=int, default=TuneSettings.particles, help="swarm size")
+    p.add_argument("--iters", type=int, default=TuneSettings.iterations, help="PSO iterations")
+    p.add_argument(
+        "--reps",
+        type=reps_arg,
+        default=TuneSettings.reps,
+        help="noise repetitions per test case, or 'auto'",
+    )
+    p.add_argument("--seed", type=int, default=TuneSettings.seed, help="experiment seed")
+
+
+def settings_from_args(args) -> TuneSettings:
+    return TuneSettings(
+        particles=args.particles, iterations=args.iters, reps=args.reps, seed=args.seed
+    )
+
+
+def output_dir(path: Path) -> Path:
+    if path.exists() and not path.is_dir():
+        raise OdobenchError(f"--out: '{path}' exists and is not a directory")
+    return path
+
+
+def bundle_cases(dataset: str, names: list[str]) -> list[int]:
+    """Indices of the two test cases whose trajectory bundles are drawn."""
+    wanted = [names.index(n) for n in BUNDLE_CASES.get(dataset, ()) if n in names]
+    return wanted or list(range(min(2, len(names))))
+
+
+def run(main: Callable[[], int]) -> None:
+    """Run a command's main; project errors become one line on stderr and exit status 2."""
+    try:
+        sys.exit(main())
+    except OdobenchError as e:
+        print(f"error: {e}", file=sys.stderr)
+        sys.exit(2)

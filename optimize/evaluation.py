@@ -1,0 +1,156 @@
+"""Score noise parameters on a dataset: many filter configurations × test cases × repetitions
+in one batched UKF call, reduced to the criteria of ``optimize.metrics`` on the fly.
+
+All configurations are scored on the same noise realizations (common random numbers): the
+measurements are drawn once per (test case, repetition) and shared through the filter's row
+index. A filter that diverges scores ``PENALTY_M`` of position error (and ``PENALTY_DEG`` of
+orientation error) from its divergence on — finite, so a swarm can rank it.
+"""
+
+import zlib
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from estimator.noise import noise_diagonals
+from estimator.ukf import run_filters
+from optimize.metrics import Criteria, criteria, distance_grid, grid_samples
+from sim.errors import OdobenchError
+from sim.record import Drive
+from sim.sensors.config import SensorConfig
+from sim.sensors.corrupt import corrupt
+
+PENALTY_M = 100.0
+PENALTY_DEG = 180.0
+PURPOSES = ("tune", "validate")
+
+
+def noise_seed(seed: int, purpose: str) -> int:
+    """The experiment seed of one purpose: tuning and validation never share noise."""
+    if purpose not in PURPOSES:
+        raise OdobenchError(f"noise purpose must be one of {PURPOSES}, got {purpose!r}")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise OdobenchError(f"seed must be an integer >= 0, got {seed!r}")
+    ss = np.random.SeedSequence(int(seed), spawn_key=(zlib.crc32(purpose.encode()),))
+    return int(ss.generate_state(1, np.uint32)[0])
+
+
+def pose_errors(poses: np.ndarray, truth: np.ndarray):
+    """Position error (m) and orientation error (°) of poses (..., 3) against truth (..., 3);
+    NaN poses (after a divergence) score the finite penalties."""
+    dx = poses[..., :2] - truth[..., :2]
+    pos = np.hypot(dx[..., 0], dx[..., 1])
+    yaw = np.degrees(np.abs(poses[..., 2] - truth[..., 2]))
+    lost = np.isnan(pos) | np.isnan(yaw)
+    return np.where(lost, PENALTY_M, pos), np.where(lost, PENALTY_DEG, yaw)
+
+
+@dataclass
+class Evaluation:
+    """The outcome of one scoring call: criteria per configuration and the raw pieces the
+    plots need (poses on the grid (P, K, G+1, 3), the last column the case's end)."""
+
+    criteria: Criteria
+    pos_err: np.ndarray
+    yaw_err_deg: np.ndarray
+    reached: np.ndarray
+    poses: np.ndarray
+    filter_steps: int
+
+
+class Evaluator:
+    """Test cases × repetitions of noisy measurements, ready to score configurations.
+
+    cases: Drives (DSA maneuvers or DSE segments); reps: repetitions per case; seed and
+    purpose pick the noise (``noise_seed``); grid_step: m.
+    """
+
+    def __init__(
+        self,
+        cases: Sequence[Drive],
+        config: SensorConfig,
+        *,
+        reps: int,
+        seed: int,
+        purpose: str,
+        r_xy: np.ndarray,
+        grid_step: float = 0.25,
+    ):
+        if not cases:
+            raise OdobenchError("evaluation: no test cases")
+        if not isinstance(reps, (int, np.integer)) or reps < 1:
+            raise OdobenchError(f"reps must be an integer >= 1, got {reps!r}")
+        self.cases, self.config, self.reps = list(cases), config, int(reps)
+        self.seed, self.purpose, self.r_xy = seed, purpose, np.asarray(r_xy)
+        self.dt = self.cases[0].meta.sample_time
+        self.grid = distance_grid(max(d.distance for d in self.cases), grid_step)
+        n_series = len(self.cases) * self.reps
+        t_max = max(len(d.t) for d in self.cases)
+        self.measurements = np.zeros((n_series, t_max, 9))
+        self.lengths = np.empty(n_series, np.int64)
+        self.record_at = np.empty((n_series, len(self.grid) + 1), np.int64)
+        self.reached = np.empty((n_series, len(self.grid)), bool)
+        self.start = np.empty((n_series, 3))
+        truth = np.empty((len(self.cases), len(self.grid) + 1, 3))
+        experiment = noise_seed(seed, purpose)
+        for c, drive in enumerate(self.cases):
+            rows = slice(c * self.reps, (c + 1) * self.reps)
+            self.measurements[rows, : len(drive.t)] = corrupt(
+                drive, config, seed=experiment, reps=self.reps
+            )
+            idx, reached = grid_samples(drive.dist, self.grid)
+            self.record_at[rows] = np.append(idx, len(drive.t) - 1)
+            self.reached[rows] = reached
+            self.lengths[rows] = len(drive.t)
+            self.start[rows] = (drive.x[0], drive.y[0], drive.yaw[0])
+            at = np.append(idx, len(drive.t) - 1)
+            truth[c] = np.stack([drive.x[at], drive.y[at], drive.yaw[at]], axis=1)
+        self.truth = np.repeat(truth, self.reps, axis=0)  # (K, G+1, 3)
+
+    @property
+    def samples_per_configuration(self) -> int:
+        """Filter-steps one configuration costs (every case × repetition)."""
+        return int((self.lengths - 1).sum())
+
+    def evaluate(self, q_diag: np.ndarray, r_diag: np.ndarray) -> Evaluation:
+        """Score P configurations given by Q, R diagonals (P, 10), (P, 9)."""
+        n_conf, n_series = len(q_diag), len(self.lengths)
+        # filters ordered by series length, then configuration: the lanes of a compute chunk
+        # end at about the same step, so few of them idle
+        by_length = np.argsort(self.lengths, kind="stable")
+        rows = np.repeat(by_length, n_conf)
+        conf = np.tile(np.arange(n_conf), n_series)
+        result = run_filters(
+            self.measurements,
+            rows=rows,
+            q_diag=q_diag[conf],
+            r_diag=r_diag[conf],
+            start_poses=self.start,
+            r_xy=self.r_xy,
+            dt=self.dt,
+            lengths=self.lengths,
+            record_at=self.record_at,
+        )
+        poses = np.empty((n_conf, n_series, result.poses.shape[1], 3))
+        poses[:, by_length] = result.poses.reshape(n_series, n_conf, -1, 3).transpose(1, 0, 2, 3)
+        pos, yaw = pose_errors(poses, self.truth)
+        diverged = np.empty((n_conf, n_series), bool)
+        diverged[:, by_length] = result.diverged.reshape(n_series, n_conf).T
+        crit = criteria(
+            pos[..., :-1],
+            yaw[..., :-1],
+            self.reached,
+            pos[..., -1],
+            yaw[..., -1],
+            diverged,
+            self.grid,
+        )
+        return Evaluation(
+            crit, pos[..., :-1], yaw[..., :-1], self.reached, poses, result.filter_steps
+        )
+
+    def evaluate_sigmas(self, sigmas: np.ndarray) -> Evaluation:
+        """Score P configurations of the 7 tuned σ's (P, 7)."""
+        q, r = noise_diagonals(np.atleast_2d(sigmas))
+        return self.evaluate(q, r)

@@ -1,0 +1,98 @@
+"""The paper's criterion (section III.B.2, eq. 4, Fig. 5): errors against travelled distance,
+their 95th-quantile line over all test cases × repetitions, and its area.
+
+For a test case and repetition, the position error ‖p̂ − p‖ (m) and the orientation error
+|θ̂ − θ| (°) are read on a common distance grid L_0 = 0, L_1, …, L_max (the pose at the first
+sample whose travelled distance reaches L_g). At each L the q-th percentile over the cases and
+repetitions that reach L gives the quantile line; its trapezoid area over [0, L_max] is S_P95;
+e_r,p = S_P95 / L_max² (m/m), and likewise e_r,θ (°/m). End errors are taken at each case's
+last sample.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.errors import OdobenchError
+
+GRID_STEP_M = 0.25
+QUANTILE = 95.0
+
+
+def distance_grid(l_max: float, step: float = GRID_STEP_M) -> np.ndarray:
+    """Grid (G,) from 0 to l_max (m) inclusive, every ``step`` m."""
+    if not (np.isfinite(l_max) and l_max > 0 and step > 0):
+        raise OdobenchError(f"distance grid: need l_max > 0 and step > 0, got {l_max}, {step}")
+    n = int(np.ceil(l_max / step - 1e-9))
+    return np.minimum(np.arange(n + 1) * step, l_max)
+
+
+def grid_samples(dist: np.ndarray, grid: np.ndarray):
+    """For one case's travelled distance dist (T,) m: (indices (G,), reached (G,)).
+
+    indices[g] is the first sample with dist ≥ grid[g]; grid points beyond the case's length
+    take its last sample and reached = False (so indices stay ascending)."""
+    reached = grid <= dist[-1] + 1e-9
+    idx = np.minimum(np.searchsorted(dist, grid - 1e-9), len(dist) - 1)
+    return np.where(reached, idx, len(dist) - 1), reached
+
+
+def quantile_line(errors: np.ndarray, reached: np.ndarray, q: float = QUANTILE) -> np.ndarray:
+    """errors (..., K, G) over K case-repetitions; reached (K, G) -> the q-th percentile (..., G)
+    over those that reach each grid point."""
+    if not np.all(reached.any(axis=0)):
+        raise OdobenchError("quantile line: a grid point that no test case reaches")
+    masked = np.where(reached, errors, np.nan)
+    return np.nanpercentile(masked, q, axis=-2, method="linear")
+
+
+def relative_criterion(line: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Area of a quantile line (..., G) over the grid, divided by L_max² (eq. 4)."""
+    return np.trapezoid(line, grid, axis=-1) / grid[-1] ** 2
+
+
+@dataclass(frozen=True)
+class Criteria:
+    """Per filter configuration (shape (P,) each): e_rp (m/m), e_rtheta_deg_per_m (°/m), end
+    position error mean / 95th percentile (m), end orientation error mean / p95 (°), the share
+    of diverged filters; position and orientation quantile lines (P, G)."""
+
+    e_rp: np.ndarray
+    e_rtheta_deg_per_m: np.ndarray
+    end_pos_mean_m: np.ndarray
+    end_pos_p95_m: np.ndarray
+    end_yaw_mean_deg: np.ndarray
+    end_yaw_p95_deg: np.ndarray
+    diverged_share: np.ndarray
+    pos_line: np.ndarray
+    yaw_line: np.ndarray
+
+    def row(self, k: int = 0) -> dict:
+        """The scalar criteria of configuration k as a plain dict."""
+        keys = (
+            "e_rp",
+            "e_rtheta_deg_per_m",
+            "end_pos_mean_m",
+            "end_pos_p95_m",
+            "end_yaw_mean_deg",
+            "end_yaw_p95_deg",
+            "diverged_share",
+        )
+        return {key: float(getattr(self, key)[k]) for key in keys}
+
+
+def criteria(pos_err, yaw_err_deg, reached, end_pos, end_yaw_deg, diverged, grid) -> Criteria:
+    """From errors (P, K, G) on the grid, end errors (P, K) and divergence (P, K)."""
+    pos_line = quantile_line(pos_err, reached)
+    yaw_line = quantile_line(yaw_err_deg, reached)
+    return Criteria(
+        e_rp=relative_criterion(pos_line, grid),
+        e_rtheta_deg_per_m=relative_criterion(yaw_line, grid),
+        end_pos_mean_m=end_pos.mean(axis=1),
+        end_pos_p95_m=np.percentile(end_pos, QUANTILE, axis=1),
+        end_yaw_mean_deg=end_yaw_deg.mean(axis=1),
+        end_yaw_p95_deg=np.percentile(end_yaw_deg, QUANTILE, axis=1),
+        diverged_share=diverged.mean(axis=1),
+        pos_line=pos_line,
+        yaw_line=yaw_line,
+    )

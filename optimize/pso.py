@@ -1,0 +1,136 @@
+"""Particle swarm optimization in log10 space behind a small interface.
+
+``Optimizer`` is what tuning needs: minimize a vectorized cost over a box. ``PSO`` implements
+it with pyswarms' GlobalBestPSO. pyswarms draws from numpy's global RNG and, when an optimizer
+is imported or made, configures logging to write ``report.log`` into the working directory;
+here the global RNG is seeded and restored around every call and that logging set-up is
+skipped, so runs are reproducible and leave no files behind.
+"""
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+from unittest import mock
+
+import numpy as np
+
+from sim.errors import OdobenchError
+
+Cost = Callable[[np.ndarray], np.ndarray]  # (n, d) -> (n,)
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Box bounds (d,) each; lower < upper everywhere."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def __post_init__(self):
+        lo, hi = np.asarray(self.lower, float), np.asarray(self.upper, float)
+        if lo.shape != hi.shape or lo.ndim != 1 or lo.size == 0:
+            raise OdobenchError(f"bounds: lower {lo.shape} and upper {hi.shape} must be equal 1-D")
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise OdobenchError("bounds: must be finite")
+        if np.any(lo >= hi):
+            k = int(np.argmax(lo >= hi))
+            raise OdobenchError(f"bounds: lower {lo[k]} >= upper {hi[k]} in dimension {k}")
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+
+    def contains(self, x: np.ndarray) -> bool:
+        return bool(np.all((x >= self.lower) & (x <= self.upper)))
+
+
+@dataclass(frozen=True)
+class OptimizeResult:
+    """best_x (d,), best_cost; history: best cost after each iteration (I,); evaluations."""
+
+    best_x: np.ndarray
+    best_cost: float
+    history: list[float]
+    evaluations: int
+    trace: list[dict] = field(default_factory=list)
+
+
+class Optimizer(Protocol):
+    def minimize(
+        self,
+        cost: Cost,
+        bounds: Bounds,
+        *,
+        iterations: int,
+        seed: int,
+        callback: Callable[[int, float], None] | None = None,
+    ) -> OptimizeResult: ...
+
+
+@dataclass(frozen=True)
+class PSO:
+    """Global-best PSO: ``particles`` per swarm; w inertia, c1 cognitive, c2 social."""
+
+    particles: int = 16
+    w: float = 0.7
+    c1: float = 1.5
+    c2: float = 1.5
+
+    def __post_init__(self):
+        if (
+            not isinstance(self.particles, int)
+            or isinstance(self.particles, bool)
+            or self.particles < 1
+        ):
+            raise OdobenchError(f"PSO: particles must be an integer >= 1, got {self.particles!r}")
+        for name in ("w", "c1", "c2"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise OdobenchError(f"PSO: {name} must be a finite number >= 0, got {value!r}")
+
+    def minimize(
+        self,
+        cost: Cost,
+        bounds: Bounds,
+        *,
+        iterations: int,
+        seed: int,
+        callback: Callable[[int, float], None] | None = None,
+        init_pos: np.ndarray | None = None,
+    ) -> OptimizeResult:
+        """Run ``iterations`` swarm updates; ``init_pos`` (particles, d) may seed the swarm."""
+        if not isinstance(iterations, int) or iterations < 1:
+            raise OdobenchError(f"PSO: iterations must be an integer >= 1, got {iterations!r}")
+        history: list[float] = []
+        evaluations = 0
+
+        def objective(x: np.ndarray) -> np.ndarray:
+            nonlocal evaluations
+            c = np.asarray(cost(x), dtype=float)
+            if c.shape != (len(x),) or not np.all(np.isfinite(c)):
+                raise OdobenchError(f"PSO: the cost must be finite with shape ({len(x)},)")
+            evaluations += len(x)
+            history.append(float(min(c.min(), history[-1] if history else np.inf)))
+            if callback is not None:
+                callback(len(history), history[-1])
+            return c
+
+        # pyswarms draws from numpy's global RNG: seed it here and restore it afterwards
+        state = np.random.get_state()  # noqa: NPY002
+        np.random.seed(seed)  # noqa: NPY002
+        try:
+            # pyswarms' Reporter (made on import and per optimizer) calls dictConfig with a
+            # file handler for ./report.log; skip that, and leave logging as the user set it
+            with mock.patch("logging.config.dictConfig"):
+                from pyswarms.single.global_best import GlobalBestPSO
+
+                opt = GlobalBestPSO(
+                    n_particles=self.particles,
+                    dimensions=len(bounds.lower),
+                    options={"w": self.w, "c1": self.c1, "c2": self.c2},
+                    bounds=(bounds.lower, bounds.upper),
+                    init_pos=init_pos,
+                )
+            best_cost, best_x = opt.optimize(objective, iters=iterations, verbose=False)
+        finally:
+            np.random.set_state(state)  # noqa: NPY002
+        return OptimizeResult(np.asarray(best_x, float), float(best_cost), history, evaluations)

@@ -1,0 +1,223 @@
+"""Tuning and validation: PSO over the 7 log10 σ's against e_r,p on a dataset (paper VI).
+
+Bounds: log10 σ ∈ [−5, 0] for all seven (σ from 10⁻⁵ to 1 in their SI units), which holds
+Table 1 (10^−2.4 … 10^−0.7) and what tuning finds for every sensor class. The swarm's first
+particle starts at Table 1, the others uniformly in the box, so the result is never worse
+than Table 1 on the tuning noise. Tuning noise and validation noise come from different seed
+streams (``evaluation.noise_seed``).
+
+Repetitions: the paper repeats until the error band stops growing. ``choose_reps`` doubles n
+from 4 until the 95th-quantile position line of Table 1 moves by less than 5 % of its peak
+(repetition k is the same draw whatever n, so n and 2n are nested).
+"""
+
+import json
+import os
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from estimator.noise import TABLE1, TUNED, noise_diagonals
+from optimize.evaluation import Evaluation, Evaluator, noise_seed
+from optimize.pso import PSO, Bounds
+from sim.errors import OdobenchError
+from sim.record import Drive
+from sim.sensors.config import SensorConfig
+
+DEFAULT_BOUNDS = Bounds(np.full(len(TUNED), -5.0), np.full(len(TUNED), 0.0))
+REPS_START, REPS_MAX, REPS_TOL = 4, 64, 0.05
+
+
+@dataclass(frozen=True)
+class TuneSettings:
+    particles: int = 16
+    iterations: int = 20
+    reps: int | str = 8  # or "auto"
+    seed: int = 0
+    bounds: Bounds = DEFAULT_BOUNDS
+    w: float = 0.7
+    c1: float = 1.5
+    c2: float = 1.5
+
+    def __post_init__(self):
+        if self.reps != "auto" and (not isinstance(self.reps, int) or self.reps < 1):
+            raise OdobenchError(f"reps must be an integer >= 1 or 'auto', got {self.reps!r}")
+        if not isinstance(self.iterations, int) or self.iterations < 1:
+            raise OdobenchError(f"iterations must be an integer >= 1, got {self.iterations!r}")
+        PSO(self.particles, self.w, self.c1, self.c2)  # validates the swarm options
+        noise_seed(self.seed, "tune")  # validates the seed
+        if len(self.bounds.lower) != len(TUNED):
+            raise OdobenchError(
+                f"bounds: need {len(TUNED)} dimensions, got {len(self.bounds.lower)}"
+            )
+
+
+def versions() -> dict:
+    def version(p):
+        try:
+            return metadata.version(p)
+        except metadata.PackageNotFoundError:
+            return "unknown"
+
+    return {p: version(p) for p in ("odobench", "mujoco", "numpy", "numba", "pyswarms")}
+
+
+def choose_reps(
+    cases: Sequence[Drive], config: SensorConfig, *, seed: int, r_xy
+) -> tuple[int, list]:
+    """The smallest doubling n whose quantile line stays within 5 % when n doubles."""
+    trace, n = [], REPS_START
+    line = (
+        Evaluator(cases, config, reps=n, seed=seed, purpose="tune", r_xy=r_xy)
+        .evaluate_sigmas(TABLE1.tuned())
+        .criteria.pos_line[0]
+    )
+    while n < REPS_MAX:
+        wider = (
+            Evaluator(cases, config, reps=2 * n, seed=seed, purpose="tune", r_xy=r_xy)
+            .evaluate_sigmas(TABLE1.tuned())
+            .criteria.pos_line[0]
+        )
+        change = float(np.abs(wider - line).max() / max(wider.max(), 1e-12))
+        trace.append({"reps": n, "next": 2 * n, "line_change": round(change, 4)})
+        if change < REPS_TOL:
+            return n, trace
+        n, line = 2 * n, wider
+    return n, trace
+
+
+def sigmas_dict(sigmas: np.ndarray) -> dict:
+    return {name: float(value) for name, value in zip(TUNED, sigmas, strict=True)}
+
+
+@dataclass
+class TuneOutcome:
+    """result: the JSON-able record; before, after: Table 1 and tuned on the tuning noise."""
+
+    result: dict
+    before: Evaluation
+    after: Evaluation
+    evaluator: Evaluator
+
+
+def tune(
+    cases: Sequence[Drive],
+    config: SensorConfig,
+    settings: TuneSettings,
+    *,
+    r_xy,
+    dataset: str,
+    progress: bool = False,
+) -> TuneOutcome:
+    """PSO over log10 σ's; returns the result record and before/after evaluations."""
+    start = time.perf_counter()
+    reps, reps_trace = settings.reps, []
+    if reps == "auto":
+        reps, reps_trace = choose_reps(cases, config, seed=settings.seed, r_xy=r_xy)
+    evaluator = Evaluator(cases, config, reps=reps, seed=settings.seed, purpose="tune", r_xy=r_xy)
+    steps = 0
+
+    def cost(x: np.ndarray) -> np.ndarray:
+        nonlocal steps
+        ev = evaluator.evaluate_sigmas(10.0**x)
+        steps += ev.filter_steps
+        return ev.criteria.e_rp
+
+    rng = np.random.default_rng(np.random.SeedSequence(noise_seed(settings.seed, "tune")))
+    lo, hi = settings.bounds.lower, settings.bounds.upper
+    init = rng.uniform(lo, hi, (settings.particles, len(TUNED)))
+    table1 = np.log10(TABLE1.tuned())
+    if settings.bounds.contains(table1):
+        init[0] = table1
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=settings.iterations, desc=f"tuning on {dataset}", unit="iter")
+
+    def report(iteration: int, best: float) -> None:
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(e_rp=f"{best:.4f}")
+
+    pso = PSO(settings.particles, settings.w, settings.c1, settings.c2)
+    try:
+        found = pso.minimize(
+            cost,
+            settings.bounds,
+            iterations=settings.iterations,
+            seed=settings.seed,
+            callback=report,
+            init_pos=init,
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    tuned_sigmas = 10.0**found.best_x
+    before = evaluator.evaluate_sigmas(TABLE1.tuned())
+    after = evaluator.evaluate_sigmas(tuned_sigmas)
+    q, r = noise_diagonals(tuned_sigmas[None])
+    result = {
+        "sensors": config.name,
+        "dataset": dataset,
+        "sigmas": sigmas_dict(tuned_sigmas),
+        "log10_sigmas": found.best_x.tolist(),
+        "q_diag": q[0].tolist(),
+        "r_diag": r[0].tolist(),
+        "cost_history": found.history,
+        "criterion_before": before.criteria.row(),
+        "criterion_after": after.criteria.row(),
+        "wall_s": round(time.perf_counter() - start, 2),
+        "filter_steps": steps,
+        "evaluations": found.evaluations,
+        "particles": settings.particles,
+        "iterations": settings.iterations,
+        "reps": reps,
+        "reps_trace": reps_trace,
+        "seed": settings.seed,
+        "noise_seed": noise_seed(settings.seed, "tune"),
+        "bounds_log10": [lo.tolist(), hi.tolist()],
+        "pso_options": {"w": settings.w, "c1": settings.c1, "c2": settings.c2},
+        "test_cases": len(cases),
+        "versions": versions(),
+    }
+    return TuneOutcome(result, before, after, evaluator)
+
+
+def write_json_atomic(path: Path, payload: dict) -> Path:
+    """Write JSON so that an interrupted run leaves the old file or none, never half a file."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(payload, indent=2))
+    os.replace(tmp, path)
+    return path
+
+
+def load_sigmas(spec: str) -> tuple[np.ndarray, str]:
+    """``table1`` or a tune result.json -> (7 σ's, label)."""
+    if spec.lower() == "table1":
+        return TABLE1.tuned(), "table1"
+    path = Path(spec)
+    if not path.is_file():
+        raise OdobenchError(f"--sigmas: '{spec}' is neither 'table1' nor a file")
+    try:
+        record = json.loads(path.read_text())
+        sigmas = np.array([float(record["sigmas"][name]) for name in TUNED])
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
+        raise OdobenchError(f"--sigmas: '{spec}' is not a tune result.json ({e})") from None
+    if not np.all(np.isfinite(sigmas)) or np.any(sigmas <= 0):
+        raise OdobenchError(f"--sigmas: '{spec}' holds σ's that are not finite and > 0")
+    return sigmas, str(path)
+
+
+def validate(
+    cases: Sequence[Drive], config: SensorConfig, sigmas: np.ndarray, *, reps: int, seed: int, r_xy
+) -> Evaluation:
+    """Score σ's on held-out noise (the validation seed stream)."""
+    return Evaluator(
+        cases, config, reps=reps, seed=seed, purpose="validate", r_xy=r_xy
+    ).evaluate_sigmas(sigmas)

@@ -1,0 +1,52 @@
+#!/usr/bin/env python3
+"""Validate noise σ's on a dataset with held-out noise (never the tuning seeds).
+
+python scripts/validate.py --sensors real-um7 --sigmas (table1 | DIR/result.json)
+    --dataset DSA --seed 0 [--reps 8] [--json] [--cache DIR]
+"""
+
+import argparse
+import json
+from pathlib import Path
+
+from optimize.cli import run
+from optimize.tuning import load_sigmas, validate
+from sim.datasets import Dataset, load_dataset
+from sim.drive import default_vehicle
+from sim.sensors.config import SensorConfig
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("--sensors", required=True, metavar="CFG")
+    p.add_argument("--sigmas", required=True, help="table1 or a tune result.json")
+    p.add_argument("--dataset", required=True, help="DSA or DSE")
+    p.add_argument("--seed", type=int, default=0, help="experiment seed (validation stream)")
+    p.add_argument("--reps", type=int, default=8, help="noise repetitions per test case")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or .cache/drives)")
+    args = p.parse_args(argv)
+    config = SensorConfig.parse(args.sensors)
+    sigmas, label = load_sigmas(args.sigmas)
+    dataset = Dataset.parse(args.dataset).value
+    cases = load_dataset(dataset, cache=args.cache, progress=not args.json).cases
+    ev = validate(
+        cases, config, sigmas, reps=args.reps, seed=args.seed, r_xy=default_vehicle().geometry.r_xy
+    )
+    row = ev.criteria.row()
+    if args.json:
+        print(json.dumps(row, indent=2))
+        return 0
+    print(
+        f"{config.name}, σ's from {label}, validated on {dataset} ({len(cases)} test cases × "
+        f"{args.reps} repetitions of held-out noise, seed {args.seed}):"
+    )
+    for key, value in row.items():
+        print(f"  {key:22}{value:.4g}")
+    return 0
+
+
+if __name__ == "__main__":
+    run(main)
