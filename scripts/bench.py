@@ -5,7 +5,8 @@
 
 Parts: sim (MuJoCo real-time factor on one core), sensors (corruption throughput for a
 10-minute Drive and 32 repetitions), ukf (filter-steps per second on one core against filterpy,
-and the peak memory of a tuning-sized call), datasets (DSA + DSE from a cold cache).
+and the peak memory of a tuning-sized call), datasets (DSA + DSE from a cold cache), sweep
+(cells per hour on a LocalCluster with 1 and 2 workers).
 Timings are the best of --repeat runs.
 """
 
@@ -16,6 +17,7 @@ import platform
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -184,11 +186,50 @@ def bench_datasets(repeat: int) -> dict:
     }
 
 
+def bench_sweep(repeat: int) -> dict:
+    """Sweep throughput on a LocalCluster with 1 and 2 workers: 4 cells (gyro 3–6), the
+    default swarm (16 particles, 8 repetitions) but 2 PSO iterations; the default budget's
+    20 iterations cost about 10× the tuning part (reported as an estimate)."""
+    import tempfile
+
+    from optimize.sweep import SweepSpec, connect, run_sweep
+
+    spec = SweepSpec(wheel=(5,), steer=(2,), gyro=(3, 4, 5, 6), particles=16, iterations=2, reps=8)
+    out = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory() as d, connect(None, workers) as client:
+            client.run(lambda: __import__("sim.datasets").datasets.load_dataset("DSA"))
+            start = time.perf_counter()
+            summary = run_sweep(spec, Path(d), client=client)
+            wall = time.perf_counter() - start
+            results = [json.loads(p.read_text()) for p in (Path(d) / "tasks").glob("*.DSE.json")]
+        tune_s = sum(r["tuning"]["wall_s"] for r in results)
+        cells = len(spec.cells)
+        # per cell: the measured wall, with its tuning part scaled from 2 to 20 iterations
+        estimate = (wall + 9 * tune_s / workers) / cells
+        out[str(workers)] = {
+            "cells": cells,
+            "wall_s": round(wall, 1),
+            "tasks_ran": summary["ran"],
+            "cells_per_hour_2_iters": round(3600 * cells / wall, 1),
+            "est_cells_per_hour_default_budget": round(3600 / estimate, 1),
+        }
+    per_core = out["1"]["est_cells_per_hour_default_budget"]
+    return {
+        "sweep": out,
+        "sweep_est_full_200_cells_h": {
+            "2_cores": round(200 / out["2"]["est_cells_per_hour_default_budget"], 1),
+            "64_cores": round(200 / (64 * per_core), 2),
+        },
+    }
+
+
 PARTS: dict[str, Callable[[int], dict]] = {
     "sim": bench_sim,
     "sensors": bench_sensors,
     "ukf": bench_ukf,
     "datasets": bench_datasets,
+    "sweep": bench_sweep,
 }
 
 

@@ -1,0 +1,271 @@
+"""The sensitivity analysis (paper VII.A.2): every sensor-class combination tuned and
+validated, one Dask task per cell and tuning dataset, resumable.
+
+A task ``W5-S2-G4.DSE`` tunes on DSE and validates the tuned σ's on DSA and DSE; the task
+``W5-S2-G4.none`` validates Table 1. Seeds come from the cell (and the sweep seed), so a
+result does not depend on which worker ran it or when. Each finished task is written
+atomically to ``DIR/tasks/<task>.json`` as soon as it returns; running the same sweep again
+skips those. ``DIR/sweep.json`` records the sweep's settings: a directory holding another
+sweep's results is refused. ``DIR/results.csv`` is rebuilt from the task files.
+"""
+
+import csv
+import json
+import re
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from optimize.tuning import TuneSettings, write_json_atomic
+from sim.errors import OdobenchError
+from sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
+
+TUNINGS = ("none", "DSE", "DSA")
+VALIDATION = ("DSA", "DSE")
+COLUMNS = (
+    "wheel",
+    "steer",
+    "gyro",
+    "tuned_on",
+    "validated_on",
+    "e_rp",
+    "e_rtheta_deg_per_m",
+    "end_pos_mean_m",
+    "end_pos_p95_m",
+    "end_yaw_mean_deg",
+    "end_yaw_p95_deg",
+    "diverged_share",
+)
+
+
+def parse_classes(text: str | None, kind: str, valid: Iterable[int]) -> list[int]:
+    """'1,5' or '1-5' or '1-3,5' -> sorted class numbers; None -> all."""
+    valid = sorted(valid)
+    if text is None:
+        return valid
+    out: set[int] = set()
+    for part in str(text).split(","):
+        m = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
+        if not m:
+            raise OdobenchError(f"--{kind}: malformed class list {text!r} (e.g. 1,5 or 1-5)")
+        lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
+        if lo > hi:
+            raise OdobenchError(f"--{kind}: empty range {part.strip()!r}")
+        out.update(range(lo, hi + 1))
+    bad = sorted(out - set(valid))
+    if bad:
+        raise OdobenchError(
+            f"--{kind}: classes {bad} do not exist (valid: {valid[0]}..{valid[-1]})"
+        )
+    return sorted(out)
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """The grid, the tuning datasets, the PSO budget and the validation repetitions."""
+
+    wheel: tuple[int, ...]
+    steer: tuple[int, ...]
+    gyro: tuple[int, ...]
+    tune_on: tuple[str, ...] = ("DSE",)
+    particles: int = 16
+    iterations: int = 20
+    reps: int = 8
+    seed: int = 0
+
+    def __post_init__(self):
+        for kind, values, table in (
+            ("wheel", self.wheel, WHEEL_PPR),
+            ("steer", self.steer, STEERING_CLASSES),
+            ("gyro", self.gyro, GYRO_CLASSES),
+        ):
+            if not values:
+                raise OdobenchError(f"sweep: the {kind} class list is empty")
+            if any(v not in table for v in values):
+                raise OdobenchError(f"sweep: {kind} classes must be in {sorted(table)}")
+        if not self.tune_on or any(d not in ("DSE", "DSA") for d in self.tune_on):
+            raise OdobenchError(f"sweep: tune_on must be DSE and/or DSA, got {self.tune_on}")
+        TuneSettings(
+            particles=self.particles, iterations=self.iterations, reps=self.reps, seed=self.seed
+        )
+
+    @property
+    def cells(self) -> list[tuple[int, int, int]]:
+        return [(w, s, g) for w in self.wheel for s in self.steer for g in self.gyro]
+
+    def tasks(self) -> list[dict]:
+        return [
+            {
+                "cell": list(cell),
+                "tuned_on": tuned_on,
+                "name": task_name(cell, tuned_on),
+                "seed": cell_seed(self.seed, cell),
+                "particles": self.particles,
+                "iterations": self.iterations,
+                "reps": self.reps,
+            }
+            for cell in self.cells
+            for tuned_on in ("none", *self.tune_on)
+        ]
+
+    def identity(self) -> dict:
+        """What must match for a directory's results to belong to this sweep."""
+        keep = {k: v for k, v in asdict(self).items() if k not in ("wheel", "steer", "gyro")}
+        return json.loads(json.dumps(keep))  # as it reads back from sweep.json
+
+
+def task_name(cell, tuned_on: str) -> str:
+    w, s, g = cell
+    return f"W{w}-S{s}-G{g}.{tuned_on}"
+
+
+def cell_seed(seed: int, cell) -> int:
+    """The cell's experiment seed, from the sweep seed and the cell alone."""
+    ss = np.random.SeedSequence(int(seed), spawn_key=tuple(int(c) for c in cell))
+    return int(ss.generate_state(1, np.uint32)[0] % (2**31))
+
+
+class SweepDir:
+    """The sweep directory: manifest, per-task results, the table."""
+
+    def __init__(self, path: Path, spec: SweepSpec):
+        self.path, self.spec = Path(path), spec
+        if self.path.exists() and not self.path.is_dir():
+            raise OdobenchError(f"sweep directory '{self.path}' exists and is not a directory")
+        manifest = self.path / "sweep.json"
+        if manifest.exists():
+            try:
+                found = json.loads(manifest.read_text())["identity"]
+            except (json.JSONDecodeError, KeyError, TypeError):
+                raise OdobenchError(
+                    f"sweep directory '{self.path}': unreadable sweep.json"
+                ) from None
+            if found != spec.identity():
+                raise OdobenchError(
+                    f"sweep directory '{self.path}' holds another sweep's results "
+                    f"({found} ≠ {spec.identity()}); choose another directory"
+                )
+        elif self.path.exists() and any(self.path.iterdir()):
+            raise OdobenchError(f"sweep directory '{self.path}' is not empty and holds no sweep")
+
+    def start(self) -> None:
+        (self.path / "tasks").mkdir(parents=True, exist_ok=True)
+        manifest = self.path / "sweep.json"
+        if not manifest.exists():
+            write_json_atomic(manifest, {"identity": self.spec.identity()})
+
+    def task_path(self, name: str) -> Path:
+        return self.path / "tasks" / f"{name}.json"
+
+    def done(self, name: str) -> bool:
+        return self.task_path(name).is_file()
+
+    def save(self, result: dict) -> None:
+        write_json_atomic(self.task_path(result["name"]), result)
+
+    def rows(self) -> list[dict]:
+        rows = []
+        for task in self.spec.tasks():
+            if not self.done(task["name"]):
+                continue
+            result = json.loads(self.task_path(task["name"]).read_text())
+            w, s, g = result["cell"]
+            for on in VALIDATION:
+                rows.append(
+                    {
+                        "wheel": w,
+                        "steer": s,
+                        "gyro": g,
+                        "tuned_on": result["tuned_on"],
+                        "validated_on": on,
+                        **result["validation"][on],
+                    }
+                )
+        return rows
+
+    def write_table(self) -> Path:
+        path = self.path / "results.csv"
+        tmp = path.with_name(".results.csv.tmp")
+        with tmp.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
+            writer.writeheader()
+            writer.writerows(self.rows())
+        tmp.replace(path)
+        return path
+
+
+def run_sweep(
+    spec: SweepSpec,
+    directory: Path,
+    *,
+    client=None,
+    progress: bool = False,
+    task_fn: Callable[[dict], dict] | None = None,
+) -> dict:
+    """Run the missing tasks of ``spec`` (on ``client`` if given, else serially here).
+
+    Returns {"ran": n, "skipped": n, "failed": {task: error}}; raises nothing for a failed
+    task: its result is simply absent, and the next run retries it.
+    """
+    from optimize.sweep_task import run_task
+
+    task_fn = task_fn or run_task
+    sweep = SweepDir(directory, spec)
+    sweep.start()
+    todo = [t for t in spec.tasks() if not sweep.done(t["name"])]
+    skipped = len(spec.tasks()) - len(todo)
+    failed: dict[str, str] = {}
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(todo), desc="sweep tasks", unit="task")
+    if client is None:
+        for task in todo:
+            try:
+                sweep.save(task_fn(task))
+            except Exception as e:  # a failed task leaves no result; the next run retries it
+                failed[task["name"]] = f"{type(e).__name__}: {e}"
+            if bar is not None:
+                bar.update(1)
+    else:
+        from distributed import as_completed
+
+        futures = {
+            client.submit(task_fn, t, key=f"odobench-{t['name']}", pure=False, retries=2): t["name"]
+            for t in todo
+        }
+        for future in as_completed(futures):
+            name = futures[future]
+            try:
+                sweep.save(future.result())
+            except Exception as e:
+                failed[name] = f"{type(e).__name__}: {e}"
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
+    sweep.write_table()
+    return {"ran": len(todo) - len(failed), "skipped": skipped, "failed": failed}
+
+
+def connect(scheduler: str | None, workers: int | None = None, *, processes: bool = True):
+    """A Dask client: the scheduler at ``scheduler`` (fails within seconds if unreachable), or
+    a LocalCluster with one single-threaded worker per core."""
+    import os
+
+    from distributed import Client, LocalCluster
+
+    address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
+    if address:
+        try:
+            return Client(address, timeout="5s")
+        except (OSError, TimeoutError) as e:
+            raise OdobenchError(f"scheduler {address!r} is not reachable ({e})") from None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(
+        n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None
+    )
+    return Client(cluster)

@@ -1,0 +1,153 @@
+"""The sweep's figures (the paper's Fig. 18/19) and findings computed from its table."""
+
+from pathlib import Path
+
+import numpy as np
+
+FACTORS = ("wheel", "steer", "gyro")
+TUNING_COLOURS = {"none": "tab:grey", "DSE": "tab:green", "DSA": "tab:pink"}
+WHEEL_MARKERS = {1: "v", 2: "s", 3: "D", 4: "^", 5: "o"}
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def sweep_figures(rows: list[dict], out: Path) -> list[Path]:
+    """One figure per validation dataset: e_r,p and e_r,θ on a log axis, x = steering class
+    grouped by gyro class, marker by wheel class, colour by tuning."""
+    plt = _pyplot()
+    paths = []
+    steer = sorted({r["steer"] for r in rows})
+    gyro = sorted({r["gyro"] for r in rows})
+    for on in sorted({r["validated_on"] for r in rows}):
+        fig, axes = plt.subplots(
+            2, 1, figsize=(max(8, 1.2 * len(steer) * len(gyro)), 8), sharex=True
+        )
+        for ax, key, label in (
+            (axes[0], "e_rp", "relative position error e_r,p (m/m)"),
+            (axes[1], "e_rtheta_deg_per_m", "relative orientation error (°/m)"),
+        ):
+            for r in rows:
+                if r["validated_on"] != on:
+                    continue
+                gi, si = gyro.index(r["gyro"]), steer.index(r["steer"])
+                offset = {"none": -0.2, "DSE": 0.0, "DSA": 0.2}[r["tuned_on"]]
+                x = gi * (len(steer) + 1) + si + offset
+                ax.scatter(
+                    x,
+                    r[key],
+                    marker=WHEEL_MARKERS[r["wheel"]],
+                    s=28,
+                    color=TUNING_COLOURS[r["tuned_on"]],
+                    alpha=0.85,
+                )
+            ax.set_yscale("log")
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3, which="both", axis="y")
+        ticks = [gi * (len(steer) + 1) + si for gi in range(len(gyro)) for si in range(len(steer))]
+        axes[1].set_xticks(ticks, [f"S{s}" for _ in gyro for s in steer], fontsize=7)
+        for gi, g in enumerate(gyro):
+            axes[0].text(
+                gi * (len(steer) + 1) + (len(steer) - 1) / 2,
+                1.02,
+                f"YRS {g}",
+                transform=axes[0].get_xaxis_transform(),
+                ha="center",
+            )
+        handles = [
+            plt.Line2D([], [], ls="", marker="o", color=c, label=f"tuned: {t}")
+            for t, c in TUNING_COLOURS.items()
+        ]
+        handles += [
+            plt.Line2D([], [], ls="", marker=m, color="k", label=f"wheel {w}")
+            for w, m in WHEEL_MARKERS.items()
+            if w in {r["wheel"] for r in rows}
+        ]
+        axes[0].legend(handles=handles, fontsize=7, ncol=2, loc="upper right")
+        fig.suptitle(f"Validation on {on} (steering class along x, grouped by gyro class)", y=1.0)
+        fig.tight_layout()
+        path = out / f"sweep_{on}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def variance_shares(rows: list[dict], key: str = "e_rp") -> dict:
+    """Share of the variance of log10 error explained by each sensor type (main effects: the
+    variance of the group means over the total variance), per tuning and validation set."""
+    out = {}
+    for tuned in sorted({r["tuned_on"] for r in rows}):
+        for on in sorted({r["validated_on"] for r in rows}):
+            sel = [r for r in rows if r["tuned_on"] == tuned and r["validated_on"] == on]
+            y = np.log10([max(r[key], 1e-12) for r in sel])
+            total = y.var()
+            shares = {}
+            for f in FACTORS:
+                levels = np.array([r[f] for r in sel])
+                means = {lv: y[levels == lv].mean() for lv in set(levels)}
+                between = np.mean([(means[lv] - y.mean()) ** 2 for lv in levels])
+                shares[f] = float(between / total) if total > 0 else 0.0
+            out[f"{tuned}->{on}"] = shares
+    return out
+
+
+def findings(rows: list[dict]) -> list[str]:
+    """Plain statements computed from the table."""
+    lines = []
+    for label, s in variance_shares(rows).items():
+        tuned, on = label.split("->")
+        how = "untuned" if tuned == "none" else f"{tuned}-tuned"
+        parts = ", ".join(f"{f} {100 * v:.0f} %" for f, v in s.items())
+        lines.append(f"Variance of log e_r,p explained ({how}, validated on {on}): {parts}.")
+    by_key = {
+        (r["wheel"], r["steer"], r["gyro"], r["tuned_on"], r["validated_on"]): r for r in rows
+    }
+    for tuned in sorted({r["tuned_on"] for r in rows} - {"none"}):
+        for on in sorted({r["validated_on"] for r in rows}):
+            sel = [r for r in rows if r["tuned_on"] == tuned and r["validated_on"] == on]
+            by_wheel: dict[int, list[float]] = {}
+            gains: dict[int, list[float]] = {}
+            for r in sel:
+                by_wheel.setdefault(r["wheel"], []).append(r["e_rp"])
+                base = by_key.get((r["wheel"], r["steer"], r["gyro"], "none", on))
+                if base is not None:
+                    gains.setdefault(r["gyro"], []).append(base["e_rp"] / r["e_rp"])
+            if len(by_wheel) > 1:
+                med = {w: float(np.median(v)) for w, v in by_wheel.items()}
+                lo, hi = min(med, key=med.get), max(med, key=med.get)
+                lines.append(
+                    f"After {tuned} tuning, validated on {on}: the median e_r,p with wheel class "
+                    f"{hi} is {med[hi] / med[lo]:.2f}× that with wheel class {lo}."
+                )
+            if gains:
+                text = ", ".join(f"G{g} {np.median(v):.1f}×" for g, v in sorted(gains.items()))
+                classes = sorted(gains)
+                pays = [
+                    g for g in classes if all(np.median(gains[h]) > 1.5 for h in classes if h >= g)
+                ]
+                verdict = (
+                    f"from gyro class {pays[0]} on" if pays else "for no gyro class throughout"
+                )
+                lines.append(
+                    f"{tuned} tuning, validated on {on}: median improvement over Table 1 by gyro "
+                    f"class: {text}; it pays (> 1.5×) {verdict}."
+                )
+    return lines
+
+
+def write_report(rows: list[dict], out: Path, spec_text: str) -> Path:
+    figures = sweep_figures(rows, out)
+    lines = ["# Sensitivity sweep", "", spec_text, "", "## Findings", ""]
+    lines += [f"- {f}" for f in findings(rows)]
+    lines += ["", "## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figures]
+    lines += ["", f"The table: [results.csv](results.csv) ({len(rows)} rows).", ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path

@@ -1,0 +1,180 @@
+"""The sweep on Dask: same results as serial, resumable, a real scheduler, bad input."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from optimize.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
+from optimize.sweep_task import run_task
+from sim.errors import OdobenchError
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = dict(particles=2, iterations=1, reps=1, seed=3)
+SPEC = SweepSpec(wheel=(1, 5), steer=(2, 5), gyro=(3, 6), **TINY)  # 2 × 2 × 2
+SMALL = SweepSpec(wheel=(5,), steer=(2,), gyro=(3, 6), **TINY)  # for resuming: 4 tasks
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory, datasets):
+    out = tmp_path_factory.mktemp("serial")
+    summary = run_sweep(SPEC, out)
+    assert summary == {"ran": 16, "skipped": 0, "failed": {}}
+    return out
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory, datasets):
+    out = tmp_path_factory.mktemp("small")
+    assert run_sweep(SMALL, out)["ran"] == 4
+    return out
+
+
+def test_local_cluster_gives_exactly_the_serial_results(serial, tmp_path):
+    with connect(None, workers=2, processes=False) as client:
+        summary = run_sweep(SPEC, tmp_path, client=client)
+    assert summary["ran"] == 16 and not summary["failed"]
+    assert (tmp_path / "results.csv").read_text() == (serial / "results.csv").read_text()
+    rows = SweepDir(tmp_path, SPEC).rows()
+    assert len(rows) == 8 * 2 * 2  # cells × (untuned, DSE-tuned) × validation sets
+    assert {
+        "wheel",
+        "steer",
+        "gyro",
+        "tuned_on",
+        "validated_on",
+        "e_rp",
+        "e_rtheta_deg_per_m",
+        "end_pos_mean_m",
+    } <= set(rows[0])
+
+
+def test_resume_runs_only_what_is_missing(small, tmp_path):
+    out = tmp_path / "resumed"
+    shutil.copytree(small, out)
+    tasks = sorted((out / "tasks").iterdir())
+    tasks[0].unlink()
+    kept = {p.name: p.stat().st_mtime_ns for p in tasks[1:]}
+    summary = run_sweep(SMALL, out)
+    assert summary == {"ran": 1, "skipped": 3, "failed": {}}
+    assert all((out / "tasks" / n).stat().st_mtime_ns == t for n, t in kept.items())
+    assert (out / "results.csv").read_text() == (small / "results.csv").read_text()
+
+
+def test_a_failing_task_is_retried_by_the_next_run(small, tmp_path):
+    def flaky(task):
+        if task["name"] == "W5-S2-G6.DSE":
+            raise RuntimeError("worker lost")
+        return run_task(task)
+
+    first = run_sweep(SMALL, tmp_path, task_fn=flaky)
+    assert list(first["failed"]) == ["W5-S2-G6.DSE"] and first["ran"] == 3
+    second = run_sweep(SMALL, tmp_path)
+    assert second == {"ran": 1, "skipped": 3, "failed": {}}
+    assert (tmp_path / "results.csv").read_text() == (small / "results.csv").read_text()
+
+
+def test_real_scheduler_and_worker_processes(tmp_path, drive_cache, datasets):
+    env = {**os.environ, "ODOBENCH_CACHE": str(drive_cache)}
+    dask = str(Path(sys.executable).parent / "dask")
+    scheduler_file = tmp_path / "scheduler.json"
+    procs = [
+        subprocess.Popen(
+            [
+                dask,
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(scheduler_file),
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env=env,
+        )
+    ]
+    try:
+        for _ in range(100):
+            if scheduler_file.exists() and scheduler_file.stat().st_size:
+                break
+            time.sleep(0.1)
+        address = json.loads(scheduler_file.read_text())["address"]
+        procs.append(
+            subprocess.Popen(
+                [dask, "worker", address, "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                env=env,
+            )
+        )
+        out = tmp_path / "sweep"
+        cmd = [
+            sys.executable,
+            str(ROOT / "scripts" / "sweep.py"),
+            "--out",
+            str(out),
+            "--wheel",
+            "5",
+            "--steer",
+            "3",
+            "--gyro",
+            "6",
+            "--particles",
+            "2",
+            "--iters",
+            "1",
+            "--reps",
+            "1",
+            "--scheduler",
+            address,
+            "--json",
+        ]
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
+        assert r.returncode == 0, r.stderr
+        summary = json.loads(r.stdout)
+        assert summary["ran"] == 2 and not summary["failed"]
+        assert (out / "results.csv").read_text().count("\n") == 1 + 4
+        assert (out / "report.md").exists() and (out / "sweep_DSA.png").exists()
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+            p.wait(timeout=30)
+
+
+def test_unreachable_scheduler_fails_fast():
+    start = time.perf_counter()
+    with pytest.raises(OdobenchError, match="not reachable"):
+        connect("tcp://127.0.0.1:9")
+    assert time.perf_counter() - start < 15
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [("", "malformed"), ("1-x", "malformed"), ("5-3", "empty range"), ("9", "do not exist")],
+)
+def test_bad_class_lists(text, match):
+    with pytest.raises(OdobenchError, match=match):
+        parse_classes(text, "wheel", range(1, 6))
+
+
+def test_a_directory_of_another_sweep_is_refused(small, tmp_path):
+    other = SweepSpec(wheel=(5,), steer=(2,), gyro=(3, 6), **{**TINY, "seed": 4})
+    before = (small / "results.csv").read_text()
+    with pytest.raises(OdobenchError, match="another sweep"):
+        run_sweep(other, small)
+    assert (small / "results.csv").read_text() == before
+    stray = tmp_path / "stray"
+    stray.mkdir()
+    (stray / "notes.txt").write_text("mine")
+    with pytest.raises(OdobenchError, match="not empty"):
+        run_sweep(SPEC, stray)
+    with pytest.raises(OdobenchError, match="empty"):
+        SweepSpec(wheel=(), steer=(1,), gyro=(1,))
