@@ -150,6 +150,23 @@ class Evaluator:
             crit, pos[..., :-1], yaw[..., :-1], self.reached, poses, result.filter_steps
         )
 
+    def tracks(self, sigmas: np.ndarray) -> np.ndarray:
+        """Whole pose tracks (P, K, T_max, 3) of P configurations of σ's (P, 7), NaN beyond
+        each series' length (for views and exports; scoring uses the grid only)."""
+        q, r = noise_diagonals(np.atleast_2d(sigmas))
+        n_conf, n_series = len(q), len(self.lengths)
+        result = run_filters(
+            self.measurements,
+            rows=np.repeat(np.arange(n_series), n_conf),
+            q_diag=np.tile(q, (n_series, 1)),
+            r_diag=np.tile(r, (n_series, 1)),
+            start_poses=self.start,
+            r_xy=self.r_xy,
+            dt=self.dt,
+            lengths=self.lengths,
+        )
+        return result.poses.reshape(n_series, n_conf, -1, 3).transpose(1, 0, 2, 3)
+
     def evaluate_sigmas(self, sigmas: np.ndarray) -> Evaluation:
         """Score P configurations of the 7 tuned σ's (P, 7)."""
         q, r = noise_diagonals(np.atleast_2d(sigmas))

@@ -266,6 +266,6 @@ def connect(scheduler: str | None, workers: int | None = None, *, processes: boo
             raise OdobenchError(f"scheduler {address!r} is not reachable ({e})") from None
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None
+        n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0"
     )
     return Client(cluster)

@@ -198,7 +198,6 @@ def bench_sweep(repeat: int) -> dict:
     out = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as d, connect(None, workers) as client:
-            client.run(lambda: __import__("sim.datasets").datasets.load_dataset("DSA"))
             start = time.perf_counter()
             summary = run_sweep(spec, Path(d), client=client)
             wall = time.perf_counter() - start

@@ -1,0 +1,78 @@
+"""The demo's Markdown report: Table 5, criteria before and after tuning next to the paper's
+numbers, and the figures."""
+
+from pathlib import Path
+
+PAPER_TABLE5 = {"DSA": (515, 603), "DSE": (219, 264)}
+PAPER_REAL_END = (0.11, 0.4)  # m, °: mean end errors of the paper's tuned real vehicle (UM7)
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.4g}"
+
+
+def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
+    t5 = summary["table5"]
+    lines = [
+        f"# odobench demo: {summary['sensors']}",
+        "",
+        f"Tuned on DSE with PSO ({summary['particles']} particles × {summary['iterations']} "
+        f"iterations × {summary['reps']} noise repetitions, seed {summary['seed']}) in "
+        f"{summary['wall_s']:.0f} s and {summary['filter_steps'] / 1e6:.0f} M filter-steps; "
+        f"validated on held-out noise. The whole demo took {summary['demo_wall_s']:.0f} s"
+        + (" (--quick: a smoke-test budget, not a tuning)." if summary["quick"] else "."),
+        "",
+        "## The datasets (Table 5)",
+        "",
+        "| | test cases | distance | duration | coverage | CV per cell | paper |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, row in t5.items():
+        d, s = PAPER_TABLE5[name]
+        lines.append(
+            f"| {name} | {row['test_cases']} | {row['distance_m']:.0f} m | "
+            f"{row['duration_s']:.0f} s | {row['coverage']:.2f} | "
+            f"{row['homogeneity_cv']:.2f} | {d} m, {s} s |"
+        )
+    lines += [
+        "",
+        f"![state coverage]({figures['state_coverage'].name})",
+        f"![DSE path]({figures['dse_path'].name})",
+        f"![DSA gallery]({figures['dsa_gallery'].name})",
+        "",
+        "## Before and after tuning (held-out noise)",
+        "",
+        "| validated on | σ's | e_r,p (m/m) | e_r,θ (°/m) | end position mean / p95 (m) | "
+        "end orientation mean / p95 (°) | diverged |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for on, rows in summary["validation"].items():
+        for label, r in rows.items():
+            lines.append(
+                f"| {on} | {'Table 1' if label == 'table1' else 'DSE-tuned'} | "
+                f"{_fmt(r['e_rp'])} | {_fmt(r['e_rtheta_deg_per_m'])} | "
+                f"{_fmt(r['end_pos_mean_m'])} / {_fmt(r['end_pos_p95_m'])} | "
+                f"{_fmt(r['end_yaw_mean_deg'])} / {_fmt(r['end_yaw_p95_deg'])} | "
+                f"{100 * r['diverged_share']:.0f} % |"
+            )
+    a = summary["validation"]["DSA"]["tuned"]
+    lines += [
+        "",
+        f"The paper's tuned real vehicle ended its DSA maneuvers {PAPER_REAL_END[0] * 100:.0f} cm "
+        f"and {PAPER_REAL_END[1]}° off on average (Fig. 22); here, in simulation, the DSE-tuned "
+        f"filter ends them {a['end_pos_mean_m'] * 100:.1f} cm and "
+        f"{a['end_yaw_mean_deg']:.2f}° off.",
+        "",
+        "Tuned σ's: " + ", ".join(f"{k} = {v:.3g}" for k, v in summary["sigmas"].items()),
+        "",
+        f"![convergence]({figures['convergence'].name})",
+        f"![error bands on DSA]({figures['error_bands_DSA'].name})",
+        f"![trajectory bundles]({figures['bundles_DSA'].name})",
+        "",
+        "Open `demo.rrd` with `rerun demo.rrd` to see the vehicle, the Monte-Carlo "
+        "bundles and the signals; `result.json` holds every number above.",
+        "",
+    ]
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path
