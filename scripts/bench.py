@@ -80,11 +80,10 @@ def bench_ukf(repeat: int) -> dict:
     import resource
 
     import numba
-    from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
     from estimator import model
     from estimator.noise import TABLE1
-    from estimator.sigma_points import ALPHA, BETA, KAPPA, regularized_sqrt, weights
+    from estimator.oracle import filterpy_ukf
     from estimator.ukf import run_filters
     from sim.drive import default_vehicle
     from sim.sensors.config import SensorConfig
@@ -121,23 +120,9 @@ def bench_ukf(repeat: int) -> dict:
             best = min(best, time.perf_counter() - start)
         rates[str(n)] = round(steps / best)
 
-    _, _, scale = weights(10)
-    points = MerweScaledSigmaPoints(
-        10, alpha=ALPHA, beta=BETA, kappa=KAPPA, sqrt_method=lambda a: regularized_sqrt(a, scale)
+    ukf = filterpy_ukf(
+        TABLE1.q_diag(), TABLE1.r_diag(), r_xy, drive.meta.sample_time, (0, 0, 0), meas[0, 0]
     )
-    ukf = UnscentedKalmanFilter(
-        dim_x=10,
-        dim_z=9,
-        dt=drive.meta.sample_time,
-        points=points,
-        fx=lambda x, dt, shares: model.process(x, dt, r_xy, shares),
-        hx=lambda x: model.observe(x, r_xy),
-        x_mean_fn=model.mean_x,
-        state_add=model.add_x,
-    )
-    ukf.x = model.initial_state((0, 0, 0), meas[0, 0], r_xy)
-    ukf.P = model.initial_covariance(TABLE1.q_diag(), TABLE1.r_diag())
-    ukf.Q, ukf.R = np.diag(TABLE1.q_diag()), np.diag(TABLE1.r_diag())
     n_fp = 300
     start = time.perf_counter()
     for z in meas[0, 1 : n_fp + 1]:

@@ -2,12 +2,11 @@
 
 import numpy as np
 import pytest
-from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
 from estimator import model
 from estimator.noise import TABLE1, noise_diagonals
+from estimator.oracle import filterpy_ukf
 from estimator.reference import run_reference
-from estimator.sigma_points import ALPHA, BETA, KAPPA, regularized_sqrt, weights
 from estimator.ukf import run_filters
 from sim.errors import OdobenchError
 from sim.sensors.config import SensorConfig
@@ -40,23 +39,7 @@ def run(meas, q, r, r_xy, **kw):
 
 def filterpy_run(meas, q, r, r_xy):
     """filterpy 2.0's UKF with the same model functions, sigma points and square root."""
-    _, _, scale = weights(10)
-    points = MerweScaledSigmaPoints(
-        10, alpha=ALPHA, beta=BETA, kappa=KAPPA, sqrt_method=lambda a: regularized_sqrt(a, scale)
-    )
-    ukf = UnscentedKalmanFilter(
-        dim_x=10,
-        dim_z=9,
-        dt=DT,
-        points=points,
-        fx=lambda x, dt, shares: model.process(x, dt, r_xy, shares),
-        hx=lambda x: model.observe(x, r_xy),
-        x_mean_fn=model.mean_x,
-        state_add=model.add_x,
-    )
-    ukf.x = model.initial_state((0, 0, 0), meas[0], r_xy)
-    ukf.P = model.initial_covariance(q, r)
-    ukf.Q, ukf.R = np.diag(q), np.diag(r)
+    ukf = filterpy_ukf(q, r, r_xy, DT, (0, 0, 0), meas[0])
     states = [ukf.x.copy()]
     for z in meas[1:]:
         ukf.predict(shares=model.hold_shares(ukf.x, r_xy))
