@@ -20,10 +20,18 @@ def run_task(task: dict) -> dict:
     reps -> the task's result (σ's, tuning cost, validation rows on DSA and DSE)."""
     import numba
 
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)  # parallelism comes from the workers
+    try:
+        return _run(task)
+    finally:
+        numba.set_num_threads(threads)
+
+
+def _run(task: dict) -> dict:
     from sim.drive import default_vehicle
     from sim.sensors.config import SensorConfig
 
-    numba.set_num_threads(1)  # parallelism comes from the workers
     config = SensorConfig.from_classes(*task["cell"])
     r_xy = default_vehicle().geometry.r_xy
     result = {k: task[k] for k in ("name", "cell", "tuned_on", "seed")}

@@ -10,7 +10,9 @@ import json
 from pathlib import Path
 
 from optimize.cli import run
-from optimize.tuning import load_sigmas, validate
+from optimize.evaluation import Evaluator
+from optimize.tuning import load_sigmas
+from optimize.views import export_tum
 from sim.datasets import Dataset, load_dataset
 from sim.drive import default_vehicle
 from sim.sensors.config import SensorConfig
@@ -26,16 +28,29 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0, help="experiment seed (validation stream)")
     p.add_argument("--reps", type=int, default=8, help="noise repetitions per test case")
     p.add_argument("--json", action="store_true")
+    p.add_argument(
+        "--export-tum",
+        type=Path,
+        metavar="DIR",
+        help="write reference and estimated trajectories (TUM) per test case",
+    )
     p.add_argument("--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or .cache/drives)")
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
     sigmas, label = load_sigmas(args.sigmas)
     dataset = Dataset.parse(args.dataset).value
     cases = load_dataset(dataset, cache=args.cache, progress=not args.json).cases
-    ev = validate(
-        cases, config, sigmas, reps=args.reps, seed=args.seed, r_xy=default_vehicle().geometry.r_xy
+    evaluator = Evaluator(
+        cases,
+        config,
+        reps=args.reps,
+        seed=args.seed,
+        purpose="validate",
+        r_xy=default_vehicle().geometry.r_xy,
     )
-    row = ev.criteria.row()
+    row = evaluator.evaluate_sigmas(sigmas).criteria.row()
+    if args.export_tum:
+        export_tum(args.export_tum, evaluator, {"estimate": evaluator.tracks(sigmas[None])[0]})
     if args.json:
         print(json.dumps(row, indent=2))
         return 0

@@ -280,8 +280,12 @@ def test_tune_and_validate_scripts_small_real_run(tmp_path, drive_cache, dataset
         "--json",
         "--cache",
         drive_cache,
+        "--export-tum",
+        tmp_path / "tum",
     )
     assert v.returncode == 0, v.stderr
+    n_cases = len(datasets["DSE"].cases)
+    assert len(list((tmp_path / "tum").glob("DSE-*.estimate.rep00.tum"))) == n_cases
     row = json.loads(v.stdout)
     assert {
         "e_rp",
