@@ -17,6 +17,15 @@ from sim.errors import OdobenchError
 
 GRID_STEP_M = 0.25
 QUANTILE = 95.0
+SCALARS = (
+    "e_rp",
+    "e_rtheta_deg_per_m",
+    "end_pos_mean_m",
+    "end_pos_p95_m",
+    "end_yaw_mean_deg",
+    "end_yaw_p95_deg",
+    "diverged_share",
+)
 
 
 def distance_grid(l_max: float, step: float = GRID_STEP_M) -> np.ndarray:
@@ -69,16 +78,7 @@ class Criteria:
 
     def row(self, k: int = 0) -> dict:
         """The scalar criteria of configuration k as a plain dict."""
-        keys = (
-            "e_rp",
-            "e_rtheta_deg_per_m",
-            "end_pos_mean_m",
-            "end_pos_p95_m",
-            "end_yaw_mean_deg",
-            "end_yaw_p95_deg",
-            "diverged_share",
-        )
-        return {key: float(getattr(self, key)[k]) for key in keys}
+        return {key: float(getattr(self, key)[k]) for key in SCALARS}
 
 
 def criteria(pos_err, yaw_err_deg, reached, end_pos, end_yaw_deg, diverged, grid) -> Criteria:

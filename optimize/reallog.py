@@ -20,21 +20,12 @@ from pathlib import Path
 
 import numpy as np
 
+from estimator.model import MEAS_NAMES
 from sim.errors import OdobenchError
 
 SAMPLE_TIME = 0.01
 GAP_LIMIT_S = 0.05
-SIGNALS = (
-    "wheel_speed_fl",
-    "wheel_speed_fr",
-    "wheel_speed_rl",
-    "wheel_speed_rr",
-    "yaw_rate",
-    "steer_fl",
-    "steer_fr",
-    "steer_rl",
-    "steer_rr",
-)
+SIGNALS = MEAS_NAMES  # the observation order of eq. 2
 UNITS = {
     "t": {"s": 1.0},
     "wheel_speed": {"m/s": 1.0, "km/h": 1 / 3.6},

@@ -18,26 +18,14 @@ from pathlib import Path
 
 import numpy as np
 
+from optimize.metrics import SCALARS
 from optimize.tuning import TuneSettings, write_json_atomic
 from sim.errors import OdobenchError
 from sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
 TUNINGS = ("none", "DSE", "DSA")
 VALIDATION = ("DSA", "DSE")
-COLUMNS = (
-    "wheel",
-    "steer",
-    "gyro",
-    "tuned_on",
-    "validated_on",
-    "e_rp",
-    "e_rtheta_deg_per_m",
-    "end_pos_mean_m",
-    "end_pos_p95_m",
-    "end_yaw_mean_deg",
-    "end_yaw_p95_deg",
-    "diverged_share",
-)
+COLUMNS = ("wheel", "steer", "gyro", "tuned_on", "validated_on", *SCALARS)
 
 
 def parse_classes(text: str | None, kind: str, valid: Iterable[int]) -> list[int]:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from estimator.noise import TABLE1
+from estimator.noise import TABLE1, TUNED
 from optimize.evaluation import PENALTY_M, Evaluator, noise_seed, pose_errors
 from optimize.metrics import (
     criteria,
@@ -253,15 +253,7 @@ def test_tune_and_validate_scripts_small_real_run(tmp_path, drive_cache, dataset
         "versions",
     }
     assert keys <= set(result)
-    assert set(result["sigmas"]) == {
-        "sigma_v",
-        "sigma_omega",
-        "sigma_beta",
-        "sigma_eps",
-        "sigma_wheel_speed",
-        "sigma_yaw_rate",
-        "sigma_steer",
-    }
+    assert tuple(result["sigmas"]) == TUNED
     for name in ("convergence.png", "error_bands.png", "bundles.png"):
         assert (out / name).stat().st_size > 10000
     assert not (tmp_path / "report.log").exists()
