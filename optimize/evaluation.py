@@ -37,11 +37,13 @@ def noise_seed(seed: int, purpose: str) -> int:
 
 
 def pose_errors(poses: np.ndarray, truth: np.ndarray):
-    """Position error (m) and orientation error (°) of poses (..., 3) against truth (..., 3);
-    NaN poses (after a divergence) score the finite penalties."""
+    """Position error (m) and orientation error (°, of the heading difference wrapped into
+    ±180°) of poses (..., 3) against truth (..., 3); NaN poses (after a divergence) score the
+    finite penalties."""
     dx = poses[..., :2] - truth[..., :2]
     pos = np.hypot(dx[..., 0], dx[..., 1])
-    yaw = np.degrees(np.abs(poses[..., 2] - truth[..., 2]))
+    d_yaw = (poses[..., 2] - truth[..., 2] + np.pi) % (2 * np.pi) - np.pi
+    yaw = np.degrees(np.abs(d_yaw))
     lost = np.isnan(pos) | np.isnan(yaw)
     return np.where(lost, PENALTY_M, pos), np.where(lost, PENALTY_DEG, yaw)
 

@@ -83,6 +83,12 @@ def test_perfect_estimate_has_zero_errors_and_criteria():
     assert c.row() == {key: 0.0 for key in c.row()}
 
 
+def test_orientation_error_is_the_wrapped_heading_difference():
+    poses = np.array([[[0.0, 0.0, 2 * np.pi + 0.1], [0.0, 0.0, -0.2]]])
+    _, yaw = pose_errors(poses, np.zeros((2, 3)))
+    np.testing.assert_allclose(yaw[0], np.degrees([0.1, 0.2]), atol=1e-9)
+
+
 def test_divergence_scores_a_finite_penalty():
     truth = np.zeros((2, 4, 3))
     poses = truth[None].copy()
