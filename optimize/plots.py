@@ -7,19 +7,11 @@ from pathlib import Path
 import numpy as np
 
 from optimize.evaluation import Evaluation, Evaluator
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from sim.figures import pyplot
 
 
 def convergence_figure(history: list[float], before: float, path: Path, title: str) -> Path:
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4))
     ax.semilogy(np.arange(1, len(history) + 1), history, "o-", label="best particle")
     ax.axhline(before, color="tab:red", ls="--", label="Table 1")
@@ -36,7 +28,7 @@ def convergence_figure(history: list[float], before: float, path: Path, title: s
 
 def error_band_figure(grid, before: Evaluation, after: Evaluation, path: Path, title: str) -> Path:
     """Fig. 5: every case × repetition error curve and the 95th-quantile line, before/after."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     for col, (ev, label) in enumerate(((before, "Table 1"), (after, "tuned"))):
         for row, (err, line, unit) in enumerate(
@@ -77,7 +69,7 @@ def bundle_figure(
 ) -> Path:
     """Fig. 16: for each chosen case, the estimated trajectories of all repetitions before and
     after tuning over the reference, and the distribution of their maximum position errors."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(len(cases), 2, figsize=(12, 4.6 * len(cases)), squeeze=False)
     reps = evaluator.reps
     for row, c in enumerate(cases):

@@ -9,7 +9,7 @@ skipped, so runs are reproducible and leave no files behind.
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 from unittest import mock
 
@@ -51,7 +51,6 @@ class OptimizeResult:
     best_cost: float
     history: list[float]
     evaluations: int
-    trace: list[dict] = field(default_factory=list)
 
 
 class Optimizer(Protocol):
@@ -63,7 +62,11 @@ class Optimizer(Protocol):
         iterations: int,
         seed: int,
         callback: Callable[[int, float], None] | None = None,
-    ) -> OptimizeResult: ...
+        init_pos: np.ndarray | None = None,
+    ) -> OptimizeResult:
+        """Minimize ``cost`` over ``bounds``; ``init_pos`` (n, d) may seed the first points
+        (tuning puts Table 1 there); same seed, same result."""
+        ...
 
 
 @dataclass(frozen=True)

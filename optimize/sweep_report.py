@@ -4,24 +4,17 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.figures import pyplot
+
 FACTORS = ("wheel", "steer", "gyro")
 TUNING_COLOURS = {"none": "tab:grey", "DSE": "tab:green", "DSA": "tab:pink"}
 WHEEL_MARKERS = {1: "v", 2: "s", 3: "D", 4: "^", 5: "o"}
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def sweep_figures(rows: list[dict], out: Path) -> list[Path]:
     """One figure per validation dataset: e_r,p and e_r,θ on a log axis, x = steering class
     grouped by gyro class, marker by wheel class, colour by tuning."""
-    plt = _pyplot()
+    plt = pyplot()
     paths = []
     steer = sorted({r["steer"] for r in rows})
     gyro = sorted({r["gyro"] for r in rows})

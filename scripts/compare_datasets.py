@@ -20,17 +20,14 @@ from optimize.cli import add_tuning_args, output_dir, run, settings_from_args
 from optimize.tuning import tune, validate, write_json_atomic
 from sim.datasets import Dataset, load_dataset
 from sim.drive import default_vehicle
+from sim.figures import pyplot
 from sim.sensors.config import SensorConfig
 
 DATASETS = ("DSE", "DSA")
 
 
 def figure(validation: dict, path: Path, title: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for ax, key, unit in ((axes[0], "e_rp", "m/m"), (axes[1], "e_rtheta_deg_per_m", "°/m")):
         for i, on in enumerate(("DSA", "DSE")):

@@ -18,14 +18,11 @@ from optimize.realdrive import end_errors, filter_log, measured_end_pose
 from optimize.reallog import read_geometry, read_log, read_marks
 from optimize.tuning import load_sigmas, write_json_atomic
 from sim.errors import OdobenchError
+from sim.figures import pyplot
 
 
 def boxplot(rows: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(8, 4))
     for ax, key, unit in (
         (axes[0], "end_pos_error_m", "end position error (m)"),

@@ -14,7 +14,8 @@ from sim.feasible import FeasibleSet
 from sim.record import Drive
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot on the headless Agg backend (imported on first use)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -34,7 +35,7 @@ def state_coverage_figure(
     dsa: Sequence[Drive], dse: Sequence[Drive], feasible: FeasibleSet, path: Path
 ) -> Path:
     """Fig. 17: (v, β, ω) of both datasets over the feasible boundary surfaces."""
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(8, 6.5))
     ax = fig.add_subplot(projection="3d")
     vv, bb, ww = feasible.boundary(31, 25)
@@ -60,7 +61,7 @@ def state_coverage_figure(
 
 def dse_path_figure(dse_source: Drive, segments: Sequence[Drive], path: Path) -> Path:
     """Fig. 13: the generated efficient maneuver, coloured by test-case segment."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5.5), width_ratios=[1.2, 1])
     cmap = plt.get_cmap("tab10")
     for k, seg in enumerate(segments):
@@ -88,7 +89,7 @@ def dse_path_figure(dse_source: Drive, segments: Sequence[Drive], path: Path) ->
 
 def dsa_gallery_figure(maneuvers, drives: Sequence[Drive], path: Path) -> Path:
     """The DSA scenarios: every variant's path, start (circle) and final pose (outline)."""
-    plt = _pyplot()
+    plt = pyplot()
     scenarios = list(dict.fromkeys(m.scenario for m in maneuvers))
     cols = 4
     rows = -(-len(scenarios) // cols)
