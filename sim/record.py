@@ -27,13 +27,16 @@ from sim.errors import OdobenchError
 WHEELS = ("fl", "fr", "rl", "rr")
 SCALAR_COLUMNS = ("t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate")
 WHEEL_COLUMNS = ("eps", "steer", "wheel_angle", "wheel_speed")
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: meta.wheel_angle_before
 
 
 @dataclass(frozen=True)
 class DriveMeta:
     """maneuver: name; model_hash: of the MJCF files; physics_step, sample_time: s;
-    tyre_radius: m (turns wheel angles into distance)."""
+    tyre_radius: m (turns wheel angles into distance); wheel_angle_before: (4,) rad, the
+    cumulative wheel angles (fl, fr, rl, rr) one sample before the first row, so that the
+    first sample's encoder count has its interval too; None where the Drive starts at rest
+    (no rotation before its first row, which then reads 0)."""
 
     maneuver: str
     model_hash: str
@@ -43,6 +46,18 @@ class DriveMeta:
     versions: dict
     maneuver_definition: dict
     format_version: int = FORMAT_VERSION
+    wheel_angle_before: tuple[float, float, float, float] | None = None
+
+    def __post_init__(self):
+        if self.wheel_angle_before is not None:
+            # JSON gives a list; keep an immutable tuple of plain floats
+            angles = tuple(float(a) for a in self.wheel_angle_before)
+            if len(angles) != len(WHEELS) or not all(np.isfinite(angles)):
+                raise OdobenchError(
+                    f"DriveMeta: wheel_angle_before must be {len(WHEELS)} finite angles (rad), "
+                    f"got {self.wheel_angle_before!r}"
+                )
+            object.__setattr__(self, "wheel_angle_before", angles)
 
 
 @dataclass(frozen=True)
@@ -92,7 +107,9 @@ class Drive:
 
     def segment(self, first: int, last: int, name: str) -> "Drive":
         """Rows first … last (inclusive) as a Drive of its own named ``name``: time and
-        travelled distance restart at 0, the pose stays in world coordinates."""
+        travelled distance restart at 0, the pose stays in world coordinates. The wheel
+        angles of row first − 1 go into ``meta.wheel_angle_before``: a test case cut out of a
+        moving drive reads its first wheel speeds from the pulses of the interval before."""
         if not 0 <= first < last < len(self.t):
             raise OdobenchError(f"Drive.segment: need 0 <= first < last < {len(self.t)}")
         rows = slice(first, last + 1)
@@ -101,7 +118,8 @@ class Drive:
         }
         cols["t"] -= cols["t"][0]
         cols["dist"] -= cols["dist"][0]
-        meta = DriveMeta(**{**asdict(self.meta), "maneuver": name})
+        before = self.meta.wheel_angle_before if first == 0 else tuple(self.wheel_angle[first - 1])
+        meta = DriveMeta(**{**asdict(self.meta), "maneuver": name, "wheel_angle_before": before})
         return Drive(meta=meta, **cols)
 
     def columns(self) -> dict[str, np.ndarray]:

@@ -94,3 +94,13 @@ def test_measurement_file_round_trip(drives, tmp_path):
     assert meta["sensors"] == "W3-S3-G3" and meta["seed"] == 2 and meta["reps"] == 3
     with pytest.raises(OdobenchError, match="shape"):
         save_measurements(tmp_path / "x.npz", m[:, :10], d, CFG, seed=2)
+
+
+def test_a_segment_cut_while_moving_reads_its_first_wheel_speeds(drives):
+    _, d = drives["straight"]
+    first = int(np.searchsorted(d.t, d.duration / 2))
+    seg = d.segment(first, len(d.t) - 1, "straight-second-half")
+    m = corrupt(seg, CFG, seed=0, reps=4)
+    pulse_m_s = 2 * np.pi / CFG.wheel.ppr * seg.meta.tyre_radius / seg.meta.sample_time
+    assert np.abs(m[:, 0, :4] - seg.wheel_speed[0]).max() < pulse_m_s
+    assert np.abs(m[:, 0, :4]).min() > 1.0  # m/s, not the 0 of a sample without interval

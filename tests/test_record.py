@@ -1,12 +1,13 @@
 """The Drive file: named columns readable with numpy alone, metadata, exact round trip."""
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
 from sim.errors import OdobenchError
-from sim.record import Drive
+from sim.record import FORMAT_VERSION, Drive
 
 EXPECTED_COLUMNS = {"t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate"} | {
     f"{q}_{w}"
@@ -55,3 +56,25 @@ def test_non_finite_column_is_refused(drives):
     x[3] = np.nan
     with pytest.raises(OdobenchError, match="'x'"):
         Drive(**{**{f: getattr(d, f) for f in d.__dataclass_fields__}, "x": x})
+
+
+def test_segment_keeps_the_wheel_angles_before_it_through_the_file(drives, tmp_path):
+    _, d = drives["circle"]
+    seg = d.segment(500, 1500, "circle-cut")
+    assert seg.meta.wheel_angle_before == tuple(d.wheel_angle[499])
+    back = Drive.load(seg.save(tmp_path / "circle-cut.npz"))
+    assert back.meta == seg.meta
+    # a cut at the first row of a cut keeps the angles before that one
+    assert seg.segment(0, 100, "again").meta.wheel_angle_before == seg.meta.wheel_angle_before
+    assert d.segment(0, 100, "head").meta.wheel_angle_before is None
+
+
+def test_older_format_and_bad_angles_are_refused(drives, tmp_path):
+    _, d = drives["spin"]
+    meta = {**dataclasses.asdict(d.meta), "format_version": 1}
+    del meta["wheel_angle_before"]
+    np.savez(tmp_path / "old.npz", meta=np.array(json.dumps(meta)), **d.columns())
+    with pytest.raises(OdobenchError, match=f"format_version 1, expected {FORMAT_VERSION}"):
+        Drive.load(tmp_path / "old.npz")
+    with pytest.raises(OdobenchError, match="wheel_angle_before"):
+        dataclasses.replace(d.meta, wheel_angle_before=(0.0, 1.0))

@@ -1,4 +1,5 @@
-"""Encoder and steering angle sensor: quantization bounds, noise level, resolution grid."""
+"""Encoder and steering angle sensor: quantization bounds, the first sample's interval, noise
+level, resolution grid."""
 
 import itertools
 import math
@@ -42,6 +43,66 @@ def test_measured_speeds_are_whole_pulses_per_sample(drives):
     meas = measure_wheel_speeds(d.wheel_angle, spec, RADIUS, DT, [np.random.default_rng(0)])
     pulses = meas * DT / (2 * math.pi / spec.ppr * RADIUS)
     np.testing.assert_allclose(pulses, np.round(pulses), atol=1e-9)
+
+
+def test_constant_speed_from_before_the_first_sample_is_read_at_once():
+    # a wheel turning at a known rate since before t = 0: every sample, the first included,
+    # reads that rate within one pulse
+    rate = np.array([3.0, -2.0, 5.5, 0.0])  # rad/s
+    angle = (np.arange(200) * DT)[:, None] * rate[None]
+    spec = WheelSpeedSpec(240)
+    gens = [np.random.default_rng(k) for k in range(16)]
+    meas = measure_wheel_speeds(angle, spec, RADIUS, DT, gens, angle_before=-rate * DT)
+    pulse_m_s = 2 * math.pi / spec.ppr * RADIUS / DT
+    assert np.abs(meas - rate * RADIUS).max() < pulse_m_s
+    # and the first sample's pulses are those of its own interval, not an average
+    first = meas[:, 0] * DT / (2 * math.pi / spec.ppr * RADIUS)
+    np.testing.assert_allclose(first, np.round(first), atol=1e-9)
+
+
+def test_a_drive_that_starts_at_rest_reads_0_first(drives):
+    for _, d in drives.values():
+        assert d.meta.wheel_angle_before is None
+        gens = [np.random.default_rng(k) for k in range(4)]
+        meas = measure_wheel_speeds(d.wheel_angle, WheelSpeedSpec(960), RADIUS, DT, gens)
+        assert not meas[:, 0].any()
+
+
+def test_a_segment_reads_the_speed_it_starts_with(drives):
+    _, d = drives["straight"]
+    first = int(np.searchsorted(d.t, d.duration / 2))  # mid-hold, 1.5 m/s
+    seg = d.segment(first, len(d.t) - 1, "straight-second-half")
+    np.testing.assert_array_equal(seg.meta.wheel_angle_before, d.wheel_angle[first - 1])
+    spec = WheelSpeedSpec(96)
+    pulse_m_s = 2 * math.pi / spec.ppr * seg.meta.tyre_radius / DT
+    gens = [np.random.default_rng(k) for k in range(8)]
+    meas = measure_wheel_speeds(
+        seg.wheel_angle,
+        spec,
+        seg.meta.tyre_radius,
+        DT,
+        gens,
+        angle_before=seg.meta.wheel_angle_before,
+    )
+    assert seg.v[0] == pytest.approx(1.5, abs=0.01)
+    assert np.abs(meas[:, 0] - seg.wheel_speed[0]).max() < pulse_m_s
+
+
+def test_same_pulse_counts_whether_cut_or_not(drives):
+    _, d = drives["circle"]
+    spec, r = WheelSpeedSpec(480), d.meta.tyre_radius
+    whole = measure_wheel_speeds(d.wheel_angle, spec, r, DT, [np.random.default_rng(7)])
+    for first, last in ((0, 900), (901, 2500), (2500, len(d.t) - 1)):
+        seg = d.segment(first, last, "cut")
+        cut = measure_wheel_speeds(
+            seg.wheel_angle,
+            spec,
+            r,
+            DT,
+            [np.random.default_rng(7)],
+            angle_before=seg.meta.wheel_angle_before,
+        )
+        np.testing.assert_array_equal(cut[0], whole[0, first : last + 1])
 
 
 def test_steering_noise_level_and_grid(drives):

@@ -94,7 +94,12 @@ def corrupt(
 
     out = np.empty((len(streams), len(drive.t), len(CHANNELS)))
     out[..., 0:4] = measure_wheel_speeds(
-        drive.wheel_angle, config.wheel, drive.meta.tyre_radius, dt, [s["wheel"] for s in streams]
+        drive.wheel_angle,
+        config.wheel,
+        drive.meta.tyre_radius,
+        dt,
+        [s["wheel"] for s in streams],
+        angle_before=drive.meta.wheel_angle_before,
     )
     out[..., 4] = measure_yaw_rate(
         drive.yaw_rate,

@@ -3,8 +3,10 @@
 All pulses are detected and their direction is known, so the count up to a sample is the
 number of pulse marks the wheel has passed: floor(φ / q + phase), with q = 2π / PPR and the
 pulse wheel's phase (a fraction of q) random per repetition and wheel. The speed of a sample is
-the count in that sample time × q × tyre radius / Δt (the first sample, with no interval
-before it, reads 0).
+the count in the sample time ending at it × q × tyre radius / Δt. Every sample has its
+interval: the first one counts from the wheel angles one sample before it
+(``DriveMeta.wheel_angle_before``, kept where a test case is cut out of a longer drive), or
+reads 0 where the drive starts at rest.
 """
 
 import math
@@ -28,8 +30,15 @@ def measure_wheel_speeds(
     tyre_radius: float,
     sample_time: float,
     generators: Sequence[np.random.Generator],
+    *,
+    angle_before: Sequence[float] | np.ndarray | None = None,
 ) -> np.ndarray:
-    """Measured wheel speeds (reps, T, 4) m/s from wheel_angle (T, 4) rad."""
-    counts = pulse_counts(wheel_angle, spec, uniforms(generators, (wheel_angle.shape[1],)))
-    per_sample = np.diff(counts, axis=1, prepend=counts[:, :1])
-    return per_sample * (2 * math.pi / spec.ppr * tyre_radius / sample_time)
+    """Measured wheel speeds (reps, T, 4) m/s from wheel_angle (T, 4) rad.
+
+    angle_before: (4,) rad, the wheel angles one sample before the first row (None: the
+    wheels stood still before it, so the first sample reads 0).
+    """
+    phase = uniforms(generators, (wheel_angle.shape[1],))
+    before = wheel_angle[:1] if angle_before is None else np.asarray(angle_before)[None]
+    counts = pulse_counts(np.concatenate([before, wheel_angle]), spec, phase)
+    return np.diff(counts, axis=1) * (2 * math.pi / spec.ppr * tyre_radius / sample_time)
