@@ -3,8 +3,11 @@
 
     python scripts/simulate.py straight circle --out runs/sim [--json]
         [--sensors W5-S2-G4 --reps 8 --seed 0]
+    python scripts/simulate.py --maneuver-file examples/spin-reverse-crab.toml --out runs/sim
 
-With no names, all reference maneuvers run. With --sensors, each Drive's ideal signals are
+With no names and no --maneuver-file, all reference maneuvers run. --maneuver-file (repeatable)
+simulates the maneuver a TOML file describes (see sim/maneuver_file.py); its Drive is
+NAME.npz after the file's ``name``. With --sensors, each Drive's ideal signals are
 also corrupted into --reps Monte-Carlo measurement sets, written as NAME.<CFG>.meas.npz.
 Every maneuver is simulated before anything is written, so bad input leaves no partial output.
 """
@@ -20,6 +23,7 @@ from tqdm import tqdm
 from sim.drive import simulate
 from sim.errors import OdobenchError
 from sim.library import REFERENCE, maneuver_by_name
+from sim.maneuver_file import load_maneuver_file
 from sim.sensors.config import SensorConfig
 from sim.sensors.corrupt import corrupt
 from sim.sensors.measurements import measurement_path, save_measurements
@@ -34,6 +38,14 @@ def parse_args(argv=None) -> argparse.Namespace:
         nargs="*",
         metavar="NAME",
         help=f"maneuvers to run (default: all of {', '.join(REFERENCE)})",
+    )
+    p.add_argument(
+        "--maneuver-file",
+        action="append",
+        default=[],
+        type=Path,
+        metavar="FILE.toml",
+        help="simulate the maneuver this TOML file describes (repeatable)",
     )
     p.add_argument("--out", required=True, type=Path, help="directory for the Drive files")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -57,13 +69,14 @@ def summary_row(result) -> dict:
 
 
 def print_table(rows: list[dict]) -> None:
+    w = max(12, *(len(r["maneuver"]) + 2 for r in rows))
     print(
-        f"{'maneuver':<12}{'dist m':>9}{'time s':>9}{'end x m':>10}{'end y m':>10}"
+        f"{'maneuver':<{w}}{'dist m':>9}{'time s':>9}{'end x m':>10}{'end y m':>10}"
         f"{'end yaw °':>11}{'× real time':>13}"
     )
     for r in rows:
         print(
-            f"{r['maneuver']:<12}{r['distance_m']:>9.3f}{r['duration_s']:>9.2f}{r['end_x']:>10.3f}"
+            f"{r['maneuver']:<{w}}{r['distance_m']:>9.3f}{r['duration_s']:>9.2f}{r['end_x']:>10.3f}"
             f"{r['end_y']:>10.3f}{math.degrees(r['end_yaw']):>11.2f}{r['realtime_factor']:>13.0f}"
         )
 
@@ -74,7 +87,13 @@ def main(argv=None) -> int:
         if args.out.exists() and not args.out.is_dir():
             raise OdobenchError(f"--out: '{args.out}' exists and is not a directory")
         config = SensorConfig.parse(args.sensors) if args.sensors else None
-        maneuvers = [maneuver_by_name(n) for n in (args.names or list(REFERENCE))]
+        names = args.names or ([] if args.maneuver_file else list(REFERENCE))
+        maneuvers = [maneuver_by_name(n) for n in names]
+        maneuvers += [load_maneuver_file(f) for f in args.maneuver_file]
+        seen = [m.name for m in maneuvers]
+        twice = sorted({n for n in seen if seen.count(n) > 1})
+        if twice:
+            raise OdobenchError(f"maneuver names given twice (one Drive file each): {twice}")
         results = [
             simulate(m)
             for m in tqdm(maneuvers, desc="simulating", unit="maneuver", disable=args.json or None)

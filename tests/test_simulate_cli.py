@@ -74,3 +74,35 @@ def test_bad_sensor_options_write_nothing(tmp_path, args, message):
     r = run("spin", "--out", out, *args)
     assert r.returncode == 2 and message in r.stderr
     assert not out.exists()
+
+
+EXAMPLE = SCRIPT.parents[1] / "examples" / "spin-reverse-crab.toml"
+
+
+def test_maneuver_file_writes_its_drive(tmp_path):
+    out = tmp_path / "sim"
+    r = run("--maneuver-file", EXAMPLE, "straight", "--out", out, "--json")
+    assert r.returncode == 0, r.stderr
+    assert [row["maneuver"] for row in json.loads(r.stdout)] == ["straight", "spin-reverse-crab"]
+    assert sorted(p.name for p in out.iterdir()) == ["spin-reverse-crab.npz", "straight.npz"]
+    with np.load(out / "spin-reverse-crab.npz") as f:
+        steps = json.loads(str(f["meta"]))["maneuver_definition"]["steps"]
+    assert [next(iter(s)) for s in steps] == ["stop", "hold"] * 3 + ["stop"]
+
+
+def test_bad_maneuver_file_names_step_and_field_and_writes_nothing(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(EXAMPLE.read_text().replace("beta_deg = 90.0", "beta_deg = 95.0"))
+    out = tmp_path / "sim"
+    r = run("straight", "--maneuver-file", bad, "--out", out)
+    assert r.returncode == 2
+    assert f"maneuver file '{bad}': step 6 (hold): beta_deg = 95 is out of range" in r.stderr
+    assert not out.exists()
+
+
+def test_a_maneuver_file_named_like_a_reference_maneuver_is_refused(tmp_path):
+    twin = tmp_path / "twin.toml"
+    twin.write_text(EXAMPLE.read_text().replace('"spin-reverse-crab"', '"spin"'))
+    r = run("spin", "--maneuver-file", twin, "--out", tmp_path / "sim")
+    assert r.returncode == 2 and "given twice" in r.stderr
+    assert not (tmp_path / "sim").exists()
