@@ -3,12 +3,39 @@ numbers, and the figures."""
 
 from pathlib import Path
 
+from optimize.evaluation import PENALTY_DEG, PENALTY_M
+
 PAPER_TABLE5 = {"DSA": (515, 603), "DSE": (219, 264)}
 PAPER_REAL_END = (0.11, 0.4)  # m, °: mean end errors of the paper's tuned real vehicle (UM7)
 
 
 def _fmt(x: float) -> str:
     return f"{x:.4g}"
+
+
+def case_table(cases: dict) -> list[str]:
+    """Markdown lines: one row per test case, worst first (by the tuned filter's mean end
+    position error). cases: label ('table1', 'tuned') -> rows as ``optimize.views.CaseRow``
+    dicts, in the same case order."""
+    pairs = sorted(
+        zip(cases["tuned"], cases["table1"], strict=True),
+        key=lambda pair: -pair[0]["end_pos_mean_m"],
+    )
+    lines = [
+        "| test case | DSE-tuned: end position mean / max (m) | end orientation mean / max (°) "
+        "| diverged | Table 1: end position mean / max (m) | end orientation mean / max (°) "
+        "| diverged |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for tuned, table1 in pairs:
+        cells = [
+            f"{_fmt(r['end_pos_mean_m'])} / {_fmt(r['end_pos_max_m'])} | "
+            f"{_fmt(r['end_yaw_mean_deg'])} / {_fmt(r['end_yaw_max_deg'])} | "
+            f"{r['diverged']} of {r['reps']}"
+            for r in (tuned, table1)
+        ]
+        lines.append(f"| {tuned['case']} | {cells[0]} | {cells[1]} |")
+    return lines
 
 
 def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
@@ -69,6 +96,18 @@ def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
         f"![error bands on DSA]({figures['error_bands_DSA'].name})",
         f"![trajectory bundles]({figures['bundles_DSA'].name})",
         "",
+    ]
+    for on, cases in summary["cases"].items():
+        lines += [
+            f"## Per test case on {on}, worst first",
+            "",
+            f"End errors over {cases['tuned'][0]['reps']} repetitions of held-out noise; a "
+            f"diverged filter counts at the penalties ({PENALTY_M:g} m, {PENALTY_DEG:g}°).",
+            "",
+            *case_table(cases),
+            "",
+        ]
+    lines += [
         "Open `demo.rrd` with `rerun demo.rrd` to see the vehicle, the Monte-Carlo "
         "bundles and the signals; `result.json` holds every number above.",
         "",

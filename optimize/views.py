@@ -1,11 +1,12 @@
-"""Glue from evaluations to recordings and exports: test cases with their measurements and
-estimated tracks as plain arrays."""
+"""Glue from evaluations to what a person reads: test cases with their measurements and
+estimated tracks as plain arrays (recordings, exports), and per-case end errors (reports)."""
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from optimize.evaluation import Evaluator
+from optimize.evaluation import Evaluation, Evaluator, pose_errors
 from optimize.recording import CaseView
 from optimize.tum import write_tum
 
@@ -49,3 +50,41 @@ def export_tum(directory: Path, evaluator: Evaluator, tracks: dict) -> list[Path
                 write_tum(directory / f"{view.name}.{label}.rep00.tum", view.t, *poses[0].T)
             )
     return written
+
+
+@dataclass(frozen=True)
+class CaseRow:
+    """One test case under one configuration, over its ``reps`` repetitions: end position
+    error mean / max (m) and end orientation error mean / max (°), diverged filters scored at
+    the penalties; how many repetitions diverged."""
+
+    case: str
+    reps: int
+    end_pos_mean_m: float
+    end_pos_max_m: float
+    end_yaw_mean_deg: float
+    end_yaw_max_deg: float
+    diverged: int
+
+
+def case_rows(evaluator: Evaluator, evaluation: Evaluation, k: int = 0) -> list[CaseRow]:
+    """Per test case of ``evaluator`` (in its order), the end errors of configuration k."""
+    end = evaluation.poses[k, :, -1]  # (K, 3), the last column is each case's end
+    pos, yaw = pose_errors(end, evaluator.truth[:, -1])
+    diverged = np.isnan(end).any(axis=-1)
+    reps = evaluator.reps
+    rows = []
+    for c, drive in enumerate(evaluator.cases):
+        s = slice(c * reps, (c + 1) * reps)
+        rows.append(
+            CaseRow(
+                case=drive.name,
+                reps=reps,
+                end_pos_mean_m=float(pos[s].mean()),
+                end_pos_max_m=float(pos[s].max()),
+                end_yaw_mean_deg=float(yaw[s].mean()),
+                end_yaw_max_deg=float(yaw[s].max()),
+                diverged=int(diverged[s].sum()),
+            )
+        )
+    return rows

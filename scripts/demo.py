@@ -10,6 +10,7 @@ and DSE with held-out noise, and write a report with figures, result.json and de
 
 import argparse
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,7 @@ from optimize.plots import bundle_figure, convergence_figure, error_band_figure
 from optimize.recording import write_recording
 from optimize.report import write_demo_report
 from optimize.tuning import TuneSettings, tune, write_json_atomic
-from optimize.views import case_views, export_tum
+from optimize.views import case_rows, case_views, export_tum
 from sim.coverage import coverage
 from sim.datasets import load_dataset
 from sim.drive import default_vehicle
@@ -62,7 +63,7 @@ def main(argv=None) -> int:
     tuned = np.array(list(result["sigmas"].values()))
     print("3/4 validating on held-out noise")
     candidates = np.stack([TABLE1.tuned(), tuned])
-    validation, evaluators, evaluations = {}, {}, {}
+    validation, per_case, evaluators, evaluations = {}, {}, {}, {}
     for on in ("DSA", "DSE"):
         ev = Evaluator(
             data[on].cases,
@@ -75,6 +76,10 @@ def main(argv=None) -> int:
         scored = ev.evaluate_sigmas(candidates)
         evaluators[on], evaluations[on] = ev, scored
         validation[on] = {"table1": scored.criteria.row(0), "tuned": scored.criteria.row(1)}
+        per_case[on] = {
+            label: [asdict(r) for r in case_rows(ev, scored, k)]
+            for k, label in enumerate(("table1", "tuned"))
+        }
 
     print("4/4 figures, report, recording")
     out.mkdir(parents=True, exist_ok=True)
@@ -141,6 +146,7 @@ def main(argv=None) -> int:
     summary = {
         **result,
         "validation": validation,
+        "cases": per_case,
         "table5": table5,
         "quick": args.quick,
         "demo_wall_s": round(time.perf_counter() - start, 1),

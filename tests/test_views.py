@@ -1,4 +1,5 @@
-"""What a person sees: the rerun recording read back, the demo end to end, TUM export."""
+"""What a person sees: the rerun recording read back, the demo end to end with its per-case
+table, figures that mark what they clip, TUM export."""
 
 import json
 import re
@@ -11,7 +12,13 @@ import pyarrow as pa
 import pytest
 import rerun.chunk
 
+from estimator.noise import TABLE1
+from optimize.evaluation import PENALTY_M, Evaluator, pose_errors
+from optimize.plots import bundle_frame, clip_band, clip_tracks
 from optimize.tum import read_tum, write_tum
+from optimize.views import case_rows
+from sim.figures import pyplot
+from sim.sensors.config import SensorConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -103,6 +110,19 @@ def test_demo_quick_end_to_end(tmp_path, drive_cache, datasets):
     assert result["criterion_after"]["e_rp"] <= result["criterion_before"]["e_rp"]
     assert (out / "demo.rrd").stat().st_size > 100000
     assert len(list((tmp_path / "tum").glob("*.reference.tum"))) == 35
+    # the per-case tables name every test case, worst (tuned mean end error) first
+    for on, n in (("DSA", 35), ("DSE", len(datasets["DSE"].cases))):
+        rows = result["cases"][on]["tuned"]
+        assert len(rows) == n == len(result["cases"][on]["table1"])
+        worst = max(rows, key=lambda r: r["end_pos_mean_m"])
+        section = report.split(f"## Per test case on {on}")[1]
+        first_row = next(
+            line
+            for line in section.splitlines()
+            if line.startswith("| ") and "---" not in line and "test case" not in line
+        )
+        assert first_row.startswith(f"| {worst['case']} |")
+        assert all(f"| {r['case']} |" in section for r in rows)
 
 
 def test_tum_round_trip(tmp_path):
@@ -130,3 +150,80 @@ def test_view_refuses_unknown_cases(tmp_path, args):
     r = script("view.py", *args, "--sensors", "real-um7", "--save", tmp_path / "x.rrd")
     assert r.returncode == 2 and "error:" in r.stderr
     assert not (tmp_path / "x.rrd").exists()
+
+
+@pytest.fixture(scope="module")
+def scored(datasets, vehicle):
+    cases = datasets["DSA"].cases[:3]
+    ev = Evaluator(
+        cases,
+        SensorConfig.parse("real-um7"),
+        reps=3,
+        seed=0,
+        purpose="validate",
+        r_xy=vehicle.geometry.r_xy,
+    )
+    return ev, ev.evaluate_sigmas(TABLE1.tuned())
+
+
+def test_case_rows_are_the_end_errors_of_each_case(scored):
+    ev, evaluation = scored
+    rows = case_rows(ev, evaluation)
+    assert [r.case for r in rows] == [d.name for d in ev.cases]
+    for c, r in enumerate(rows):
+        drive = ev.cases[c]
+        end = evaluation.poses[0, c * 3 : (c + 1) * 3, -1]
+        truth = (drive.x[-1], drive.y[-1], drive.yaw[-1])
+        pos, yaw = pose_errors(end, np.array(truth))
+        assert (r.end_pos_mean_m, r.end_pos_max_m) == (pos.mean(), pos.max())
+        assert (r.end_yaw_mean_deg, r.end_yaw_max_deg) == (yaw.mean(), yaw.max())
+        assert r.reps == 3 and r.diverged == 0
+    # equal repetitions: the mean over the cases is the criteria's mean end error
+    assert np.mean([r.end_pos_mean_m for r in rows]) == pytest.approx(
+        evaluation.criteria.end_pos_mean_m[0], rel=1e-12
+    )
+
+
+def test_a_diverged_repetition_is_counted_at_the_penalty(scored):
+    ev, evaluation = scored
+    poses = evaluation.poses.copy()
+    poses[0, 4, -5:] = np.nan  # case 1, repetition 1: a filter that diverged near its end
+    rows = case_rows(ev, type(evaluation)(**{**evaluation.__dict__, "poses": poses}))
+    assert [r.diverged for r in rows] == [0, 1, 0]
+    assert rows[1].end_pos_max_m == PENALTY_M
+
+
+def test_error_band_marks_and_counts_curves_above_its_top():
+    plt = pyplot()
+    fig, ax = plt.subplots()
+    grid = np.linspace(0.0, 10.0, 41)
+    curves = np.stack([grid * 0.01, grid * 0.02, np.where(grid > 6.0, 1e9, grid * 0.03)])
+    curves[1, 30:] = np.nan  # a case that ends before the grid does
+    clip_band(ax, grid, curves, top=0.5)
+    [marker] = [line for line in ax.get_lines() if line.get_marker() == "^"]
+    np.testing.assert_array_equal(marker.get_xdata(), [grid[np.argmax(grid > 6.0)]])
+    np.testing.assert_array_equal(marker.get_ydata(), [0.5])
+    assert marker.get_label().startswith("1 of 3 curves above the top (max 1e+09")
+    assert max(np.nanmax(line.get_ydata()) for line in ax.get_lines()) == 0.5
+    plt.close(fig)
+
+
+def test_bundle_frame_marks_tracks_that_leave_it_or_diverge():
+    plt = pyplot()
+    fig, ax = plt.subplots()
+    x = np.linspace(0.0, 6.0, 61)
+    reference = np.stack([x, np.zeros_like(x)], axis=1)
+    frame = bundle_frame(reference[:, 0], reference[:, 1])  # 2 m margin
+    np.testing.assert_allclose(frame, [[-2.0, -2.0], [8.0, 2.0]])
+    stays = reference + np.array([0.0, 0.5])
+    leaves = reference * [1.0, 0.0] + np.stack([np.zeros_like(x), x], axis=1)  # y = x
+    diverges = reference.copy()
+    diverges[40:] = np.nan
+    note = clip_tracks(ax, np.stack([stays, leaves, diverges]), frame, "tab:green", "tuned")
+    assert note == "tuned: 1 of 3 leave the frame (×), 1 of 3 diverged (■)"
+    [exit_mark] = [line for line in ax.get_lines() if line.get_marker() == "x"]
+    assert (exit_mark.get_xdata()[0], exit_mark.get_ydata()[0]) == pytest.approx((2.1, 2.0))
+    [last] = [line for line in ax.get_lines() if line.get_marker() == "s"]
+    assert last.get_xdata()[0] == pytest.approx(x[39])
+    assert clip_tracks(ax, stays[None], frame, "k", "Table 1") == ""
+    plt.close(fig)
