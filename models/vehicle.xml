@@ -25,9 +25,11 @@
         <default class="tyre">
           <!-- Contact geom: a sphere of the tyre radius. Cylinders chatter when they steer;
                a sphere rolls cleanly, gives one contact point under the steering axis, and
-               plane-sphere collision is analytic. -->
-          <geom type="sphere" size="0.32" mass="23" friction="1.0 0.005 0.0001" condim="3"
-                solref="0.02 1" solimp="0.9 0.95 0.001" group="3" rgba="0.1 0.1 0.1 0.3"/>
+               plane-sphere collision is analytic. condim 1 (priority over the floor): MuJoCo
+               supplies the normal force only; the horizontal tyre force is sim/tyre.py's,
+               with the tyre_* numerics below. -->
+          <geom type="sphere" size="0.32" mass="23" condim="1" priority="1" solref="0.02 1"
+                solimp="0.9 0.95 0.001" group="3" rgba="0.1 0.1 0.1 0.3"/>
         </default>
         <default class="tyre_visual">
           <geom type="cylinder" size="0.32 0.1" euler="1.5707963267948966 0 0" contype="0"
@@ -56,6 +58,7 @@
           <joint name="FL_drive" class="wheel"/>
           <geom name="FL_tyre" class="tyre"/>
           <geom name="FL_tyre_visual" class="tyre_visual"/>
+          <site name="FL_load" size="0.35" group="4" rgba="0 0 0 0"/>
         </body>
       </body>
       <body name="FR_module" pos="1.25 -0.8 -0.23">
@@ -66,6 +69,7 @@
           <joint name="FR_drive" class="wheel"/>
           <geom name="FR_tyre" class="tyre"/>
           <geom name="FR_tyre_visual" class="tyre_visual"/>
+          <site name="FR_load" size="0.35" group="4" rgba="0 0 0 0"/>
         </body>
       </body>
       <body name="RL_module" pos="-1.45 0.8 -0.23">
@@ -76,6 +80,7 @@
           <joint name="RL_drive" class="wheel"/>
           <geom name="RL_tyre" class="tyre"/>
           <geom name="RL_tyre_visual" class="tyre_visual"/>
+          <site name="RL_load" size="0.35" group="4" rgba="0 0 0 0"/>
         </body>
       </body>
       <body name="RR_module" pos="-1.45 -0.8 -0.23">
@@ -86,10 +91,22 @@
           <joint name="RR_drive" class="wheel"/>
           <geom name="RR_tyre" class="tyre"/>
           <geom name="RR_tyre_visual" class="tyre_visual"/>
+          <site name="RR_load" size="0.35" group="4" rgba="0 0 0 0"/>
         </body>
       </body>
     </body>
   </worldbody>
+
+  <custom>
+    <!-- The tyre (sim/tyre.py): stiffnesses per unit wheel load, friction coefficient,
+         relaxation lengths and the standstill damping ratio. Parameters: models/README.md. -->
+    <numeric name="tyre_cornering_stiffness" data="10"/>  <!-- C_alpha / F_z, 1/rad -->
+    <numeric name="tyre_slip_stiffness" data="15"/>  <!-- C_kappa / F_z -->
+    <numeric name="tyre_friction" data="0.9"/>  <!-- mu, dry asphalt -->
+    <numeric name="tyre_relaxation_lateral" data="0.3"/>  <!-- sigma_alpha, m -->
+    <numeric name="tyre_relaxation_longitudinal" data="0.1"/>  <!-- sigma_kappa, m -->
+    <numeric name="tyre_damping_ratio" data="0.3"/>  <!-- zeta at standstill -->
+  </custom>
 
   <contact>
     <!-- Wheels are grandchildren of the chassis: MuJoCo only filters parent-child contacts. -->
@@ -120,5 +137,10 @@
     <velocimeter name="FR_contact_vel" site="FR_contact"/>
     <velocimeter name="RL_contact_vel" site="RL_contact"/>
     <velocimeter name="RR_contact_vel" site="RR_contact"/>
+    <!-- Wheel loads F_z (normal contact force within each wheel's load site) for the tyre. -->
+    <touch name="FL_load" site="FL_load"/>
+    <touch name="FR_load" site="FR_load"/>
+    <touch name="RL_load" site="RL_load"/>
+    <touch name="RR_load" site="RR_load"/>
   </sensor>
 </mujoco>

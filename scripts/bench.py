@@ -3,7 +3,9 @@
 
     python scripts/bench.py [PART...] [--json]
 
-Parts: sim (MuJoCo real-time factor on one core), sensors (corruption throughput for a
+Parts: sim (MuJoCo real-time factor on one core), tyre (the tyre rig: measured cornering and
+slip stiffness, friction limit and relaxation length against the parameters; with --figures
+DIR also DIR/tyre_curves.png), sensors (corruption throughput for a
 10-minute Drive and 32 repetitions), ukf (filter-steps per second on one core against filterpy,
 and the peak memory of a tuning-sized call), datasets (DSA + DSE from a cold cache), sweep
 (cells per hour on a LocalCluster with 1 and 2 workers).
@@ -41,6 +43,27 @@ def bench_sim(repeat: int) -> dict:
         "sim_realtime_factor": round(simulated / wall, 1),
         "sim_realtime_factor_by_maneuver": by_maneuver,
         "sim_physics_step_s": vehicle.timestep,
+    }
+
+
+def bench_tyre(repeat: int, figures: Path | None = None) -> dict:
+    from sim.figures import tyre_curves_figure
+    from sim.tyre_rig import measure
+
+    wall = time.perf_counter()
+    result = measure()
+    wall = time.perf_counter() - wall
+    if figures is not None:
+        curves = result["curves"]
+        load = result["measured"]["wheel_load_n"]
+        tyre_curves_figure(
+            curves["lateral"], curves["longitudinal"], load, figures / "tyre_curves.png"
+        )
+    rounded = {k: round(v, 4) for k, v in result["measured"].items()}
+    return {
+        "tyre_params": result["params"],
+        "tyre_measured": rounded,
+        "tyre_rig_wall_s": round(wall, 2),
     }
 
 
@@ -208,8 +231,9 @@ def bench_sweep(repeat: int) -> dict:
     }
 
 
-PARTS: dict[str, Callable[[int], dict]] = {
+PARTS: dict[str, Callable[..., dict]] = {
     "sim": bench_sim,
+    "tyre": bench_tyre,
     "sensors": bench_sensors,
     "ukf": bench_ukf,
     "datasets": bench_datasets,
@@ -224,6 +248,7 @@ def main(argv=None) -> int:
     p.add_argument("parts", nargs="*", metavar="PART", help=f"any of {list(PARTS)} (default: all)")
     p.add_argument("--json", action="store_true", help="JSON only (no progress lines)")
     p.add_argument("--repeat", type=int, default=5, help="runs per measurement; the best counts")
+    p.add_argument("--figures", type=Path, help="folder for the parts' figures (tyre)")
     args = p.parse_args(argv)
     unknown = sorted(set(args.parts) - set(PARTS))
     if unknown:
@@ -239,7 +264,8 @@ def main(argv=None) -> int:
     for part in args.parts or list(PARTS):
         if not args.json:
             print(f"benchmarking {part} ...", file=sys.stderr)
-        results.update(PARTS[part](args.repeat))
+        extra = {"figures": args.figures} if part == "tyre" else {}
+        results.update(PARTS[part](args.repeat, **extra))
     print(json.dumps(results, indent=2))
     return 0
 

@@ -19,7 +19,15 @@ from sim.record import Drive
 from sim.vehicle import MODELS_DIR, Vehicle
 
 DEFAULT_DIR = MODELS_DIR.parent / ".cache" / "drives"
-_SOURCES = ("drive.py", "controller.py", "maneuver.py", "record.py", "kinematics.py", "vehicle.py")
+_SOURCES = (
+    "drive.py",
+    "controller.py",
+    "maneuver.py",
+    "record.py",
+    "kinematics.py",
+    "vehicle.py",
+    "tyre.py",
+)
 
 
 def cache_dir(path: str | Path | None = None) -> Path:

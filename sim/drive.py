@@ -1,8 +1,10 @@
 """Run a maneuver in MuJoCo under the feed-forward controller and record it as a Drive.
 
 The servo commands for every physics step are computed up front (the controller needs no
-state feedback), so the whole run is one ``mujoco.rollout`` call: a tight C loop with no
-Python work per step.
+state feedback). Each physics step is ``mj_step1`` (positions, velocities, sensors), the
+compiled tyre model (``sim.tyre``, forces from that state), ``mj_step2`` (actuation,
+constraints, integration); a Drive row is the state and the sensor readings of one instant,
+taken after ``mj_step1``.
 """
 
 import math
@@ -12,7 +14,6 @@ from functools import lru_cache
 from importlib import metadata
 
 import mujoco
-import mujoco.rollout
 import numpy as np
 
 from sim.controller import servo_commands
@@ -20,6 +21,7 @@ from sim.errors import OdobenchError
 from sim.kinematics import fold_direction, hold_where_undefined, twist_from_velocity
 from sim.maneuver import Maneuver
 from sim.record import Drive, DriveMeta
+from sim.tyre import tyre_forces
 from sim.vehicle import Vehicle
 
 SAMPLE_TIME = 0.01  # s, 100 Hz signals
@@ -55,20 +57,63 @@ def _versions() -> dict:
     return {p: version(p) for p in ("odobench", "mujoco", "numpy")}
 
 
-def _rest_state(vehicle: Vehicle, steer: np.ndarray) -> np.ndarray:
-    """Full physics state of the vehicle settled on its tyres at the origin, wheels at ``steer``."""
-    m = vehicle.model
-    d = mujoco.MjData(m)
-    d.qpos[vehicle.steer_qpos] = steer
-    d.ctrl[vehicle.steer_actuators] = steer
-    for _ in range(round(SETTLE_TIME / m.opt.timestep)):
-        mujoco.mj_step(m, d)
-    d.qpos[:2] = 0.0  # the floor is uniform: moving the settled vehicle changes nothing
-    d.time = 0.0
-    mujoco.mj_forward(m, d)
-    state = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
-    mujoco.mj_getState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-    return state
+@dataclass
+class _Samples:
+    """Recorded instants: qpos (n, nq), qvel (n, nv), sensordata (n, nsensordata) and the
+    tyres' slip (n, 4, 2): angle α (rad, NaN at rest) and ratio κ."""
+
+    qpos: np.ndarray
+    qvel: np.ndarray
+    sensordata: np.ndarray
+    slip: np.ndarray
+
+
+class Physics:
+    """One vehicle in MuJoCo with its tyres: the state, and the loop that steps it."""
+
+    def __init__(self, vehicle: Vehicle):
+        self.vehicle = vehicle
+        self.model = vehicle.model
+        self.data = mujoco.MjData(self.model)
+        self.deflection = np.zeros((4, 2))  # tread deflections (m, world axes): tyre state
+        self.slip = np.zeros((4, 2))
+
+    def run(self, ctrl: np.ndarray, record_every: int = 0) -> _Samples | None:
+        """Step once per row of ctrl (nstep, nu); record before every ``record_every``-th step
+        (none for 0). The per-step work outside MuJoCo is one compiled call."""
+        m, d, v = self.model, self.data, self.vehicle
+        n = (len(ctrl) - 1) // record_every + 1 if record_every else 0
+        out = _Samples(
+            np.empty((n, m.nq)), np.empty((n, m.nv)), np.empty((n, m.nsensordata)),
+            np.empty((n, 4, 2)),
+        )  # fmt: skip
+        args = (
+            v.tyre.array(), v.geometry.tyre_radius, m.opt.timestep,
+            d.qvel, d.sensordata, d.site_xpos, d.site_xmat, d.xipos, d.xfrc_applied,
+            v.drive_dof, v.contact_vel_adr, v.load_adr, v.contact_site, v.wheel_body,
+            self.deflection, self.slip,
+        )  # fmt: skip
+        step1, step2, ctrl_now = mujoco.mj_step1, mujoco.mj_step2, d.ctrl
+        for k in range(len(ctrl)):
+            step1(m, d)
+            tyre_forces(*args)
+            if record_every and k % record_every == 0:
+                j = k // record_every
+                out.qpos[j], out.qvel[j] = d.qpos, d.qvel
+                out.sensordata[j], out.slip[j] = d.sensordata, self.slip
+            ctrl_now[:] = ctrl[k]
+            step2(m, d)
+        return out if record_every else None
+
+    def settle(self, steer: np.ndarray) -> None:
+        """Let the vehicle come to rest on its tyres at the origin, wheels at ``steer``."""
+        m, d, v = self.model, self.data, self.vehicle
+        d.qpos[v.steer_qpos] = steer
+        ctrl = np.zeros((round(SETTLE_TIME / m.opt.timestep), m.nu))
+        ctrl[:, v.steer_actuators] = steer
+        self.run(ctrl)
+        d.qpos[:2] = 0.0  # the floor is uniform: moving the settled vehicle changes nothing
+        d.time = 0.0
 
 
 def simulate(
@@ -88,35 +133,27 @@ def simulate(
             f"sample_time must be a positive multiple of the physics step {h} s, got {sample_time}"
         )
     n_samples = math.ceil(maneuver.duration / sample_time - 1e-9) + 1
-    nstep = (n_samples - 1) * substeps + 1  # one more step yields the sensors of the last sample
+    nstep = (n_samples - 1) * substeps + 1  # the last step's mj_step1 gives the last sample
 
     wall = time.perf_counter()
     cmd = servo_commands(maneuver, geometry, np.arange(nstep) * h)
-    ctrl = np.zeros((1, nstep, m.nu))
-    ctrl[0][:, vehicle.steer_actuators] = cmd.steer
-    ctrl[0][:, vehicle.drive_actuators] = cmd.wheel_rate
-    data = mujoco.MjData(m)
-    initial = _rest_state(vehicle, cmd.steer[0])
-    state, sensordata = mujoco.rollout.rollout(m, data, initial[None], ctrl)
-    if data.warning.number.any():
+    ctrl = np.zeros((nstep, m.nu))
+    ctrl[:, vehicle.steer_actuators] = cmd.steer
+    ctrl[:, vehicle.drive_actuators] = cmd.wheel_rate
+    physics = Physics(vehicle)
+    physics.settle(cmd.steer[0])
+    samples = physics.run(ctrl, record_every=substeps)
+    if physics.data.warning.number.any():
         raise OdobenchError(
-            f"maneuver '{maneuver.name}': MuJoCo warnings {data.warning.number.tolist()}"
+            f"maneuver '{maneuver.name}': MuJoCo warnings {physics.data.warning.number.tolist()}"
         )
-
-    # state[i] is after step i; sensordata[i] describes the state before step i.
-    rows = np.concatenate([initial[None], state[0, substeps - 1 :: substeps]])
-    sensors = sensordata[0, ::substeps]
-    drive = _record(vehicle, maneuver, rows, sensors, sample_time)
+    drive = _record(vehicle, maneuver, samples, sample_time)
     return SimulationResult(drive=drive, wall_time=time.perf_counter() - wall)
 
 
-def _record(
-    vehicle: Vehicle, maneuver: Maneuver, rows: np.ndarray, sensors: np.ndarray, sample_time: float
-) -> Drive:
-    """Truth and ideal signals from sampled full-physics states and their sensor readings."""
-    m = vehicle.model
-    qpos = rows[:, 1 : 1 + m.nq]
-    qvel = rows[:, 1 + m.nq : 1 + m.nq + m.nv]
+def _record(vehicle: Vehicle, maneuver: Maneuver, samples: _Samples, sample_time: float) -> Drive:
+    """Truth and ideal signals from sampled states and their sensor readings."""
+    qpos, qvel, sensors = samples.qpos, samples.qvel, samples.sensordata
     qw, qx, qy, qz = qpos[:, 3:7].T
     yaw = np.unwrap(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy**2 + qz**2)))
     # Free-joint linear velocity is in the world frame, angular velocity in the body frame.
@@ -154,7 +191,7 @@ def _record(
         maneuver_definition=maneuver.to_dict(),
     )
     return Drive(
-        t=np.arange(len(rows)) * sample_time,
+        t=np.arange(len(qpos)) * sample_time,
         x=x.copy(),
         y=y.copy(),
         yaw=yaw,
@@ -167,5 +204,7 @@ def _record(
         steer=steer.copy(),
         wheel_angle=qpos[:, vehicle.drive_qpos].copy(),
         wheel_speed=qvel[:, vehicle.drive_dof] * vehicle.geometry.tyre_radius,
+        slip_angle=np.nan_to_num(samples.slip[..., 0], nan=0.0),  # no slip angle at rest
+        slip_ratio=samples.slip[..., 1].copy(),
         meta=meta,
     )

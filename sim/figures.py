@@ -119,3 +119,23 @@ def dsa_gallery_figure(maneuvers, drives: Sequence[Drive], path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def tyre_curves_figure(lateral, longitudinal, load: float, path: Path) -> Path:
+    """The tyre rig's curves (``sim.tyre_rig.RigCurve``): F_y against α, F_x against κ, with
+    the linear stiffness and the friction limit the parameters promise."""
+    plt = pyplot()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    a.plot(np.degrees(lateral.measured_slip), lateral.force / 1e3, "o-", ms=3)
+    a.set(xlabel="slip angle α (°)", ylabel="lateral force F_y (kN)", title="F_y against α")
+    b.plot(longitudinal.measured_slip * 100, longitudinal.force / 1e3, "o-", ms=3)
+    b.set(xlabel="slip ratio κ (%)", ylabel="longitudinal force F_x (kN)", title="F_x against κ")
+    for ax in (a, b):
+        ax.axhline(0, color="0.7", lw=0.8)
+        ax.axvline(0, color="0.7", lw=0.8)
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"tyre rig at F_z = {load / 1e3:.2f} kN, 1 m/s")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -10,7 +10,9 @@ array per named column, all of length T, sampled every ``sample_time`` s, plus `
 - for each wheel w in fl, fr, rl, rr: ``eps_w`` (rad, direction of the contact point's
   velocity, ε = δ + α with the tyre slip angle α; within ±π/2 but for the slip at the
   steering stops), ``steer_w`` (rad, steering joint angle), ``wheel_angle_w``
-  (rad, cumulative rotation), ``wheel_speed_w`` (m/s, rotation rate × tyre radius);
+  (rad, cumulative rotation), ``wheel_speed_w`` (m/s, rotation rate × tyre radius),
+  ``slip_angle_w`` (rad, the tyre's α = atan(v_y / |v_x|) of its contact velocity in the wheel
+  frame, 0 at rest), ``slip_ratio_w`` (–, κ = (wheel speed − v_x) / max(|v_x|, 0.01 m/s));
 - ``yaw_rate`` (rad/s, the gyro's z axis).
 
 Every row describes one instant: the state and the sensor readings of that state.
@@ -26,8 +28,8 @@ from sim.errors import OdobenchError
 
 WHEELS = ("fl", "fr", "rl", "rr")
 SCALAR_COLUMNS = ("t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate")
-WHEEL_COLUMNS = ("eps", "steer", "wheel_angle", "wheel_speed")
-FORMAT_VERSION = 2  # 2: meta.wheel_angle_before
+WHEEL_COLUMNS = ("eps", "steer", "wheel_angle", "wheel_speed", "slip_angle", "slip_ratio")
+FORMAT_VERSION = 3  # 2: meta.wheel_angle_before; 3: slip_angle, slip_ratio (the tyre of sim.tyre)
 
 
 @dataclass(frozen=True)
@@ -77,6 +79,8 @@ class Drive:
     steer: np.ndarray
     wheel_angle: np.ndarray
     wheel_speed: np.ndarray
+    slip_angle: np.ndarray
+    slip_ratio: np.ndarray
     meta: DriveMeta
 
     def __post_init__(self):

@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from sim.errors import OdobenchError
+from sim.tyre import TyreParams
 
 MODELS_DIR = Path(__file__).resolve().parents[1] / "models"
 DEFAULT_SCENE = MODELS_DIR / "scene.xml"
@@ -51,13 +52,15 @@ class Geometry:
 class Vehicle:
     """A compiled vehicle scene with named accessors into MuJoCo's flat arrays."""
 
-    def __init__(self, scene: str | Path = DEFAULT_SCENE):
+    def __init__(self, scene: str | Path = DEFAULT_SCENE, *, tyre: TyreParams | None = None):
+        """scene: the MJCF scene; tyre: overrides the model's ``tyre_*`` numerics."""
         scene = Path(scene)
         if not scene.is_file():
             raise OdobenchError(f"vehicle scene: no such file '{scene}'")
         self.scene = scene
         self.model = mujoco.MjModel.from_xml_path(str(scene))
         m = self.model
+        self.tyre = tyre if tyre is not None else TyreParams.from_model(m)
         self._steer_joints = [
             self._id(mujoco.mjtObj.mjOBJ_JOINT, f"{_PREFIX[w]}_steer") for w in WHEELS
         ]
@@ -77,6 +80,13 @@ class Vehicle:
         self.gyro_adr = self._sensor_adr("imu_gyro")
         self.contact_vel_adr = np.array(
             [self._sensor_adr(f"{_PREFIX[w]}_contact_vel") for w in WHEELS]
+        )
+        self.load_adr = np.array([self._sensor_adr(f"{_PREFIX[w]}_load") for w in WHEELS])
+        self.contact_site = np.array(
+            [self._id(mujoco.mjtObj.mjOBJ_SITE, f"{_PREFIX[w]}_contact") for w in WHEELS]
+        )
+        self.wheel_body = np.array(
+            [self._id(mujoco.mjtObj.mjOBJ_BODY, f"{_PREFIX[w]}_wheel") for w in WHEELS]
         )
 
     def _id(self, kind, name: str) -> int:
@@ -103,8 +113,7 @@ class Vehicle:
         chassis_pos = d.xpos[self.chassis_body]
         chassis_rot = d.xmat[self.chassis_body].reshape(3, 3)
         cog = d.subtree_com[self.chassis_body]
-        sites = [self._id(mujoco.mjtObj.mjOBJ_SITE, f"{_PREFIX[w]}_contact") for w in WHEELS]
-        r = (d.site_xpos[sites] - cog) @ chassis_rot  # into the chassis frame
+        r = (d.site_xpos[self.contact_site] - cog) @ chassis_rot  # into the chassis frame
         if np.abs((cog - chassis_pos)[:2]).max() > 1e-6:
             raise OdobenchError(
                 f"vehicle model '{self.scene}': the COG {cog[:2]} is not at the chassis origin "
@@ -122,9 +131,11 @@ class Vehicle:
 
     @cached_property
     def model_hash(self) -> str:
-        """sha256 of the model's XML files, the key for anything computed from this model."""
+        """sha256 of the model's XML files and tyre parameters, the key for anything computed
+        from this model."""
         h = hashlib.sha256()
         for path in sorted(self.scene.parent.glob("*.xml")):
             h.update(path.name.encode())
             h.update(path.read_bytes())
+        h.update(self.tyre.array().tobytes())
         return h.hexdigest()[:16]

@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from sim.drive import Physics
 from sim.vehicle import MODELS_DIR, WHEELS, Vehicle
 
 SCENES = sorted(MODELS_DIR.glob("scene*.xml"))
@@ -17,18 +18,18 @@ def test_there_is_a_scene():
 
 @pytest.mark.parametrize("scene", SCENES, ids=lambda p: p.name)
 def test_scene_runs_without_warnings_under_varied_commands(scene):
-    """Menagerie-style model test: random steering and drive commands, no data.warning."""
-    m = mujoco.MjModel.from_xml_path(str(scene))
-    d = mujoco.MjData(m)
+    """Menagerie-style model test: random steering and drive commands (step changes, so the
+    tyres slide and re-grip), with the tyre forces, no data.warning."""
+    physics = Physics(Vehicle(scene))
+    m, d = physics.model, physics.data
     rng = np.random.default_rng(0)
     lo, hi = m.actuator_ctrlrange.T
     for _ in range(20):
         target = rng.uniform(lo, hi)
         target[4:] *= 0.3  # wheel rates up to ~1.4 m/s keep the vehicle on a parking-sized floor
-        for _ in range(100):
-            d.ctrl[:] = target
-            mujoco.mj_step(m, d)
+        physics.run(np.tile(target, (100, 1)))
     assert not d.warning.number.any(), d.warning.number
+    assert np.abs(d.qpos[:2]).max() > 0.5, "the tyres move the vehicle"
     assert np.all(np.isfinite(d.qpos))
     assert 0.5 < d.qpos[2] < 0.6, "the chassis stays on its tyres at its COG height"
 
