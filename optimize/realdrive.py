@@ -8,10 +8,14 @@ from estimator.noise import noise_diagonals
 from estimator.ukf import run_filters
 from optimize.reallog import SAMPLE_TIME, DriveLog, Marks
 from optimize.trilateration import distances, pose_from_marks
+from sim.errors import OdobenchError
 
 
 def filter_log(log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray) -> np.ndarray:
-    """The pose track (T, 3) of the UKF with σ's (7,) on the log, from its start pose."""
+    """The pose track (T, 3) of the UKF with σ's (7,) on the log, from its start pose.
+
+    A filter that diverges or loses its track is an error naming the sample and time: a real
+    drive has no truth to score a penalty against, so no pose is reported at all."""
     q, r = noise_diagonals(np.asarray(sigmas)[None])
     result = run_filters(
         log.measurements[None],
@@ -22,7 +26,18 @@ def filter_log(log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray) -> np.ndarra
         r_xy=r_xy,
         dt=SAMPLE_TIME,
     )
+    for what, at in (("diverged", result.diverged_at[0]), ("lost its track", _lost_at(result))):
+        if at >= 0:
+            raise OdobenchError(
+                f"log '{log.name}': the filter {what} at sample {at} (t = {log.t[at]:.2f} s); "
+                f"check the log's units and signals around there"
+            )
     return result.poses[0]
+
+
+def _lost_at(result) -> int:
+    lost = getattr(result, "lost_at", None)
+    return -1 if lost is None else int(lost[0])
 
 
 def measured_end_pose(marks: Marks) -> dict:

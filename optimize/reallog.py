@@ -6,10 +6,17 @@ yaw_rate, steer_fl, steer_fr, steer_rl, steer_rr`` (any order, extra columns ign
 optional units row (``s``; ``m/s`` or ``km/h``; ``rad/s`` or ``deg/s``; ``rad`` or ``deg``;
 default SI), then one row per sample.
 
-Timing: timestamps must increase strictly. The filter runs at a fixed Δt = 10 ms: a log
-already on that grid (within 1 µs) is used as it is; otherwise every signal is interpolated
-linearly onto the grid from the first timestamp. A gap longer than ``GAP_LIMIT_S`` (dropped
-samples) is refused, naming the row, rather than bridged.
+Timing: timestamps (``s`` or ``ms``) must increase strictly. The filter runs at a fixed
+Δt = 10 ms: a log already on that grid (within 1 µs) is used as it is; otherwise every signal is
+interpolated linearly onto the grid from the first timestamp. A gap longer than ``GAP_LIMIT_S``
+(dropped samples) is refused, naming the row, rather than bridged.
+
+Range checks (``LIMITS``, in SI; messages name the row, the column and the user's own unit):
+wheel speeds within ±20 m/s, yaw rate within ±5 rad/s, steering angles within ±100° (a rad
+column beyond that is most likely in degrees), a finite start pose within 10 km. Geometry:
+contact points 0.1–5 m from the COG in their own quadrant (fl front left, fr front right, rl
+rear left, rr rear right), tyre radius 0.1–1 m. Marks: finite distances up to 1 km, distinct
+2-D reference points, ``side`` exactly +1 or −1, mark offsets 0–10 m, accuracy 0–1 m.
 """
 
 import csv
@@ -27,17 +34,62 @@ SAMPLE_TIME = 0.01
 GAP_LIMIT_S = 0.05
 SIGNALS = MEAS_NAMES  # the observation order of eq. 2
 UNITS = {
-    "t": {"s": 1.0},
+    "t": {"s": 1.0, "ms": 1e-3},
     "wheel_speed": {"m/s": 1.0, "km/h": 1 / 3.6},
     "yaw_rate": {"rad/s": 1.0, "deg/s": math.pi / 180},
     "steer": {"rad": 1.0, "deg": math.pi / 180},
 }
 
 
+# |value| limits in SI per kind of column: far beyond a parking vehicle, small enough to catch
+# a wrong unit or a corrupt sample
+LIMITS = {"wheel_speed": 20.0, "yaw_rate": 5.0, "steer": math.radians(100.0)}
+START_LIMIT_M = 1e4
+GEOMETRY_M = (0.1, 5.0)
+TYRE_RADIUS_M = (0.1, 1.0)
+MARK_DISTANCE_M = 1000.0
+MARK_OFFSET_M = 10.0
+ACCURACY_M = 1.0
+QUADRANTS = {"fl": (1, 1), "fr": (1, -1), "rl": (-1, 1), "rr": (-1, -1)}
+
+
 def _kind(column: str) -> str:
     return (
         "t" if column == "t" else column.rsplit("_", 1)[0] if column != "yaw_rate" else "yaw_rate"
     )
+
+
+def _read_rows(path: Path) -> list[list[str]]:
+    """The CSV's rows (UTF-8, a byte-order mark allowed); undecodable bytes or a broken row
+    raise OdobenchError naming the file and where."""
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as f:
+            reader = csv.reader(f)
+            try:
+                return list(reader)
+            except csv.Error as e:
+                raise OdobenchError(f"log '{path}': row {reader.line_num}: {e}") from None
+    except UnicodeDecodeError as e:
+        raise OdobenchError(
+            f"log '{path}': not UTF-8 text (byte {e.start}: {e.object[e.start : e.start + 1]!r})"
+        ) from None
+
+
+def _check_ranges(path: Path, data: np.ndarray, columns: list[str], units: dict, first_row: int):
+    """Every sample within LIMITS; the message names row, column and the column's unit."""
+    for j, c in enumerate(columns):
+        kind = _kind(c)
+        if kind not in LIMITS:
+            continue
+        bad = np.flatnonzero(np.abs(data[:, j]) > LIMITS[kind])
+        if bad.size:
+            k = int(bad[0])
+            unit, scale = units[c]
+            hint = " (degrees given as radians?)" if kind == "steer" and unit == "rad" else ""
+            raise OdobenchError(
+                f"log '{path}': row {first_row + k}, column '{c}': {data[k, j] / scale:g} {unit} "
+                f"is outside ±{LIMITS[kind] / scale:g} {unit}{hint}"
+            )
 
 
 @dataclass(frozen=True)
@@ -56,19 +108,12 @@ def read_log(path: str | Path) -> DriveLog:
     if not path.is_file():
         raise OdobenchError(f"log: no such file '{path}'")
     start = (0.0, 0.0, 0.0)
-    with path.open(newline="") as f:
-        lines = list(csv.reader(f))
+    lines = _read_rows(path)
     row = 0
     while row < len(lines) and (not lines[row] or lines[row][0].lstrip().startswith("#")):
         text = ",".join(lines[row])
         if "start_pose:" in text:
-            try:
-                x, y, yaw_deg = (float(v) for v in text.split("start_pose:")[1].split())
-            except ValueError:
-                raise OdobenchError(
-                    f"log '{path}': row {row + 1}: start_pose needs x y yaw_deg"
-                ) from None
-            start = (x, y, math.radians(yaw_deg))
+            start = _start_pose(path, row, text.split("start_pose:")[1].split())
         row += 1
     if row >= len(lines):
         raise OdobenchError(f"log '{path}': no header row")
@@ -78,16 +123,17 @@ def read_log(path: str | Path) -> DriveLog:
             raise OdobenchError(f"log '{path}': missing column '{column}'")
     index = {c: header.index(c) for c in ("t", *SIGNALS)}
     row += 1
-    scale = {c: 1.0 for c in index}
-    if row < len(lines) and lines[row] and lines[row][index["t"]].strip() == "s":
+    units = {c: (next(iter(UNITS[_kind(c)])), 1.0) for c in index}
+    if row < len(lines) and lines[row] and not _is_number(lines[row][index["t"]]):
         for c, i in index.items():
-            unit = lines[row][i].strip()
+            unit = lines[row][i].strip() if i < len(lines[row]) else ""
             options = UNITS[_kind(c)]
             if unit not in options:
                 raise OdobenchError(
-                    f"log '{path}': column '{c}': unit '{unit}' not one of {list(options)}"
+                    f"log '{path}': row {row + 1}, column '{c}': unit '{unit}' not one of "
+                    f"{list(options)}"
                 )
-            scale[c] = options[unit]
+            units[c] = (unit, options[unit])
         row += 1
     data = np.empty((len(lines) - row, len(index)))
     for k, fields in enumerate(lines[row:]):
@@ -100,9 +146,10 @@ def read_log(path: str | Path) -> DriveLog:
                 ) from None
             if not math.isfinite(value):
                 raise OdobenchError(f"log '{path}': row {row + k + 1}, column '{c}': {value}")
-            data[k, j] = value * scale[c]
+            data[k, j] = value * units[c][1]
     if len(data) < 2:
         raise OdobenchError(f"log '{path}': needs at least 2 samples")
+    _check_ranges(path, data, list(index), units, row + 1)
     t, meas = data[:, 0], data[:, 1:]
     dt = np.diff(t)
     if np.any(dt <= 0):
@@ -124,6 +171,30 @@ def read_log(path: str | Path) -> DriveLog:
         grid = np.arange(0.0, t[-1] - t[0] + 1e-12, SAMPLE_TIME)
         meas = np.stack([np.interp(grid + t[0], t, meas[:, j]) for j in range(meas.shape[1])], 1)
     return DriveLog(path.stem, grid, meas, start, resampled=not uniform)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _start_pose(path: Path, row: int, fields: list[str]) -> tuple[float, float, float]:
+    """``x_m y_m yaw_deg`` -> (x, y, yaw rad), finite and within START_LIMIT_M."""
+    try:
+        x, y, yaw_deg = (float(v) for v in fields)
+    except ValueError:
+        raise OdobenchError(f"log '{path}': row {row + 1}: start_pose needs x y yaw_deg") from None
+    if not all(math.isfinite(v) for v in (x, y, yaw_deg)):
+        raise OdobenchError(f"log '{path}': row {row + 1}: start_pose must be finite")
+    if max(abs(x), abs(y)) > START_LIMIT_M or abs(yaw_deg) > 3600:
+        raise OdobenchError(
+            f"log '{path}': row {row + 1}: start_pose must lie within ±{START_LIMIT_M:g} m "
+            f"and ±3600°"
+        )
+    return x, y, math.radians(yaw_deg)
 
 
 def write_log(path: str | Path, t, measurements, start_pose) -> Path:
@@ -151,14 +222,40 @@ def read_geometry(spec: str | Path) -> tuple[np.ndarray, float]:
     if not path.is_file():
         raise OdobenchError(f"--geometry: '{spec}' is neither 'model' nor a file")
     try:
-        doc = tomllib.loads(path.read_text())
-        r_xy = np.array([doc["wheels"][w] for w in ("fl", "fr", "rl", "rr")], dtype=float)
-        radius = float(doc["tyre_radius_m"])
-    except (tomllib.TOMLDecodeError, KeyError, TypeError, ValueError) as e:
+        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+        wheels = doc["wheels"]
+        r_xy = np.array([_number_list(wheels[w], 2, f"wheels.{w}") for w in QUADRANTS])
+        radius = _number(doc["tyre_radius_m"], "tyre_radius_m")
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, KeyError, TypeError, ValueError) as e:
         raise OdobenchError(f"geometry '{path}': {e}") from None
-    if r_xy.shape != (4, 2) or not np.all(np.isfinite(r_xy)) or not radius > 0:
-        raise OdobenchError(f"geometry '{path}': wheels need [x, y] in m and tyre_radius_m > 0")
+    if not TYRE_RADIUS_M[0] <= radius <= TYRE_RADIUS_M[1]:
+        raise OdobenchError(
+            f"geometry '{path}': tyre_radius_m = {radius:g} must lie in {list(TYRE_RADIUS_M)} m"
+        )
+    lo, hi = GEOMETRY_M
+    for (w, (sx, sy)), (x, y) in zip(QUADRANTS.items(), r_xy, strict=True):
+        if not (lo <= sx * x <= hi and lo <= sy * y <= hi):
+            raise OdobenchError(
+                f"geometry '{path}': wheels.{w} = [{x:g}, {y:g}] must be {lo:g}–{hi:g} m "
+                f"{'ahead' if sx > 0 else 'behind'} and {'left' if sy > 0 else 'right'} of the "
+                f"COG (x forward, y left, in m; wheels swapped or in mm?)"
+            )
     return r_xy, radius
+
+
+def _number(value, field: str) -> float:
+    """A TOML number (not a bool) that is finite."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{field} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{field} must be finite, got {value!r}")
+    return float(value)
+
+
+def _number_list(value, n: int, field: str) -> list[float]:
+    if not isinstance(value, list) or len(value) != n:
+        raise ValueError(f"{field} must be a list of {n} numbers, got {value!r}")
+    return [_number(v, f"{field}[{i}]") for i, v in enumerate(value)]
 
 
 def write_geometry(path: Path, r_xy: np.ndarray, tyre_radius: float) -> Path:
@@ -205,16 +302,37 @@ def read_marks(path: str | Path) -> Marks:
     if not path.is_file():
         raise OdobenchError(f"--marks: no such file '{path}'")
     try:
-        doc = tomllib.loads(path.read_text())
-        return Marks(
-            ref1=np.array(doc["reference"]["ref1"], float),
-            ref2=np.array(doc["reference"]["ref2"], float),
-            side=int(doc.get("side", 1)),
-            front_m=float(doc["marks"]["front_m"]),
-            rear_m=float(doc["marks"]["rear_m"]),
-            front=tuple(map(float, doc["end"]["front"])),
-            rear=tuple(map(float, doc["end"]["rear"])),
-            accuracy_m=float(doc.get("accuracy_m", 0.0)),
+        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+        side = doc.get("side", 1)
+        if isinstance(side, bool) or side not in (1, -1):
+            raise ValueError(f"side must be +1 or -1, got {side!r}")
+        marks = Marks(
+            ref1=np.array(_number_list(doc["reference"]["ref1"], 2, "reference.ref1")),
+            ref2=np.array(_number_list(doc["reference"]["ref2"], 2, "reference.ref2")),
+            side=int(side),
+            front_m=_number(doc["marks"]["front_m"], "marks.front_m"),
+            rear_m=_number(doc["marks"]["rear_m"], "marks.rear_m"),
+            front=tuple(_number_list(doc["end"]["front"], 2, "end.front")),
+            rear=tuple(_number_list(doc["end"]["rear"], 2, "end.rear")),
+            accuracy_m=_number(doc.get("accuracy_m", 0.0), "accuracy_m"),
         )
-    except (tomllib.TOMLDecodeError, KeyError, TypeError, ValueError) as e:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, KeyError, TypeError, ValueError) as e:
         raise OdobenchError(f"marks '{path}': {e}") from None
+    problems = [
+        f"end.{name} distances {list(d)} must lie in (0, {MARK_DISTANCE_M:g}] m"
+        for name, d in (("front", marks.front), ("rear", marks.rear))
+        if not all(0 < v <= MARK_DISTANCE_M for v in d)
+    ]
+    if not all(0 <= v <= MARK_OFFSET_M for v in (marks.front_m, marks.rear_m)):
+        problems.append(f"marks.front_m and rear_m must lie in [0, {MARK_OFFSET_M:g}] m")
+    elif marks.front_m + marks.rear_m <= 0:
+        problems.append("marks.front_m + rear_m must be > 0")
+    if not 0 <= marks.accuracy_m <= ACCURACY_M:
+        problems.append(f"accuracy_m = {marks.accuracy_m:g} must lie in [0, {ACCURACY_M:g}] m")
+    if np.hypot(*(marks.ref2 - marks.ref1)) < 0.1:
+        problems.append("reference.ref1 and ref2 must be at least 0.1 m apart")
+    if any(np.abs(r).max() > MARK_DISTANCE_M for r in (marks.ref1, marks.ref2)):
+        problems.append(f"reference points must lie within ±{MARK_DISTANCE_M:g} m")
+    if problems:
+        raise OdobenchError(f"marks '{path}': {'; '.join(problems)}")
+    return marks

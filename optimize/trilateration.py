@@ -7,8 +7,10 @@ distances d1 to Ref 1 and d2 to Ref 2 lies at y = (d1² − d2² + d_R²) / (2 d
 x = ±√(d1² − y²); the marks must all lie on one stated side of the reference line (x > 0 for
 side = +1), which makes the solution unique. The COG lies on the segment between the marks at
 the known offsets (front mark ``front_m`` ahead of it, rear mark ``rear_m`` behind it), the
-heading is the direction from the rear to the front mark. Errors propagate linearly from the
-distance accuracy (1σ, independent).
+heading is the direction from the rear to the front mark. The marks' measured spacing must
+match front_m + rear_m within ``SPACING_TOLERANCE_M`` + 5 × the distance accuracy, or the
+distances or offsets are wrong. Errors propagate linearly from the distance accuracy (1σ,
+independent).
 """
 
 import math
@@ -17,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim.errors import OdobenchError
+
+SPACING_TOLERANCE_M = 0.03  # m: the marks' measured spacing against front_m + rear_m
 
 
 def trilaterate(d1: float, d2: float, baseline: float, side: int = 1) -> np.ndarray:
@@ -78,6 +82,15 @@ def pose_from_marks(
         return np.array([cog[0], cog[1], math.atan2(pf[1] - pr[1], pf[0] - pr[0])])
 
     d = np.array([*front, *rear], dtype=float)
+    between = trilaterate(d[0], d[1], baseline, side) - trilaterate(d[2], d[3], baseline, side)
+    spacing = float(np.hypot(*between))
+    tolerance = SPACING_TOLERANCE_M + 5 * accuracy_m
+    if abs(spacing - (front_m + rear_m)) > tolerance:
+        raise OdobenchError(
+            f"marks: the measured distances put the marks {spacing:.3f} m apart, but front_m + "
+            f"rear_m = {front_m + rear_m:.3f} m (tolerance {tolerance:.3f} m): check the "
+            f"distances and the mark offsets"
+        )
     p = pose(d)
     # linear error propagation with a central-difference Jacobian of the 4 distances
     h = 1e-6

@@ -14,6 +14,7 @@ from 4 until the 95th-quantile position line of Table 1 moves by less than 5 % o
 import json
 import os
 import time
+import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import metadata
@@ -189,10 +190,15 @@ def tune(
 
 
 def write_json_atomic(path: Path, payload: dict) -> Path:
-    """Write JSON so that an interrupted run leaves the old file or none, never half a file."""
+    """Write JSON so that an interrupted run leaves the old file or none, never half a file.
+    NaN or infinity anywhere in ``payload`` is an error (it would not be valid JSON)."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(payload, indent=2))
+    try:
+        text = json.dumps(payload, indent=2, allow_nan=False)
+    except ValueError as e:
+        raise OdobenchError(f"{path}: refusing to write a non-finite number ({e})") from None
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    tmp.write_text(text)
     os.replace(tmp, path)
     return path
 

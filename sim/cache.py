@@ -3,17 +3,22 @@
 The key hashes the MJCF files (``Vehicle.model_hash``), the maneuver definition, the sample
 time, the MuJoCo version and the source of the modules that shape a Drive, so any change to
 them simulates anew. The directory is ``ODOBENCH_CACHE`` or ``.cache/drives`` in the
-repository (ignored by git); files are written atomically.
+repository (ignored by git); files are written atomically, and a damaged file is simulated
+anew (with a warning).
 """
 
 import hashlib
 import json
 import os
+import uuid
+import warnings
+import zipfile
 from pathlib import Path
 
 import mujoco
 
 from sim.drive import SAMPLE_TIME, default_vehicle, simulate
+from sim.errors import OdobenchError
 from sim.maneuver import Maneuver
 from sim.record import Drive
 from sim.vehicle import MODELS_DIR, Vehicle
@@ -59,10 +64,14 @@ def cached_simulate(
     folder = cache_dir(directory)
     path = folder / f"{maneuver.name}-{drive_key(maneuver, vehicle)}.npz"
     if path.is_file():
-        return Drive.load(path), True
+        try:
+            return Drive.load(path), True
+        except (OdobenchError, OSError, EOFError, ValueError, zipfile.BadZipFile) as e:
+            # a damaged or foreign cache file is rebuilt, never trusted nor fatal
+            warnings.warn(f"drive cache: rebuilding '{path}' ({e})", stacklevel=2)
     drive = simulate(maneuver, vehicle=vehicle).drive
     folder.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp.npz")
     drive.save(tmp)
     os.replace(tmp, path)
     return drive, False

@@ -19,6 +19,7 @@ Every row describes one instant: the state and the sensor readings of that state
 """
 
 import json
+import zipfile
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -85,10 +86,17 @@ class Drive:
 
     def __post_init__(self):
         n = len(self.t)
+        if n < 2:
+            raise OdobenchError(f"Drive: needs at least 2 samples, has {n}")
         for f in fields(self):
             if f.name == "meta":
                 continue
             a = getattr(self, f.name)
+            if not isinstance(a, np.ndarray) or a.dtype.kind != "f":
+                raise OdobenchError(
+                    f"Drive: column '{f.name}' must be a float array, got "
+                    f"{getattr(a, 'dtype', type(a).__name__)}"
+                )
             shape = (n, 4) if f.name in WHEEL_COLUMNS else (n,)
             if a.shape != shape:
                 raise OdobenchError(
@@ -96,6 +104,9 @@ class Drive:
                 )
             if not np.all(np.isfinite(a)):
                 raise OdobenchError(f"Drive: column '{f.name}' holds non-finite values")
+        if np.any(np.diff(self.t) <= 0):
+            k = int(np.argmax(np.diff(self.t) <= 0))
+            raise OdobenchError(f"Drive: t must increase, but t[{k + 1}] <= t[{k}]")
 
     @property
     def name(self) -> str:
@@ -145,19 +156,27 @@ class Drive:
         path = Path(path)
         if not path.is_file():
             raise OdobenchError(f"drive file: no such file '{path}'")
-        with np.load(path, allow_pickle=False) as f:
-            try:
-                meta = DriveMeta(**json.loads(str(f["meta"])))
-                cols = {name: f[name] for name in SCALAR_COLUMNS}
-                for name in WHEEL_COLUMNS:
-                    cols[name] = np.stack([f[f"{name}_{w}"] for w in WHEELS], axis=1)
-            except KeyError as e:
-                raise OdobenchError(f"drive file '{path}': missing column {e}") from None
-            except (TypeError, ValueError) as e:
-                raise OdobenchError(f"drive file '{path}': bad metadata ({e})") from None
+        try:
+            with np.load(path, allow_pickle=False) as f:
+                try:
+                    meta = DriveMeta(**json.loads(str(f["meta"])))
+                    cols = {name: f[name] for name in SCALAR_COLUMNS}
+                    for name in WHEEL_COLUMNS:
+                        cols[name] = np.stack([f[f"{name}_{w}"] for w in WHEELS], axis=1)
+                except KeyError as e:
+                    raise OdobenchError(f"drive file '{path}': missing column {e}") from None
+                except (TypeError, ValueError) as e:
+                    raise OdobenchError(f"drive file '{path}': bad metadata ({e})") from None
+        except OdobenchError:
+            raise
+        except (OSError, EOFError, ValueError, zipfile.BadZipFile) as e:
+            raise OdobenchError(f"drive file '{path}': not a Drive file ({e})") from None
         if meta.format_version != FORMAT_VERSION:
             raise OdobenchError(
                 f"drive file '{path}': format_version {meta.format_version}, "
                 f"expected {FORMAT_VERSION}"
             )
-        return cls(meta=meta, **cols)
+        try:
+            return cls(meta=meta, **cols)
+        except OdobenchError as e:
+            raise OdobenchError(f"drive file '{path}': {e}") from None

@@ -1,0 +1,203 @@
+"""Bad inputs end in an OdobenchError that names the file, row or field and the valid range,
+and leave nothing half-written: logs, geometry and marks files, Drive files and the cache."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from optimize.reallog import read_geometry, read_log, read_marks, write_log
+from optimize.tuning import write_json_atomic
+from sim.errors import OdobenchError
+from sim.record import Drive
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples"
+GEOMETRY = (EXAMPLE / "geometry.toml").read_text()
+MARKS = (EXAMPLE / "garage-right-45.marks.toml").read_text()
+
+
+def good_log(tmp_path: Path) -> Path:
+    t = np.arange(50) * 0.01
+    return write_log(tmp_path / "log.csv", t, np.full((50, 9), 0.1), (0.0, 0.0, 0.0))
+
+
+def edit_log(tmp_path: Path, edit) -> Path:
+    path = good_log(tmp_path)
+    data = path.read_bytes()
+    path.write_bytes(edit(data))
+    return path
+
+
+def replace_line(data: bytes, k: int, new: bytes) -> bytes:
+    lines = data.split(b"\n")
+    lines[k] = new
+    return b"\n".join(lines)
+
+
+SAMPLE = b"0.05," + b",".join([b"0.1"] * 9)
+LOG_CASES = {
+    "wheel speed 1e300": (
+        lambda d: replace_line(d, 8, b"0.05,1e300," + b",".join([b"0.1"] * 8)),
+        r"row 9, column 'wheel_speed_fl': 1e\+300 m/s is outside ±20 m/s",
+    ),
+    "yaw rate 1e6": (
+        lambda d: replace_line(d, 8, b"0.05,0.1,0.1,0.1,0.1,1e6,0.1,0.1,0.1,0.1"),
+        r"column 'yaw_rate': 1e\+06 rad/s is outside ±5 rad/s",
+    ),
+    "steering in degrees as radians": (
+        lambda d: replace_line(d, 8, b"0.05,0.1,0.1,0.1,0.1,0.1,45,0.1,0.1,0.1"),
+        r"column 'steer_fl': 45 rad is outside ±1.74533 rad \(degrees given as radians\?\)",
+    ),
+    "start pose nan": (
+        lambda d: replace_line(d, 0, b"# start_pose: nan 0 0"),
+        r"row 1: start_pose must be finite",
+    ),
+    "not utf-8": (lambda d: d + b"\xff\xfe,1\n", r"not UTF-8 text"),
+    "a 200 kB field": (lambda d: d + b"1" * 200_000 + b"\n", r"row \d+: field larger than"),
+    "time unit min": (lambda d: d.replace(b"s,m/s", b"min,m/s", 1), r"unit 'min' not one of"),
+    "nan sample": (
+        lambda d: replace_line(d, 8, b"0.05,nan," + b",".join([b"0.1"] * 8)),
+        r"row 9, column 'wheel_speed_fl': nan",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", LOG_CASES, ids=str)
+def test_bad_log(tmp_path, case):
+    edit, match = LOG_CASES[case]
+    with pytest.raises(OdobenchError, match=match):
+        read_log(edit_log(tmp_path, edit))
+
+
+def test_bom_and_milliseconds_are_read(tmp_path):
+    path = edit_log(tmp_path, lambda d: b"\xef\xbb\xbf" + d)
+    assert read_log(path).measurements.shape == (50, 9)
+    ms = good_log(tmp_path).read_text().splitlines()
+    ms[2] = ms[2].replace("s,", "ms,", 1)
+    ms[3:] = [",".join([repr(float(r.split(",")[0]) * 1000), *r.split(",")[1:]]) for r in ms[3:]]
+    (tmp_path / "ms.csv").write_text("\n".join(ms) + "\n")
+    np.testing.assert_allclose(np.diff(read_log(tmp_path / "ms.csv").t), 0.01)
+
+
+GEOMETRY_CASES = {
+    "in mm": (GEOMETRY.replace("[1.25, 0.8]", "[1250, 800]"), r"wheels.fl = \[1250, 800\] must be"),
+    "swapped wheels": (
+        GEOMETRY.replace("fl = [1.25, 0.8]", "fl = [1.25, -0.8]"),
+        r"wheels.fl .* left of the COG",
+    ),
+    "tyre radius inf": (GEOMETRY.replace("0.32", "inf"), r"tyre_radius_m must be finite"),
+    "tyre radius in mm": (GEOMETRY.replace("0.32", "320"), r"tyre_radius_m = 320 must lie in"),
+    "one coordinate": (GEOMETRY.replace("[1.25, 0.8]", "[1.25]"), r"wheels.fl must be a list of 2"),
+    "bool": (GEOMETRY.replace("0.32", "true"), r"tyre_radius_m must be a number"),
+}
+
+
+@pytest.mark.parametrize("case", GEOMETRY_CASES, ids=str)
+def test_bad_geometry(tmp_path, case):
+    text, match = GEOMETRY_CASES[case]
+    (tmp_path / "g.toml").write_text(text)
+    with pytest.raises(OdobenchError, match=match):
+        read_geometry(tmp_path / "g.toml")
+
+
+MARKS_CASES = {
+    "distance 1e200": (
+        MARKS.replace("front = [5.202163011671202", "front = [1e200"),
+        r"end.front distances .* must lie in \(0, 1000\] m",
+    ),
+    "negative accuracy": (
+        MARKS.replace("accuracy_m = 0.002", "accuracy_m = -0.5"),
+        r"accuracy_m = -0.5 must lie in \[0, 1\] m",
+    ),
+    "nan accuracy": (
+        MARKS.replace("accuracy_m = 0.002", "accuracy_m = nan"),
+        r"accuracy_m must be finite",
+    ),
+    "side 1.9": (MARKS.replace("side = 1", "side = 1.9"), r"side must be \+1 or -1, got 1.9"),
+    "one distance": (
+        MARKS.replace("front = [5.202163011671202, 3.010398644698075]", "front = [5.2]"),
+        r"end.front must be a list of 2 numbers",
+    ),
+    "3-D reference": (
+        MARKS.replace("ref1 = [12.590783591984977, -1.3216939427261867]", "ref1 = [1.0, 2.0, 3.0]"),
+        r"reference.ref1 must be a list of 2 numbers",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", MARKS_CASES, ids=str)
+def test_bad_marks(tmp_path, case):
+    text, match = MARKS_CASES[case]
+    (tmp_path / "m.toml").write_text(text)
+    with pytest.raises(OdobenchError, match=match):
+        read_marks(tmp_path / "m.toml")
+
+
+def test_marks_spacing_must_match_the_offsets(tmp_path):
+    from optimize.realdrive import measured_end_pose
+
+    (tmp_path / "m.toml").write_text(MARKS.replace("front_m = 2.25", "front_m = 4.25"))
+    with pytest.raises(OdobenchError, match=r"marks 4.500 m apart, but front_m \+ rear_m = 6.500"):
+        measured_end_pose(read_marks(tmp_path / "m.toml"))
+
+
+def test_realdrive_with_a_bad_sample_writes_nothing(tmp_path):
+    log = edit_log(tmp_path, lambda d: replace_line(d, 8, b"0.05,1e300," + b",".join([b"0.1"] * 8)))
+    out = tmp_path / "out"
+    cmd = [sys.executable, str(ROOT / "scripts" / "realdrive.py"), str(log), "--sigmas", "table1"]
+    r = subprocess.run(
+        [*cmd, "--geometry", "model", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 2, r.stderr
+    assert "outside ±20 m/s" in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_json_never_holds_nan(tmp_path):
+    with pytest.raises(OdobenchError, match="non-finite"):
+        write_json_atomic(tmp_path / "r.json", {"end_x": float("nan")})
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(
+    ("content", "match"),
+    [(b"garbage", "not a Drive file"), (b"PK\x03\x04broken", "not a Drive file")],
+)
+def test_corrupt_drive_file(tmp_path, content, match):
+    (tmp_path / "d.npz").write_bytes(content)
+    with pytest.raises(OdobenchError, match=match):
+        Drive.load(tmp_path / "d.npz")
+
+
+def test_a_damaged_cache_file_is_rebuilt(tmp_path, vehicle):
+    from sim.cache import cached_simulate
+    from sim.library import maneuver_by_name
+
+    maneuver = maneuver_by_name("spin")
+    drive, hit = cached_simulate(maneuver, vehicle=vehicle, directory=tmp_path)
+    assert not hit
+    (path,) = tmp_path.glob("spin-*.npz")
+    path.write_bytes(path.read_bytes()[:100])  # truncated
+    with pytest.warns(UserWarning, match="rebuilding"):
+        again, hit = cached_simulate(maneuver, vehicle=vehicle, directory=tmp_path)
+    assert not hit
+    np.testing.assert_array_equal(again.x, drive.x)
+    assert Drive.load(path).name == "spin"
+
+
+@pytest.mark.parametrize(
+    ("column", "value", "match"),
+    [("t", np.array([0.0, 0.0]), "t must increase"), ("x", np.array(["a", "b"]), "float array")],
+)
+def test_bad_drive_columns(drives, column, value, match):
+    _, d = drives["spin"]
+    cols = {f: getattr(d, f)[:2] for f in d.__dataclass_fields__ if f != "meta"}
+    cols[column] = value
+    with pytest.raises(OdobenchError, match=match):
+        Drive(meta=d.meta, **cols)
