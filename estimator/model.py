@@ -27,21 +27,48 @@ Choices beyond the paper, and why:
 - **Standstill and re-steering.** Eq. 1g has no answer when a contact point is at rest, and on
   sigma points that straddle v = ω = 0 it scatters ε over ±90°, which no Gaussian describes
   (the filter diverges within a few steps of a stop). So ε moves only by the share
-  w = |u|² / (|u|² + u₀²) of its eq.-1g step, u being the contact-point speed of the *mean*
-  state and u₀ = ``HOLD_SPEED``: at rest ε holds (and follows the steering measurements);
-  moving, w → 1 (0.94 at 0.2 m/s, and the lag does not accumulate: eq. 1g is re-evaluated every
-  step). Likewise β: wheel directions that fit no rigid motion with V ≠ 0 — wheels
-  re-steering at a stop, or rotation on the spot, where V = 0 — leave φ undetermined (f_β's
-  two eigenvalues approach each other and φ jumps between sigma points). So β moves by the
-  share smoothstep((g − 0.8) / 0.16) of its step, g = (λ₁ − λ₂)/(λ₁ + λ₂) ∈ [0, 1] the
-  eigenvalue gap of the mean state's N: g = 1 for a rigid motion, g ≈ 0.99 with a few degrees
-  of steering noise, g = 0.48 for this geometry's rotation on the spot.
+  w = |u|² / (|u|² + u₀²) · z²/(z² + u₀²) of its eq.-1g step, u being the contact-point speed
+  of the *mean* state, z the largest |wheel speed| of the sample being filtered (the encoders
+  count over exactly the interval the step predicts) and u₀ = ``HOLD_SPEED``. The encoder gate
+  is needed because v̂ lags a stop by ~0.1 s with Table 1's σ's: with the state's u alone,
+  ε kept 77–87 % of a step towards straight ahead while the wheels re-steered at rest, 50° off
+  the steering readings each step; those innovations, through the v–ε covariance, held v̂ at
+  0.1–0.19 m/s with every wheel reading 0 (DSA ``narrow-turn-left-8m``, UM7 gyro noise), and
+  the spin that followed settled on v̂ = 3.7 m/s, ω̂ = 0.42 rad/s (gyro 0.50), ε 8° off — 33 m
+  and 83° at the end. Gated: 4 cm. β moves by the share smoothstep((g − 0.8) / 0.16) of its
+  step, g = (λ₁ − λ₂)/(λ₁ + λ₂) ∈ [0, 1] the eigenvalue gap of the mean state's N: g = 1 for
+  a rigid motion, ≈ 0.99 with a few degrees of steering noise, 0.48 for rotation on the spot
+  (φ undetermined). A held β does not spread: σ_β² enters Q by the same share
+  (``process_noise``), since Q_β models the error of an f_β step that is not taken.
+- **One branch of β for all sigma points.** (v, β) and (−v, β ± π) are one motion. Taking each
+  sigma point's f_β line on the branch nearest its *own* β keeps any π-offset among them: after
+  20 s of stops and a spin on the spot, σ_β had grown to 57° unobserved, its sigma points
+  (±√10 σ) lay π apart, and they stayed so once moving, predicting opposite wheel speeds; v̂
+  then followed the reversal of ``garage-right-90`` from the wrong side and ended 1.89 m off.
+  The line is taken on the branch nearest the *mean* β (``Holds.beta_branch``), so a moving
+  filter's β spread is that of f_β(ε) alone: 1.89 m -> 4 cm.
+- **Start.** x, y, θ: the known start pose; ε: the first steering readings; β: f_β of them; ω:
+  the first yaw rate; v: the least-squares speed of the first wheel speeds. That wheel sample
+  may have no interval of its own (an encoder's first sample, a segment cut from a drive), so
+  v starts with the variance σ_wheel-speed²/4 + ``START_SPEED_SD``² (1 m/s): the first
+  updates, not the first sample, set v. A segment starting at 1.2 m/s with a first sample of 0
+  ends within 1 cm of the one with a correct first sample.
+- **Lost filters** (``out_of_bounds``, applied by ``estimator.ukf``): a filter whose state stays
+  finite but leaves what its own measurements allow physically for ``LOST_STEPS`` steps in a
+  row is lost from the first of them: |v| above twice the largest wheel speed + 0.5 m/s, |ω|
+  above twice the gyro + 0.5 rad/s, or a 10 cm position jump in one step. A windowed NIS
+  against its χ² bound was not used: tuned σ's are not honest covariances (Table 1's
+  σ_wheel-speed of 0.2 m/s is far above a 3840-PPR encoder's noise, so NIS sits far below 9 on
+  a filter that tracks well, and far above it on overconfident swarm particles that still
+  track), so such a bound flags by tuning, not by track. NIS and NEES are reported instead.
 - **Residuals.** θ is unwrapped and β, ε move continuously, so sigma-point residuals are
   plain differences: then the resampled points' spread is exactly P⁻ and the posterior
   P⁻ − K S Kᵀ stays positive semi-definite by construction. (Wrapping them mod π once a
   spread passes ±90° breaks that and the filter diverges.) Only the innovation of a steering
   angle wraps into ±π/2, since a measured direction line is the same mod π.
 """
+
+from typing import NamedTuple
 
 import numpy as np
 
@@ -65,6 +92,15 @@ EPS_FOLD_MARGIN = np.pi / 18  # 10°: beyond ±(90° + margin) the mean of ε fo
 HOLD_SPEED = 0.05  # m/s, u₀ of the standstill hold of ε
 BETA_GAP = (0.8, 0.96)  # f_β eigenvalue gap g below which β holds, above which it moves fully
 MM_FLOOR = 1e-12  # m², keeps mᵀm > 0 (m = 0 only for rotation about the COG)
+# A filter is lost once its state leaves these bounds for LOST_STEPS steps in a row (see
+# ``out_of_bounds``): |v| > LOST_FACTOR · max|wheel speed| + LOST_SPEED, |ω| > LOST_FACTOR ·
+# |gyro| + LOST_RATE, or one step's position change > that speed bound · Δt + LOST_JUMP.
+START_SPEED_SD = 1.0  # m/s, doubt on the first sample's speed, beyond its σ_wheel-speed / 2
+LOST_FACTOR = 2.0
+LOST_SPEED = 0.5  # m/s
+LOST_RATE = 0.5  # rad/s
+LOST_JUMP = 0.1  # m
+LOST_STEPS = 50  # 0.5 s at 100 Hz
 
 
 def wrap_half_pi(a):
@@ -98,15 +134,36 @@ def rigid_direction(eps, r_xy):
     return major + np.pi / 2, gap
 
 
-def f_beta(eps, r_xy, beta_previous, share=1.0):
-    """β from the four wheel directions (eq. 1f), on the branch nearest ``beta_previous``."""
+def f_beta(eps, r_xy, beta_branch, beta_previous=None, share=1.0):
+    """β from the four wheel directions (eq. 1f): the line φ of ``rigid_direction`` taken on the
+    branch nearest ``beta_branch`` (rad; the mean state's β, the same for every sigma point),
+    reached by ``share`` of the step from ``beta_previous`` (default: ``beta_branch``)."""
     phi, _ = rigid_direction(eps, r_xy)
-    return beta_previous + share * wrap_half_pi(phi - beta_previous)
+    target = beta_branch + wrap_half_pi(phi - beta_branch)
+    previous = beta_branch if beta_previous is None else beta_previous
+    return previous + share * (target - previous)
 
 
-def hold_shares(state, r_xy):
-    """Shares of their eq.-1f/1g steps that β and ε take, from the mean state (10,):
-    (β share (), ε shares (4,))."""
+class Holds(NamedTuple):
+    """What the mean state decides for all its sigma points: the shares of their eq.-1f/1g
+    steps that β (()) and ε ((4,)) take, and the branch β is taken on (rad)."""
+
+    beta: float
+    eps: np.ndarray
+    beta_branch: float
+
+
+def standstill_gate(wheel_speeds):
+    """The share (()) of eq. 1g's ε step the wheel encoders allow: z²/(z² + u₀²), z the
+    largest |wheel speed| (m/s) of the sample being filtered — 0 when no wheel turned in the
+    interval the step predicts."""
+    z = np.max(np.abs(np.asarray(wheel_speeds)[..., :4]), axis=-1)
+    return z * z / (z * z + HOLD_SPEED**2)
+
+
+def hold_shares(state, r_xy, wheel_speeds) -> Holds:
+    """The ``Holds`` of the mean state (10,) for the step to the sample whose wheel speeds
+    (4,) m/s (or the whole measurement (9,)) are given."""
     v, omega, beta = state[V], state[OMEGA], state[BETA]
     ux = v * np.cos(beta) - r_xy[:, 1] * omega
     uy = v * np.sin(beta) + r_xy[:, 0] * omega
@@ -114,13 +171,21 @@ def hold_shares(state, r_xy):
     _, gap = rigid_direction(state[EPS], r_xy)
     lo, hi = BETA_GAP
     g = np.clip((gap - lo) / (hi - lo), 0.0, 1.0)
-    return g * g * (3 - 2 * g), speed2 / (speed2 + HOLD_SPEED**2)
+    eps_share = speed2 / (speed2 + HOLD_SPEED**2) * standstill_gate(wheel_speeds)
+    return Holds(g * g * (3 - 2 * g), eps_share, beta)
 
 
-def process(state, dt: float, r_xy, shares):
-    """Eq. 1: state (..., 10) at step k -> (..., 10) at k + 1 (dt s); shares: the holds of β
-    and ε (``hold_shares`` of the mean state)."""
-    beta_share, eps_share = shares
+def process_noise(q_diag, holds: Holds):
+    """Q (10,) of one step: σ_β² enters by the share β moves (a held β does not spread)."""
+    q = np.array(q_diag, dtype=float)
+    q[BETA] *= holds.beta
+    return q
+
+
+def process(state, dt: float, r_xy, holds: Holds):
+    """Eq. 1: state (..., 10) at step k -> (..., 10) at k + 1 (dt s); holds: ``hold_shares`` of
+    the mean state."""
+    beta_share, eps_share, beta_branch = holds
     x, y, theta, v, omega, beta = (state[..., i] for i in range(6))
     eps = state[..., EPS]
     heading = beta + theta + omega * dt / 2
@@ -130,7 +195,7 @@ def process(state, dt: float, r_xy, shares):
     out[..., 2] = theta + omega * dt
     out[..., 3] = v
     out[..., 4] = omega
-    out[..., 5] = f_beta(eps, r_xy, beta, beta_share)
+    out[..., 5] = f_beta(eps, r_xy, beta_branch, beta, beta_share)
     v_, beta_, omega_ = v[..., None], beta[..., None], omega[..., None]
     num = v_ * np.sin(beta_) + r_xy[:, 0] * omega_  # eq. 1g, lateral
     den = v_ * np.cos(beta_) - r_xy[:, 1] * omega_  # eq. 1g, longitudinal
@@ -194,7 +259,25 @@ def initial_state(start_pose, first_measurement, r_xy):
 
 
 def initial_covariance(q_diag, r_diag):
-    """P0 (10, 10): the motion-model variances for the known pose; σ_wheel-speed² / 4 for v
-    (four wheels), σ_yaw-rate² for ω, σ_steer² for β and each ε (they come from measurements)."""
+    """P0 (10, 10): the motion-model variances for the known pose; σ_wheel-speed² / 4 +
+    ``START_SPEED_SD``² for v (one sample of four wheels, which may not hold: see the module
+    notes), σ_yaw-rate² for ω, σ_steer² for β and each ε (they come from measurements)."""
     q, r = np.asarray(q_diag), np.asarray(r_diag)
-    return np.diag(np.concatenate([q[0:3], [r[0] / 4, r[4], r[5]], r[5:9]]))
+    v0 = r[0] / 4 + START_SPEED_SD**2
+    return np.diag(np.concatenate([q[0:3], [v0, r[4], r[5]], r[5:9]]))
+
+
+def out_of_bounds(state, state_before, z, dt: float) -> bool:
+    """Whether a posterior state (10,) leaves what the measurement z (9,) allows physically.
+
+    For a rigid body the COG velocity is a convex combination of the contact-point velocities
+    (the COG lies inside the wheelbase), so |v| ≤ max_i |u_i|, and a rolling wheel reads |u_i|;
+    the bound doubles that and adds LOST_SPEED for slip and encoder quantization (a 96-PPR
+    encoder reads 0 or 2.1 m/s at parking speeds). |ω| is bounded by the gyro alike, and a
+    step's position change (state_before -> state) by the speed bound times Δt plus LOST_JUMP:
+    a correction of more than 10 cm in 10 ms is no odometry.
+    """
+    speed = LOST_FACTOR * np.max(np.abs(z[:4])) + LOST_SPEED
+    rate = LOST_FACTOR * abs(z[4]) + LOST_RATE
+    jump = np.hypot(*(state[:2] - state_before[:2])) > speed * dt + LOST_JUMP
+    return bool(abs(state[V]) > speed or abs(state[OMEGA]) > rate or jump)

@@ -9,8 +9,7 @@ from estimator.sigma_points import ALPHA, BETA, KAPPA, regularized_sqrt, weights
 
 
 def filterpy_ukf(q_diag, r_diag, r_xy, dt: float, start_pose, first_measurement):
-    """A filterpy UKF started like ``run_filters`` starts; step it with
-    ``ukf.predict(shares=model.hold_shares(ukf.x, r_xy)); ukf.update(z)``."""
+    """A filterpy UKF started like ``run_filters`` starts; step it with ``step``."""
     from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
     _, _, scale = weights(model.N_STATE)
@@ -35,3 +34,11 @@ def filterpy_ukf(q_diag, r_diag, r_xy, dt: float, start_pose, first_measurement)
     ukf.P = model.initial_covariance(q_diag, r_diag)
     ukf.Q, ukf.R = np.diag(q_diag), np.diag(r_diag)
     return ukf
+
+
+def step(ukf, z, q_diag, r_xy) -> None:
+    """One filterpy predict + update on the measurement z (9,), with this step's holds and Q."""
+    holds = model.hold_shares(ukf.x, r_xy, z)
+    ukf.Q = np.diag(model.process_noise(q_diag, holds))
+    ukf.predict(shares=holds)
+    ukf.update(z)

@@ -32,7 +32,6 @@ class ReferenceUKF:
 
     def __post_init__(self):
         self.wm, self.wc, self.scale = weights(model.N_STATE)
-        self.q = np.diag(self.q_diag)
         self.r = np.diag(self.r_diag)
 
     @classmethod
@@ -45,13 +44,14 @@ class ReferenceUKF:
         """Σ Wc_k a_k b_kᵀ of deviations a (k, n), b (k, m)."""
         return (a * self.wc[:, None]).T @ b
 
-    def predict(self) -> None:
-        shares = model.hold_shares(self.x, self.r_xy)
+    def predict(self, z: np.ndarray) -> None:
+        """Step to the sample z (9,): its wheel speeds gate the standstill hold."""
+        holds = model.hold_shares(self.x, self.r_xy, z)
         points = sigma_points(self.x, self.p, self.scale)
-        points = model.process(points, self.dt, self.r_xy, shares)
+        points = model.process(points, self.dt, self.r_xy, holds)
         self.x = model.mean_x(points, self.wm)
         dev = points - self.x
-        self.p = self._covariance(dev, dev) + self.q
+        self.p = self._covariance(dev, dev) + np.diag(model.process_noise(self.q_diag, holds))
 
     def update(self, z: np.ndarray) -> None:
         points = sigma_points(self.x, self.p, self.scale)
@@ -65,7 +65,7 @@ class ReferenceUKF:
         self.p = self.p - k @ s @ k.T
 
     def step(self, z: np.ndarray) -> None:
-        self.predict()
+        self.predict(z)
         self.update(z)
         if not (np.all(np.isfinite(self.x)) and np.all(np.isfinite(self.p))):
             raise NotPositiveDefinite("non-finite state")

@@ -137,10 +137,12 @@ def _sigma_points(x, chol, sig):
 
 
 @numba.njit(**JIT)
-def _shares(x, g, wb, we):
-    """model.hold_shares for every lane: wb (C,), we (4, C)."""
+def _shares(x, z, g, wb, we):
+    """model.hold_shares for every lane and its measurement z (M, C): wb (C,), we (4, C)."""
     h2 = model.HOLD_SPEED * model.HOLD_SPEED
     for i in range(C):
+        zw = max(max(abs(z[i]), abs(z[C + i])), max(abs(z[2 * C + i]), abs(z[3 * C + i])))
+        gate = zw * zw / (zw * zw + h2)
         v, w = x[3 * C + i], x[4 * C + i]
         sb, cb = sincos(x[5 * C + i])
         s0, c0 = sincos(x[6 * C + i])
@@ -151,15 +153,15 @@ def _shares(x, g, wb, we):
             ux = v * cb - g[4 + k] * w
             uy = v * sb + g[k] * w
             sp2 = ux * ux + uy * uy
-            we[k * C + i] = sp2 / (sp2 + h2)
+            we[k * C + i] = sp2 / (sp2 + h2) * gate
         _, gap = _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g)
         u = min(max((gap - BETA_LO) / (BETA_HI - BETA_LO), 0.0), 1.0)
         wb[i] = u * u * (3.0 - 2.0 * u)
 
 
 @numba.njit(**JIT)
-def _process(sig, out, g, dt, wb, we):
-    """model.process for every sigma point and lane."""
+def _process(sig, out, g, dt, wb, we, x):
+    """model.process for every sigma point and lane; x: the mean states (β's branch)."""
     rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
     for j in range(NS):
         o = j * N * C
@@ -181,7 +183,8 @@ def _process(sig, out, g, dt, wb, we):
             out[o + 2 * C + i] = th + w * dt
             out[o + 3 * C + i] = v
             out[o + 4 * C + i] = w
-            out[o + 5 * C + i] = b + wb[i] * _wrap_half_pi(phi - b)
+            branch = x[5 * C + i]
+            out[o + 5 * C + i] = b + wb[i] * (branch + _wrap_half_pi(phi - branch) - b)
             out[o + 6 * C + i] = _turn(e0, s0, c0, vc - ry0 * w, vs + rx0 * w, we[i])
             out[o + 7 * C + i] = _turn(e1, s1, c1, vc - ry1 * w, vs + rx1 * w, we[C + i])
             out[o + 8 * C + i] = _turn(e2, s2, c2, vc - ry2 * w, vs + rx2 * w, we[2 * C + i])
@@ -344,7 +347,7 @@ def _initial(meas, rows, start, qt, rt, g, x, p):
             qt[i],
             qt[C + i],
             qt[2 * C + i],
-            rt[i] / 4,
+            rt[i] / 4 + model.START_SPEED_SD**2,
             rt[4 * C + i],
             rt[5 * C + i],
             rt[5 * C + i],
@@ -360,9 +363,56 @@ def _initial(meas, rows, start, qt, rt, g, x, p):
 
 
 @numba.njit(**JIT)
-def _filter_chunk(meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, out, diverged_at):
+def _nis(y, out):
+    """out (C,) = yᵀy of the whitened innovations y = L⁻¹ (z − ẑ) (M, C): the NIS."""
+    for i in range(C):
+        out[i] = 0.0
+    for m in range(M):
+        for i in range(C):
+            out[i] += y[m * C + i] * y[m * C + i]
+
+
+@numba.njit(inline="always", **JIT)
+def _nees(x, p, i, v, w, b):
+    """NEES of lane i's (v, ω, β) against the truth (v, w, b), the truth taken on the branch of
+    β̂ ((v, β) and (−v, β ± π) are one motion); P's 3 × 3 block solved by Cholesky."""
+    k = math.floor((x[5 * C + i] - b) / math.pi + 0.5)
+    sign = 1.0 - 2.0 * (k - 2.0 * math.floor(k / 2.0))
+    e0 = x[3 * C + i] - sign * v
+    e1 = x[4 * C + i] - w
+    e2 = x[5 * C + i] - (b + k * math.pi)
+    a00, a10, a11 = p[9 * C + i], p[13 * C + i], p[14 * C + i]
+    a20, a21, a22 = p[18 * C + i], p[19 * C + i], p[20 * C + i]
+    l00 = math.sqrt(a00)
+    l10 = a10 / l00
+    l11 = math.sqrt(a11 - l10 * l10)
+    l20 = a20 / l00
+    l21 = (a21 - l20 * l10) / l11
+    l22 = math.sqrt(a22 - l20 * l20 - l21 * l21)
+    y0 = e0 / l00
+    y1 = (e1 - l10 * y0) / l11
+    y2 = (e2 - l20 * y0 - l21 * y1) / l22
+    return y0 * y0 + y1 * y1 + y2 * y2
+
+
+@numba.njit(inline="always", **JIT)
+def _out_of_bounds(x, x_old, z, i, dt):
+    """model.out_of_bounds for lane i: the state leaves what its wheels and gyro allow."""
+    zw = max(max(abs(z[i]), abs(z[C + i])), max(abs(z[2 * C + i]), abs(z[3 * C + i])))
+    speed = model.LOST_FACTOR * zw + model.LOST_SPEED
+    rate = model.LOST_FACTOR * abs(z[4 * C + i]) + model.LOST_RATE
+    dx, dy = x[i] - x_old[i], x[C + i] - x_old[C + i]
+    jump = math.sqrt(dx * dx + dy * dy) > speed * dt + model.LOST_JUMP
+    return abs(x[3 * C + i]) > speed or abs(x[4 * C + i]) > rate or jump
+
+
+@numba.njit(**JIT)
+def _filter_chunk(
+    meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, out, diverged_at, truth, stats
+):
     """Run filters lo … lo + C − 1 (as far as they exist) over all their samples; returns the
-    filter-steps done."""
+    filter-steps done. truth: (S, T, 3) true (v, ω, β), or (0, 0, 3) for none; stats (5, N):
+    lost_at, NIS sum, NIS count, NEES sum, NEES count (written for the chunk's filters)."""
     n_filters = rows_all.size
     real = min(C, n_filters - lo)
     x, xm, x_old = np.empty(N * C), np.empty(N * C), np.empty(N * C)
@@ -376,6 +426,8 @@ def _filter_chunk(meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, ou
     ok, active, alive = np.ones(C, np.bool_), np.zeros(C, np.bool_), np.zeros(C, np.bool_)
     tmp, inv = np.empty(C), np.empty(C)
     next_g = np.zeros(C, np.int64)
+    nis, strikes = np.empty(C), np.zeros(C, np.int64)
+    has_truth = truth.shape[0] > 0
     rows = np.zeros(C, np.int64)  # padding lanes read series 0 and stay inactive
     length = np.zeros(C, np.int64)
     for i in range(real):
@@ -387,6 +439,7 @@ def _filter_chunk(meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, ou
         for s in range(M):
             rt[s * C + i] = r[lo + i, s]
     _initial(meas, rows, start, qt, rt, g, x, p)
+    qs = qt.copy()
     n_record = record_at.shape[1]
     for i in range(real):
         _record(x, rows[i], record_at, next_g, 0, out, lo, i, n_record)
@@ -410,12 +463,14 @@ def _filter_chunk(meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, ou
         p_old[:] = p
 
         # predict
-        _shares(x, g, wb, we)
+        _shares(x, z, g, wb, we)
         _cholesky(p, chol, N, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
         _sigma_points(x, chol, sig)
-        _process(sig, prop, g, dt, wb, we)
+        _process(sig, prop, g, dt, wb, we, x)
         _mean_and_deviations(prop, N, xm)
-        _covariance(prop, N, qt, p)
+        for i in range(C):  # model.process_noise: a held β does not spread
+            qs[5 * C + i] = qt[5 * C + i] * wb[i]
+        _covariance(prop, N, qs, p)
         # update
         _cholesky(p, chol, N, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
         _sigma_points(xm, chol, sig)
@@ -426,6 +481,7 @@ def _filter_chunk(meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, ou
         _cholesky(szz, schol, M, 1.0, M, 0.0, ok, tmp, inv)
         _whiten(pxz, schol, gain, tmp)
         _correct(xm, gain, schol, z, zm, x, p, y, tmp)
+        _nis(y, nis)
 
         for i in range(C):
             if not active[i]:
@@ -441,10 +497,26 @@ def _filter_chunk(meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, ou
                 aa = (a * (a + 1) // 2 + a) * C + i
                 good = good and (p[aa] - p[aa] == 0.0)
             if good:
-                _record(x, rows[i], record_at, next_g, t, out, lo, i, n_record)
-            else:  # diverged: park the lane on a harmless state, never record again
-                alive[i] = False
+                stats[1, lo + i] += nis[i]
+                stats[2, lo + i] += 1
+                if has_truth:
+                    tv, tw, tb = truth[rows[i], t, 0], truth[rows[i], t, 1], truth[rows[i], t, 2]
+                    if abs(tv) >= model.HOLD_SPEED:  # β is defined only while moving
+                        nees = _nees(x, p, i, tv, tw, tb)
+                        if nees - nees == 0.0:  # finite (P's block may have lost rank)
+                            stats[3, lo + i] += nees
+                            stats[4, lo + i] += 1
+                strikes[i] = strikes[i] + 1 if _out_of_bounds(x, x_old, z, i, dt) else 0
+                lost = strikes[i] >= model.LOST_STEPS
+                if lost:  # lost from the first step out of bounds (run_filters blanks poses)
+                    stats[0, lo + i] = t - model.LOST_STEPS + 1
+                else:
+                    _record(x, rows[i], record_at, next_g, t, out, lo, i, n_record)
+            else:
                 diverged_at[lo + i] = t
+                lost = True
+            if lost:  # park the lane on a harmless state, never record again
+                alive[i] = False
                 for s in range(N):
                     x[s * C + i] = 0.0
                 for ab in range(NP):
@@ -466,27 +538,59 @@ def _record(x, row, record_at, next_g, t, out, lo, i, n_record):
 
 
 @numba.njit(parallel=True, **JIT)
-def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, steps):
+def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, truth, stats, steps):
     n_chunks = (rows.size + C - 1) // C
     for ch in prange(n_chunks):
         steps[ch] = _filter_chunk(
-            meas, rows, lengths, q, r, start, record_at, g, dt, ch * C, out, div
+            meas, rows, lengths, q, r, start, record_at, g, dt, ch * C, out, div, truth, stats
         )
 
 
 @dataclass(frozen=True)
 class FilterResult:
     """poses: (N, G, 3) x, y (m), θ (rad) at the requested samples — (N, G, 10) whole states
-    with ``full_state`` — NaN where a filter had diverged or the sample lies beyond its series;
-    diverged_at: (N,) step of divergence, −1 for none; filter_steps: steps computed in all."""
+    with ``full_state`` — NaN where a filter had diverged or was lost, or the sample lies beyond
+    its series; diverged_at, lost_at: (N,) step of divergence / of losing the track (the first
+    step of ``model.LOST_STEPS`` out of ``model.out_of_bounds``), −1 for none; filter_steps:
+    steps computed in all; nis_sum, nis_count: (N,) the NIS summed over the steps filtered and
+    their number (mean NIS = sum / count, χ² expectation 9, the measurement dimension);
+    nees_sum, nees_count: (N,) the same for the NEES of (v, ω, β) against ``truth`` over the
+    steps where the true |v| ≥ ``model.HOLD_SPEED`` (expectation 3; 0 counts without truth)."""
 
     poses: np.ndarray
     diverged_at: np.ndarray
     filter_steps: int
+    lost_at: np.ndarray | None = None
+    nis_sum: np.ndarray | None = None
+    nis_count: np.ndarray | None = None
+    nees_sum: np.ndarray | None = None
+    nees_count: np.ndarray | None = None
 
     @property
     def diverged(self) -> np.ndarray:
         return self.diverged_at >= 0
+
+    @property
+    def lost(self) -> np.ndarray:
+        """(N,) lost its track while staying finite."""
+        return self.lost_at >= 0
+
+    @property
+    def failed_at(self) -> np.ndarray:
+        """(N,) the step from which a filter has no poses (diverged or lost), −1 for none."""
+        return np.maximum(self.diverged_at, self.lost_at)
+
+    @property
+    def nis_mean(self) -> np.ndarray:
+        """(N,) mean NIS per step (NaN without steps); χ² expectation 9."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self.nis_sum / self.nis_count
+
+    @property
+    def nees_mean(self) -> np.ndarray:
+        """(N,) mean NEES of (v, ω, β) (NaN without truth); χ² expectation 3."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self.nees_sum / self.nees_count
 
 
 def _array(name, value, shape, dtype=np.float64):
@@ -508,6 +612,7 @@ def run_filters(
     lengths: np.ndarray | None = None,
     record_at: np.ndarray | None = None,
     full_state: bool = False,
+    truth: np.ndarray | None = None,
 ) -> FilterResult:
     """Run N filters over shared measurement series.
 
@@ -516,7 +621,8 @@ def run_filters(
     start_poses: (S, 3) the true start pose of each series; r_xy: (4, 2) m; dt: s;
     lengths: (S,) valid samples of each series (default T; shorter series are padded);
     record_at: (S, G) ascending sample indices to write the pose at, −1 for none
-    (default: every sample, G = T); full_state: record all 10 state components, not the pose.
+    (default: every sample, G = T); full_state: record all 10 state components, not the pose;
+    truth: (S, T, 3) the true v (m/s), ω (rad/s), β (rad) of each series, for the NEES.
     """
     meas = np.ascontiguousarray(measurements, dtype=np.float64)
     if meas.ndim != 3 or meas.shape[2] != model.N_MEAS or meas.shape[1] < 1:
@@ -555,11 +661,42 @@ def run_filters(
     if np.any(record_at >= n_samples) or np.any(np.diff(np.where(valid, record_at, n_samples)) < 0):
         raise OdobenchError("ukf: record_at must hold ascending sample indices (−1 at the end)")
 
+    truth = np.zeros((0, 0, 3)) if truth is None else _array("truth", truth, (*meas.shape[:2], 3))
+
     poses = np.full((n, record_at.shape[1], model.N_STATE if full_state else 3), np.nan)
     diverged_at = np.full(n, -1, np.int64)
+    stats = np.zeros((5, n))
+    stats[0] = -1
     steps = np.zeros((n + C - 1) // C, np.int64)
     geometry = np.concatenate([r_xy[:, 0], r_xy[:, 1]])
     _filter_all(
-        meas, rows, lengths, q, r, start, record_at, geometry, float(dt), poses, diverged_at, steps
+        meas,
+        rows,
+        lengths,
+        q,
+        r,
+        start,
+        record_at,
+        geometry,
+        float(dt),
+        poses,
+        diverged_at,
+        truth,
+        stats,
+        steps,
     )
-    return FilterResult(poses=poses, diverged_at=diverged_at, filter_steps=int(steps.sum()))
+    lost_at = stats[0].astype(np.int64)
+    lost = lost_at >= 0  # a lost filter has no poses from its first step out of bounds on
+    poses[lost] = np.where(
+        (record_at[rows[lost]] >= lost_at[lost, None])[..., None], np.nan, poses[lost]
+    )
+    return FilterResult(
+        poses=poses,
+        diverged_at=diverged_at,
+        filter_steps=int(steps.sum()),
+        lost_at=lost_at,
+        nis_sum=stats[1],
+        nis_count=stats[2].astype(np.int64),
+        nees_sum=stats[3],
+        nees_count=stats[4].astype(np.int64),
+    )

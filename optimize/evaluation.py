@@ -3,8 +3,12 @@ in one batched UKF call, reduced to the criteria of ``optimize.metrics`` on the 
 
 All configurations are scored on the same noise realizations (common random numbers): the
 measurements are drawn once per (test case, repetition) and shared through the filter's row
-index. A filter that diverges scores ``PENALTY_M`` of position error (and ``PENALTY_DEG`` of
-orientation error) from its divergence on — finite, so a swarm can rank it.
+index. A filter that diverges or is lost (``estimator.ukf``) scores ``PENALTY_M`` of position
+error (and ``PENALTY_DEG`` of orientation error) from that step on — finite, so a swarm can rank
+it; finite errors are clipped at the same penalties, so a runaway filter never scores worse
+than a flagged one and a flagged one never better. Every evaluation also carries the share of
+lost filters, the mean NIS (χ² expectation 9) and the mean NEES of (v, ω, β) against the
+Drives' truth (expectation 3) per configuration.
 """
 
 import zlib
@@ -39,13 +43,13 @@ def noise_seed(seed: int, purpose: str) -> int:
 def pose_errors(poses: np.ndarray, truth: np.ndarray):
     """Position error (m) and orientation error (°, of the heading difference wrapped into
     ±180°) of poses (..., 3) against truth (..., 3); NaN poses (after a divergence) score the
-    finite penalties."""
+    finite penalties, and finite errors are clipped at them."""
     dx = poses[..., :2] - truth[..., :2]
     pos = np.hypot(dx[..., 0], dx[..., 1])
     d_yaw = (poses[..., 2] - truth[..., 2] + np.pi) % (2 * np.pi) - np.pi
     yaw = np.degrees(np.abs(d_yaw))
     lost = np.isnan(pos) | np.isnan(yaw)
-    return np.where(lost, PENALTY_M, pos), np.where(lost, PENALTY_DEG, yaw)
+    return np.where(lost, PENALTY_M, np.minimum(pos, PENALTY_M)), np.where(lost, PENALTY_DEG, yaw)
 
 
 @dataclass
@@ -94,6 +98,7 @@ class Evaluator:
         self.record_at = np.empty((n_series, len(self.grid) + 1), np.int64)
         self.reached = np.empty((n_series, len(self.grid)), bool)
         self.start = np.empty((n_series, 3))
+        self.twist = np.zeros((n_series, t_max, 3))  # true v, ω, β for the NEES
         truth = np.empty((len(self.cases), len(self.grid) + 1, 3))
         experiment = noise_seed(seed, purpose)
         for c, drive in enumerate(self.cases):
@@ -106,6 +111,7 @@ class Evaluator:
             self.reached[rows] = reached
             self.lengths[rows] = len(drive.t)
             self.start[rows] = (drive.x[0], drive.y[0], drive.yaw[0])
+            self.twist[rows, : len(drive.t)] = np.stack([drive.v, drive.omega, drive.beta], axis=1)
             at = np.append(idx, len(drive.t) - 1)
             truth[c] = np.stack([drive.x[at], drive.y[at], drive.yaw[at]], axis=1)
         self.truth = np.repeat(truth, self.reps, axis=0)  # (K, G+1, 3)
@@ -133,20 +139,28 @@ class Evaluator:
             dt=self.dt,
             lengths=self.lengths,
             record_at=self.record_at,
+            truth=self.twist,
         )
         poses = np.empty((n_conf, n_series, result.poses.shape[1], 3))
         poses[:, by_length] = result.poses.reshape(n_series, n_conf, -1, 3).transpose(1, 0, 2, 3)
         pos, yaw = pose_errors(poses, self.truth)
-        diverged = np.empty((n_conf, n_series), bool)
-        diverged[:, by_length] = result.diverged.reshape(n_series, n_conf).T
+
+        def per_configuration(values: np.ndarray) -> np.ndarray:
+            out = np.empty((n_conf, n_series), values.dtype)
+            out[:, by_length] = values.reshape(n_series, n_conf).T
+            return out
+
         crit = criteria(
             pos[..., :-1],
             yaw[..., :-1],
             self.reached,
             pos[..., -1],
             yaw[..., -1],
-            diverged,
+            per_configuration(result.diverged),
             self.grid,
+            lost=per_configuration(result.lost),
+            nis=(per_configuration(result.nis_sum), per_configuration(result.nis_count)),
+            nees=(per_configuration(result.nees_sum), per_configuration(result.nees_count)),
         )
         return Evaluation(
             crit, pos[..., :-1], yaw[..., :-1], self.reached, poses, result.filter_steps

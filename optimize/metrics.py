@@ -25,6 +25,9 @@ SCALARS = (
     "end_yaw_mean_deg",
     "end_yaw_p95_deg",
     "diverged_share",
+    "lost_share",
+    "nis_mean",
+    "nees_mean",
 )
 
 
@@ -63,8 +66,12 @@ def relative_criterion(line: np.ndarray, grid: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class Criteria:
     """Per filter configuration (shape (P,) each): e_rp (m/m), e_rtheta_deg_per_m (°/m), end
-    position error mean / 95th percentile (m), end orientation error mean / p95 (°), the share
-    of diverged filters; position and orientation quantile lines (P, G)."""
+    position error mean / 95th percentile (m), end orientation error mean / p95 (°), the shares
+    of diverged and of lost filters (``estimator.ukf``: finite but out of physical bounds) among
+    all; nis_mean: the mean NIS per step (χ² expectation 9, the measurement dimension; far above
+    means the covariance is overconfident, far below too cautious); nees_mean: the mean NEES of
+    (v, ω, β) against the Drives' truth (χ² expectation 3; NaN without truth); position and
+    orientation quantile lines (P, G)."""
 
     e_rp: np.ndarray
     e_rtheta_deg_per_m: np.ndarray
@@ -75,14 +82,33 @@ class Criteria:
     diverged_share: np.ndarray
     pos_line: np.ndarray
     yaw_line: np.ndarray
+    lost_share: np.ndarray | None = None
+    nis_mean: np.ndarray | None = None
+    nees_mean: np.ndarray | None = None
 
     def row(self, k: int = 0) -> dict:
         """The scalar criteria of configuration k as a plain dict."""
-        return {key: float(getattr(self, key)[k]) for key in SCALARS}
+        return {
+            key: float(value[k]) if (value := getattr(self, key)) is not None else float("nan")
+            for key in SCALARS
+        }
 
 
-def criteria(pos_err, yaw_err_deg, reached, end_pos, end_yaw_deg, diverged, grid) -> Criteria:
-    """From errors (P, K, G) on the grid, end errors (P, K) and divergence (P, K)."""
+def criteria(
+    pos_err,
+    yaw_err_deg,
+    reached,
+    end_pos,
+    end_yaw_deg,
+    diverged,
+    grid,
+    lost=None,
+    nis=None,
+    nees=None,
+) -> Criteria:
+    """From errors (P, K, G) on the grid, end errors (P, K), divergence and loss (P, K) bool,
+    and (sum, count) pairs of NIS and NEES (P, K) each, summed over K into per-configuration
+    means (weighted by steps)."""
     pos_line = quantile_line(pos_err, reached)
     yaw_line = quantile_line(yaw_err_deg, reached)
     return Criteria(
@@ -95,4 +121,13 @@ def criteria(pos_err, yaw_err_deg, reached, end_pos, end_yaw_deg, diverged, grid
         diverged_share=diverged.mean(axis=1),
         pos_line=pos_line,
         yaw_line=yaw_line,
+        lost_share=None if lost is None else lost.mean(axis=1),
+        nis_mean=None if nis is None else _ratio(*nis),
+        nees_mean=None if nees is None else _ratio(*nees),
     )
+
+
+def _ratio(total: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """Σ_K total / Σ_K count per configuration ((P, K) each -> (P,)); NaN for no count."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return total.sum(axis=1) / count.sum(axis=1)

@@ -54,7 +54,7 @@ def test_f_beta_is_exact_on_rigid_body_kinematics():
     v, beta, omega = random_twists(rng, 2000)
     v[np.abs(v) < 0.05] = 0.5  # β needs a COG velocity
     eps = wheel_velocity_angles(v, beta, omega, R_XY)
-    recovered = model.f_beta(eps, R_XY, beta_previous=beta)
+    recovered = model.f_beta(eps, R_XY, beta)
     np.testing.assert_allclose(model.wrap_half_pi(recovered - beta), 0, atol=1e-9)
     _, gap = model.rigid_direction(eps, R_XY)
     np.testing.assert_allclose(gap, 1.0, atol=1e-9)
@@ -74,7 +74,7 @@ def test_process_eps_is_eq_1g_and_observe_is_eq_2a():
     state = np.zeros((500, 10))
     state[:, 3], state[:, 4], state[:, 5] = v, omega, beta
     state[:, 6:] = eps_1g + rng.normal(0, 0.05, (500, 4))  # previous ε near the new one
-    nxt = model.process(state, 0.01, R_XY, (1.0, np.ones(4)))
+    nxt = model.process(state, 0.01, R_XY, model.Holds(1.0, np.ones(4), state[..., 5]))
     np.testing.assert_allclose(model.wrap_half_pi(nxt[:, 6:] - eps_1g), 0, atol=1e-12)
     state[:, 6:] = nxt[:, 6:]
     z = model.observe(state, R_XY)
@@ -88,14 +88,14 @@ def test_motion_model_integrates_a_straight_line():
     state = np.zeros(10)
     state[3] = 1.0
     for _ in range(100):
-        state = model.process(state, 0.01, R_XY, (1.0, np.ones(4)))
+        state = model.process(state, 0.01, R_XY, model.Holds(1.0, np.ones(4), state[..., 5]))
     np.testing.assert_allclose(state[:3], [1.0, 0.0, 0.0], atol=1e-12)
 
 
 def test_standstill_holds_eps():
     state = np.zeros(10)
     state[6:] = [0.3, -0.2, 0.1, 0.4]
-    shares = model.hold_shares(state, R_XY)
+    shares = model.hold_shares(state, R_XY, np.zeros(4))
     np.testing.assert_array_equal(shares[1], 0.0)
     nxt = model.process(state, 0.01, R_XY, shares)
     np.testing.assert_array_equal(nxt[6:], state[6:])
@@ -137,3 +137,31 @@ def test_noise_parameters_map_to_q_and_r():
 def test_bad_noise_parameters_name_the_field(make, field):
     with pytest.raises(OdobenchError, match=field):
         make()
+
+
+def test_encoders_at_rest_hold_eps_even_when_the_state_moves():
+    """The standstill gate: a state that believes it moves (a lagging v) holds ε while every
+    wheel reads 0, and moves it fully once they turn."""
+    state = np.zeros(10)
+    state[3] = 0.13
+    assert np.all(model.hold_shares(state, R_XY, np.zeros(4)).eps == 0.0)
+    assert np.all(model.hold_shares(state, R_XY, np.full(4, 0.13)).eps > 0.7)
+
+
+def test_f_beta_takes_the_branch_of_the_mean_for_every_sigma_point():
+    """A sigma point whose β lies π from the mean's lands on the mean's branch, not its own."""
+    eps = np.zeros(4)  # straight ahead: the line of β is 0 (mod π)
+    assert model.f_beta(eps, R_XY, 0.0, beta_previous=np.pi) == pytest.approx(0.0)
+    assert model.f_beta(eps, R_XY, 0.0, beta_previous=0.2, share=0.0) == pytest.approx(0.2)
+
+
+def test_out_of_bounds_catches_speeds_rates_and_jumps():
+    z = np.array([0.8, 0.8, 0.8, 0.8, 0.5, 0, 0, 0, 0])
+    state = np.zeros(10)
+    assert not model.out_of_bounds(state, state, z, 0.01)
+    fast = state.copy()
+    fast[3] = 3.7  # the spin that explained its wheels with v = 3.7 m/s
+    assert model.out_of_bounds(fast, state, z, 0.01)
+    jumped = state.copy()
+    jumped[0] = 3.7
+    assert model.out_of_bounds(jumped, state, z, 0.01)

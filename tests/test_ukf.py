@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from estimator import model
 from estimator.noise import TABLE1, noise_diagonals
 from estimator.oracle import filterpy_ukf
+from estimator.oracle import step as oracle_step
 from estimator.reference import run_reference
 from estimator.ukf import run_filters
 from sim.errors import OdobenchError
@@ -42,8 +42,7 @@ def filterpy_run(meas, q, r, r_xy):
     ukf = filterpy_ukf(q, r, r_xy, DT, (0, 0, 0), meas[0])
     states = [ukf.x.copy()]
     for z in meas[1:]:
-        ukf.predict(shares=model.hold_shares(ukf.x, r_xy))
-        ukf.update(z)
+        oracle_step(ukf, z, q, r_xy)
         states.append(ukf.x.copy())
     return np.array(states)
 
@@ -102,8 +101,11 @@ def test_absurd_noise_and_nan_are_flagged_and_leave_the_others_untouched(circle_
     res = run(bad, q, r, r_xy, rows=rows)
     assert res.diverged_at[4] == 700
     assert np.all(np.isnan(res.poses[4, 700:])) and np.all(np.isfinite(res.poses[4, :700]))
-    for k in (1, 2, 3):  # absurd: flagged where the covariance broke, else finite throughout
-        assert res.diverged[k] or np.all(np.isfinite(res.poses[k])), k
+    for k in (1, 2, 3):  # absurd: flagged where it broke or got lost, else finite throughout
+        failed = res.failed_at[k]
+        assert failed >= 0 or np.all(np.isfinite(res.poses[k])), k
+        if failed >= 0:
+            assert np.all(np.isnan(res.poses[k, failed:])), k
     clean = run(meas, q[[0, 5]], r[[0, 5]], r_xy, rows=np.array([0, 2]))
     np.testing.assert_array_equal(res.poses[0], clean.poses[0])
     np.testing.assert_array_equal(res.poses[5], clean.poses[1])
