@@ -161,9 +161,10 @@ def standstill_gate(wheel_speeds):
     return z * z / (z * z + HOLD_SPEED**2)
 
 
-def hold_shares(state, r_xy, wheel_speeds) -> Holds:
+def hold_shares(state, r_xy, wheel_speeds=None) -> Holds:
     """The ``Holds`` of the mean state (10,) for the step to the sample whose wheel speeds
-    (4,) m/s (or the whole measurement (9,)) are given."""
+    (4,) m/s (or the whole measurement (9,)) are given; None leaves out the encoder gate (only
+    for callers that predate it, such as a timing loop: the filters always pass them)."""
     v, omega, beta = state[V], state[OMEGA], state[BETA]
     ux = v * np.cos(beta) - r_xy[:, 1] * omega
     uy = v * np.sin(beta) + r_xy[:, 0] * omega
@@ -171,7 +172,8 @@ def hold_shares(state, r_xy, wheel_speeds) -> Holds:
     _, gap = rigid_direction(state[EPS], r_xy)
     lo, hi = BETA_GAP
     g = np.clip((gap - lo) / (hi - lo), 0.0, 1.0)
-    eps_share = speed2 / (speed2 + HOLD_SPEED**2) * standstill_gate(wheel_speeds)
+    gate = 1.0 if wheel_speeds is None else standstill_gate(wheel_speeds)
+    eps_share = speed2 / (speed2 + HOLD_SPEED**2) * gate
     return Holds(g * g * (3 - 2 * g), eps_share, beta)
 
 
