@@ -5,7 +5,7 @@ matplotlib is imported inside the functions (Agg backend).
 No curve leaves a figure unseen: the axes are sized to the bulk of the data (one run-away
 filter would otherwise shrink every other curve to a line), and a curve that goes beyond them
 is drawn up to the edge, marked there (▲ above an error band's top, × where a track leaves
-its frame) and counted in the legend; so are diverged tracks (■ at their last finite pose).
+its frame) and counted in the legend; so are lost or diverged tracks (■ at their last pose).
 """
 
 from pathlib import Path
@@ -96,7 +96,7 @@ def bundle_frame(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def clip_tracks(ax, tracks: np.ndarray, frame, colour: str, label: str) -> str:
     """Tracks (reps, n, 2) m, NaN after a divergence, drawn within ``frame``: the part after a
-    track first leaves it is dropped and the exit marked (×), a diverged track's last finite
+    track first leaves it is dropped and the exit marked (×), a lost or diverged track's last
     pose is marked (■). Returns the legend's note on them ('' when every track stays)."""
     lo, hi = frame
     left = diverged = 0
@@ -117,7 +117,7 @@ def clip_tracks(ax, tracks: np.ndarray, frame, colour: str, label: str) -> str:
     if left:
         notes.append(f"{left} of {len(tracks)} leave the frame (×)")
     if diverged:
-        notes.append(f"{diverged} of {len(tracks)} diverged (■)")
+        notes.append(f"{diverged} of {len(tracks)} lost or diverged (■)")
     return f"{label}: {', '.join(notes)}" if notes else ""
 
 

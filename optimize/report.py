@@ -4,6 +4,7 @@ numbers, and the figures."""
 from pathlib import Path
 
 from optimize.evaluation import PENALTY_DEG, PENALTY_M
+from optimize.views import EXPECTED
 
 PAPER_TABLE5 = {"DSA": (515, 603), "DSE": (219, 264)}
 PAPER_REAL_END = (0.11, 0.4)  # m, °: mean end errors of the paper's tuned real vehicle (UM7)
@@ -23,15 +24,15 @@ def case_table(cases: dict) -> list[str]:
     )
     lines = [
         "| test case | DSE-tuned: end position mean / max (m) | end orientation mean / max (°) "
-        "| diverged | Table 1: end position mean / max (m) | end orientation mean / max (°) "
-        "| diverged |",
+        "| lost | Table 1: end position mean / max (m) | end orientation mean / max (°) "
+        "| lost |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for tuned, table1 in pairs:
         cells = [
             f"{_fmt(r['end_pos_mean_m'])} / {_fmt(r['end_pos_max_m'])} | "
             f"{_fmt(r['end_yaw_mean_deg'])} / {_fmt(r['end_yaw_max_deg'])} | "
-            f"{r['diverged']} of {r['reps']}"
+            f"{r['lost']} of {r['reps']}"
             for r in (tuned, table1)
         ]
         lines.append(f"| {tuned['case']} | {cells[0]} | {cells[1]} |")
@@ -70,8 +71,9 @@ def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
         "## Before and after tuning (held-out noise)",
         "",
         "| validated on | σ's | e_r,p (m/m) | e_r,θ (°/m) | end position mean / p95 (m) | "
-        "end orientation mean / p95 (°) | diverged |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        f"end orientation mean / p95 (°) | diverged | lost | NIS (χ²: {EXPECTED['nis_mean']:g}) "
+        f"| NEES of v, ω, β (χ²: {EXPECTED['nees_mean']:g}) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for on, rows in summary["validation"].items():
         for label, r in rows.items():
@@ -80,10 +82,16 @@ def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
                 f"{_fmt(r['e_rp'])} | {_fmt(r['e_rtheta_deg_per_m'])} | "
                 f"{_fmt(r['end_pos_mean_m'])} / {_fmt(r['end_pos_p95_m'])} | "
                 f"{_fmt(r['end_yaw_mean_deg'])} / {_fmt(r['end_yaw_p95_deg'])} | "
-                f"{100 * r['diverged_share']:.0f} % |"
+                f"{100 * r['diverged_share']:.0f} % | {100 * r['lost_share']:.0f} % | "
+                f"{_fmt(r['nis_mean'])} | {_fmt(r['nees_mean'])} |"
             )
     a = summary["validation"]["DSA"]["tuned"]
     lines += [
+        "",
+        "Lost: the filter stayed finite but left its track (`estimator.ukf`); like a diverged "
+        f"one it scores {PENALTY_M:g} m / {PENALTY_DEG:g}° from that step on. NIS and NEES are "
+        "means per step; a consistent filter meets the χ² expectation, far above it is "
+        "overconfident (its covariance too small), far below too cautious.",
         "",
         f"The paper's tuned real vehicle ended its DSA maneuvers {PAPER_REAL_END[0] * 100:.0f} cm "
         f"and {PAPER_REAL_END[1]}° off on average (Fig. 22); here, in simulation, the DSE-tuned "
@@ -102,7 +110,8 @@ def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
             f"## Per test case on {on}, worst first",
             "",
             f"End errors over {cases['tuned'][0]['reps']} repetitions of held-out noise; a "
-            f"diverged filter counts at the penalties ({PENALTY_M:g} m, {PENALTY_DEG:g}°).",
+            f"lost or diverged filter counts at the penalties ({PENALTY_M:g} m, "
+            f"{PENALTY_DEG:g}°).",
             "",
             *case_table(cases),
             "",

@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
+from optimize.views import EXPECTED
 from sim.figures import pyplot
 
 FACTORS = ("wheel", "steer", "gyro")
@@ -132,6 +133,30 @@ def findings(rows: list[dict]) -> list[str]:
                     f"{tuned} tuning, validated on {on}: median improvement over Table 1 by gyro "
                     f"class: {text}; it pays (> 1.5×) {verdict}."
                 )
+    return lines + consistency(rows)
+
+
+def consistency(rows: list[dict]) -> list[str]:
+    """Per tuning and validation dataset: the cells with lost filters, and the median NIS and
+    NEES over the cells next to their χ² expectations."""
+    lines = []
+    for tuned in sorted({r["tuned_on"] for r in rows}):
+        how = "untuned" if tuned == "none" else f"{tuned}-tuned"
+        for on in sorted({r["validated_on"] for r in rows}):
+            sel = [r for r in rows if r["tuned_on"] == tuned and r["validated_on"] == on]
+            lost = [r for r in sel if r["lost_share"] > 0]
+            worst = max(sel, key=lambda r: r["lost_share"])
+            where = (
+                f"{len(lost)} of {len(sel)} cells lose filters (most: W{worst['wheel']}-"
+                f"S{worst['steer']}-G{worst['gyro']}, {100 * worst['lost_share']:.1f} %)"
+                if lost
+                else f"no cell of {len(sel)} loses a filter"
+            )
+            medians = ", ".join(
+                f"median {name} {np.nanmedian([r[key] for r in sel]):.3g} (χ² {EXPECTED[key]:g})"
+                for key, name in (("nis_mean", "NIS"), ("nees_mean", "NEES of v, ω, β"))
+            )
+            lines.append(f"{how[0].upper()}{how[1:]}, validated on {on}: {where}; {medians}.")
     return lines
 
 

@@ -9,6 +9,11 @@ import numpy as np
 from optimize.evaluation import Evaluation, Evaluator, pose_errors
 from optimize.recording import CaseView
 from optimize.tum import write_tum
+from sim.sensors.corrupt import CHANNELS
+
+# The χ² expectations the consistency columns are read against: a consistent filter's mean NIS
+# is the measurement dimension, its mean NEES of (v, ω, β) the number of those states.
+EXPECTED = {"nis_mean": float(len(CHANNELS)), "nees_mean": 3.0}
 
 
 def case_views(
@@ -55,8 +60,9 @@ def export_tum(directory: Path, evaluator: Evaluator, tracks: dict) -> list[Path
 @dataclass(frozen=True)
 class CaseRow:
     """One test case under one configuration, over its ``reps`` repetitions: end position
-    error mean / max (m) and end orientation error mean / max (°), diverged filters scored at
-    the penalties; how many repetitions diverged."""
+    error mean / max (m) and end orientation error mean / max (°); ``lost``: how many
+    repetitions' filters diverged or lost their track (``estimator.ukf``), so have no end pose
+    and score the penalties."""
 
     case: str
     reps: int
@@ -64,14 +70,14 @@ class CaseRow:
     end_pos_max_m: float
     end_yaw_mean_deg: float
     end_yaw_max_deg: float
-    diverged: int
+    lost: int
 
 
 def case_rows(evaluator: Evaluator, evaluation: Evaluation, k: int = 0) -> list[CaseRow]:
     """Per test case of ``evaluator`` (in its order), the end errors of configuration k."""
     end = evaluation.poses[k, :, -1]  # (K, 3), the last column is each case's end
     pos, yaw = pose_errors(end, evaluator.truth[:, -1])
-    diverged = np.isnan(end).any(axis=-1)
+    lost = np.isnan(end).any(axis=-1)  # poses are blanked from divergence or loss on
     reps = evaluator.reps
     rows = []
     for c, drive in enumerate(evaluator.cases):
@@ -84,7 +90,7 @@ def case_rows(evaluator: Evaluator, evaluation: Evaluation, k: int = 0) -> list[
                 end_pos_max_m=float(pos[s].max()),
                 end_yaw_mean_deg=float(yaw[s].mean()),
                 end_yaw_max_deg=float(yaw[s].max()),
-                diverged=int(diverged[s].sum()),
+                lost=int(lost[s].sum()),
             )
         )
     return rows

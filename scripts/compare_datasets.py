@@ -18,12 +18,19 @@ import numpy as np
 from estimator.noise import TABLE1
 from optimize.cli import add_tuning_args, output_dir, run, settings_from_args
 from optimize.tuning import tune, validate, write_json_atomic
+from optimize.views import EXPECTED
 from sim.datasets import Dataset, load_dataset
 from sim.drive import default_vehicle
 from sim.figures import pyplot
 from sim.sensors.config import SensorConfig
 
 DATASETS = ("DSE", "DSA")
+TABLES = (  # criterion key, table title
+    ("e_rp", "e_rp (m/m)"),
+    ("lost_share", "lost share"),
+    ("nis_mean", "mean NIS"),
+    ("nees_mean", "mean NEES of v, ω, β"),
+)
 
 
 def figure(validation: dict, path: Path, title: str) -> None:
@@ -92,6 +99,7 @@ def main(argv=None) -> int:
         "sensors": config.name,
         "tuning": tuning,
         "validation": validation,
+        "chi2_expectations": EXPECTED,
         "effort_ratio_DSE_to_DSA": {
             "wall_s": round(tuning["DSE"]["wall_s"] / tuning["DSA"]["wall_s"], 3),
             "filter_steps": round(tuning["DSE"]["filter_steps"] / tuning["DSA"]["filter_steps"], 3),
@@ -112,10 +120,13 @@ def main(argv=None) -> int:
         steps_m = tuning[d]["filter_steps"] / 1e6
         print(f"tuning on {d}: {tuning[d]['wall_s']:.0f} s, {steps_m:.0f} M filter-steps")
     print(f"effort DSE / DSA: {report['effort_ratio_DSE_to_DSA']}")
-    print(f"{'e_rp (m/m)':18}{'table1':>10}{'DSE-tuned':>11}{'DSA-tuned':>11}")
-    for on in ("DSA", "DSE"):
-        row = validation[on]
-        print(f"validated on {on:5}" + "".join(f"{row[k]['e_rp']:>11.4g}" for k in candidates))
+    for key, title in TABLES:
+        if key in EXPECTED:
+            title = f"{title} (χ² {EXPECTED[key]:g})"
+        print(f"{title:24}{'table1':>11}{'DSE-tuned':>11}{'DSA-tuned':>11}")
+        for on in ("DSA", "DSE"):
+            row = validation[on]
+            print(f"  validated on {on:8}" + "".join(f"{row[k][key]:>11.4g}" for k in candidates))
     return 0
 
 

@@ -3,6 +3,10 @@
 
 python scripts/validate.py --sensors real-um7 --sigmas (table1 | DIR/result.json)
     --dataset DSA --seed 0 [--reps 8] [--json] [--cache DIR]
+
+Prints the criteria, the shares of diverged and lost filters, and the filter's consistency:
+the mean NIS and the mean NEES of (v, ω, β), each next to its χ² expectation (nis_expected,
+nees_expected in the JSON).
 """
 
 import argparse
@@ -12,7 +16,7 @@ from pathlib import Path
 from optimize.cli import run
 from optimize.evaluation import Evaluator
 from optimize.tuning import load_sigmas
-from optimize.views import export_tum
+from optimize.views import EXPECTED, export_tum
 from sim.datasets import Dataset, load_dataset
 from sim.drive import default_vehicle
 from sim.sensors.config import SensorConfig
@@ -52,14 +56,16 @@ def main(argv=None) -> int:
     if args.export_tum:
         export_tum(args.export_tum, evaluator, {"estimate": evaluator.tracks(sigmas[None])[0]})
     if args.json:
-        print(json.dumps(row, indent=2))
+        expected = {f"{key.removesuffix('_mean')}_expected": v for key, v in EXPECTED.items()}
+        print(json.dumps({**row, **expected}, indent=2))
         return 0
     print(
         f"{config.name}, σ's from {label}, validated on {dataset} ({len(cases)} test cases × "
         f"{args.reps} repetitions of held-out noise, seed {args.seed}):"
     )
     for key, value in row.items():
-        print(f"  {key:22}{value:.4g}")
+        expectation = f"  (χ² expectation {EXPECTED[key]:g})" if key in EXPECTED else ""
+        print(f"  {key:22}{value:.4g}{expectation}")
     return 0
 
 

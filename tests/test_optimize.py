@@ -292,8 +292,14 @@ def test_tune_and_validate_scripts_small_real_run(tmp_path, drive_cache, dataset
         "end_pos_p95_m",
         "end_yaw_mean_deg",
         "end_yaw_p95_deg",
+        "diverged_share",
+        "lost_share",
+        "nis_mean",
+        "nees_mean",
     } <= set(row)
     assert all(np.isfinite(x) for x in row.values())
+    assert (row["nis_expected"], row["nees_expected"]) == (9, 3)  # χ²: measurements, (v, ω, β)
+    assert 0 <= row["lost_share"] <= 1 and row["nis_mean"] > 0 and row["nees_mean"] > 0
 
 
 def test_compare_datasets_small_real_run(tmp_path, drive_cache, datasets):
@@ -321,6 +327,9 @@ def test_compare_datasets_small_real_run(tmp_path, drive_cache, datasets):
     assert report["tuning"]["DSE"]["filter_steps"] < report["tuning"]["DSA"]["filter_steps"]
     for on in ("DSA", "DSE"):
         assert set(report["validation"][on]) == {"table1", "DSE-tuned", "DSA-tuned"}
+        for row in report["validation"][on].values():
+            assert 0 <= row["lost_share"] <= 1 and row["nis_mean"] > 0 and row["nees_mean"] > 0
+    assert report["chi2_expectations"] == {"nis_mean": 9, "nees_mean": 3}
     assert (out / "compare.png").exists() and (out / "tune-DSA" / "result.json").exists()
 
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from optimize.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
+from optimize.sweep_report import consistency
 from optimize.sweep_task import run_task
 from sim.errors import OdobenchError
 
@@ -51,7 +52,12 @@ def test_local_cluster_gives_exactly_the_serial_results(serial, tmp_path):
         "e_rp",
         "e_rtheta_deg_per_m",
         "end_pos_mean_m",
+        "lost_share",
+        "nis_mean",
+        "nees_mean",
     } <= set(rows[0])
+    header = (tmp_path / "results.csv").read_text().splitlines()[0].split(",")
+    assert {"diverged_share", "lost_share", "nis_mean", "nees_mean"} <= set(header)
 
 
 def test_resume_runs_only_what_is_missing(small, tmp_path):
@@ -178,3 +184,24 @@ def test_a_directory_of_another_sweep_is_refused(small, tmp_path):
         run_sweep(SPEC, stray)
     with pytest.raises(OdobenchError, match="empty"):
         SweepSpec(wheel=(), steer=(1,), gyro=(1,))
+
+
+def test_consistency_findings_name_the_cells_that_lose_filters():
+    def row(wheel, tuned_on, lost, nis, nees):
+        return dict(
+            wheel=wheel, steer=2, gyro=3, tuned_on=tuned_on, validated_on="DSA",
+            lost_share=lost, nis_mean=nis, nees_mean=nees,
+        )  # fmt: skip
+
+    rows = [
+        row(1, "none", 0.0, 8.0, 2.0),
+        row(5, "none", 0.25, 12.0, 6.0),
+        row(1, "DSE", 0.0, 9.0, 3.0),
+        row(5, "DSE", 0.0, 11.0, 5.0),
+    ]
+    assert consistency(rows) == [
+        "DSE-tuned, validated on DSA: no cell of 2 loses a filter; median NIS 10 (χ² 9), "
+        "median NEES of v, ω, β 4 (χ² 3).",
+        "Untuned, validated on DSA: 1 of 2 cells lose filters (most: W5-S2-G3, 25.0 %); "
+        "median NIS 10 (χ² 9), median NEES of v, ω, β 4 (χ² 3).",
+    ]

@@ -110,6 +110,12 @@ def test_demo_quick_end_to_end(tmp_path, drive_cache, datasets):
     assert result["criterion_after"]["e_rp"] <= result["criterion_before"]["e_rp"]
     assert (out / "demo.rrd").stat().st_size > 100000
     assert len(list((tmp_path / "tum").glob("*.reference.tum"))) == 35
+    # lost filters and consistency next to their χ² expectations
+    for on in ("DSA", "DSE"):
+        for label in ("table1", "tuned"):
+            row = result["validation"][on][label]
+            assert 0 <= row["lost_share"] <= 1 and row["nis_mean"] > 0 and row["nees_mean"] > 0
+    assert "| lost | NIS (χ²: 9) | NEES of v, ω, β (χ²: 3) |" in report
     # the per-case tables name every test case, worst (tuned mean end error) first
     for on, n in (("DSA", 35), ("DSE", len(datasets["DSE"].cases))):
         rows = result["cases"][on]["tuned"]
@@ -177,7 +183,7 @@ def test_case_rows_are_the_end_errors_of_each_case(scored):
         pos, yaw = pose_errors(end, np.array(truth))
         assert (r.end_pos_mean_m, r.end_pos_max_m) == (pos.mean(), pos.max())
         assert (r.end_yaw_mean_deg, r.end_yaw_max_deg) == (yaw.mean(), yaw.max())
-        assert r.reps == 3 and r.diverged == 0
+        assert r.reps == 3 and r.lost == 0
     # equal repetitions: the mean over the cases is the criteria's mean end error
     assert np.mean([r.end_pos_mean_m for r in rows]) == pytest.approx(
         evaluation.criteria.end_pos_mean_m[0], rel=1e-12
@@ -189,7 +195,7 @@ def test_a_diverged_repetition_is_counted_at_the_penalty(scored):
     poses = evaluation.poses.copy()
     poses[0, 4, -5:] = np.nan  # case 1, repetition 1: a filter that diverged near its end
     rows = case_rows(ev, type(evaluation)(**{**evaluation.__dict__, "poses": poses}))
-    assert [r.diverged for r in rows] == [0, 1, 0]
+    assert [r.lost for r in rows] == [0, 1, 0]
     assert rows[1].end_pos_max_m == PENALTY_M
 
 
@@ -220,7 +226,7 @@ def test_bundle_frame_marks_tracks_that_leave_it_or_diverge():
     diverges = reference.copy()
     diverges[40:] = np.nan
     note = clip_tracks(ax, np.stack([stays, leaves, diverges]), frame, "tab:green", "tuned")
-    assert note == "tuned: 1 of 3 leave the frame (×), 1 of 3 diverged (■)"
+    assert note == "tuned: 1 of 3 leave the frame (×), 1 of 3 lost or diverged (■)"
     [exit_mark] = [line for line in ax.get_lines() if line.get_marker() == "x"]
     assert (exit_mark.get_xdata()[0], exit_mark.get_ydata()[0]) == pytest.approx((2.1, 2.0))
     [last] = [line for line in ax.get_lines() if line.get_marker() == "s"]
