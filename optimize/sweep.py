@@ -7,11 +7,26 @@ result does not depend on which worker ran it or when. Each finished task is wri
 atomically to ``DIR/tasks/<task>.json`` as soon as it returns; running the same sweep again
 skips those. ``DIR/sweep.json`` records the sweep's settings: a directory holding another
 sweep's results is refused. ``DIR/results.csv`` is rebuilt from the task files.
+
+A task file counts only if it is the task's own: readable JSON whose name, cell, tuning
+dataset, seed and budget are the task's, with finite, non-negative criteria for both
+validation datasets and finite σ's > 0. Anything else (truncated, copied from another cell,
+NaN) is reported, moved aside as ``*.bad``, and computed again. One sweep at a time writes a
+directory: ``DIR/.lock`` is held (an OS file lock, released when the process ends) for the run.
+
+Dask: the LocalCluster listens on 127.0.0.1 only, its dashboard too. A remote scheduler
+(``--scheduler``) is trusted fully: Dask sends tasks and results to it as pickles, which can
+run code, so give only the address of a cluster you control (preferably over ``tls://``).
 """
 
 import csv
+import fcntl
 import json
+import math
+import os
 import re
+import sys
+import uuid
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -75,6 +90,8 @@ class SweepSpec:
                 raise OdobenchError(f"sweep: {kind} classes must be in {sorted(table)}")
         if not self.tune_on or any(d not in ("DSE", "DSA") for d in self.tune_on):
             raise OdobenchError(f"sweep: tune_on must be DSE and/or DSA, got {self.tune_on}")
+        if len(set(self.tune_on)) != len(self.tune_on):
+            raise OdobenchError(f"sweep: tune_on names a dataset twice: {list(self.tune_on)}")
         TuneSettings(
             particles=self.particles, iterations=self.iterations, reps=self.reps, seed=self.seed
         )
@@ -102,6 +119,34 @@ class SweepSpec:
         """What must match for a directory's results to belong to this sweep."""
         keep = {k: v for k, v in asdict(self).items() if k not in ("wheel", "steer", "gyro")}
         return json.loads(json.dumps(keep))  # as it reads back from sweep.json
+
+
+def task_problem(result, task: dict) -> str | None:
+    """What is wrong with a task file's ``result`` for ``task``, or None if it is its own."""
+    if not isinstance(result, dict):
+        return "is not a JSON object"
+    for key in ("name", "cell", "tuned_on", "seed"):
+        if result.get(key) != task[key]:
+            return f"has {key} {result.get(key)!r}, the task {task[key]!r}"
+    budget = {k: task[k] for k in ("particles", "iterations", "reps")}
+    if result.get("budget") != budget:
+        return f"was run with budget {result.get('budget')}, the sweep's is {budget}"
+    sigmas = result.get("sigmas")
+    if not isinstance(sigmas, dict) or not all(_finite(v) and v > 0 for v in sigmas.values()):
+        return "holds σ's that are not finite numbers > 0"
+    validation = result.get("validation")
+    for on in VALIDATION:
+        row = validation.get(on) if isinstance(validation, dict) else None
+        if not isinstance(row, dict):
+            return f"has no validation on {on}"
+        for key in SCALARS:
+            if key not in row or not (_finite(row[key]) and row[key] >= 0):
+                return f"has {key} = {row.get(key)!r} on {on} (a finite number >= 0 expected)"
+    return None
+
+
+def _finite(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def task_name(cell, tuned_on: str) -> str:
@@ -135,7 +180,7 @@ class SweepDir:
                     f"sweep directory '{self.path}' holds another sweep's results "
                     f"({found} ≠ {spec.identity()}); choose another directory"
                 )
-        elif self.path.exists() and any(self.path.iterdir()):
+        elif self.path.exists() and any(p.name != ".lock" for p in self.path.iterdir()):
             raise OdobenchError(f"sweep directory '{self.path}' is not empty and holds no sweep")
 
     def start(self) -> None:
@@ -147,35 +192,72 @@ class SweepDir:
     def task_path(self, name: str) -> Path:
         return self.path / "tasks" / f"{name}.json"
 
-    def done(self, name: str) -> bool:
-        return self.task_path(name).is_file()
+    def load(self, task: dict) -> dict | None:
+        """The task's result if its file is there and is the task's own (see the module);
+        a bad file is reported on stderr, moved aside and None returned, so it is redone."""
+        path = self.task_path(task["name"])
+        if not path.is_file():
+            return None
+        try:
+            result = json.loads(path.read_text(encoding="utf-8"))
+            problem = task_problem(result, task)
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+            problem = f"unreadable ({e})"
+        if problem is None:
+            return result
+        bad = path.with_name(f"{path.name}.bad")
+        os.replace(path, bad)
+        print(
+            f"sweep: task file '{path}' {problem}; moved to '{bad.name}', recomputing",
+            file=sys.stderr,
+        )
+        return None
+
+    def done(self, task: dict) -> bool:
+        return self.load(task) is not None
 
     def save(self, result: dict) -> None:
         write_json_atomic(self.task_path(result["name"]), result)
 
     def rows(self) -> list[dict]:
+        """One row per valid task × validation dataset; the cell comes from the task, not the
+        file (which was checked to agree)."""
         rows = []
         for task in self.spec.tasks():
-            if not self.done(task["name"]):
+            result = self.load(task)
+            if result is None:
                 continue
-            result = json.loads(self.task_path(task["name"]).read_text())
-            w, s, g = result["cell"]
+            w, s, g = task["cell"]
             for on in VALIDATION:
                 rows.append(
                     {
                         "wheel": w,
                         "steer": s,
                         "gyro": g,
-                        "tuned_on": result["tuned_on"],
+                        "tuned_on": task["tuned_on"],
                         "validated_on": on,
                         **result["validation"][on],
                     }
                 )
         return rows
 
+    def lock(self):
+        """Hold DIR/.lock for a run: a second sweep on the same directory is refused."""
+        self.path.mkdir(parents=True, exist_ok=True)
+        handle = (self.path / ".lock").open("a")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            raise OdobenchError(
+                f"sweep directory '{self.path}' is in use by another sweep; wait for it or "
+                f"choose another --out"
+            ) from None
+        return handle
+
     def write_table(self) -> Path:
         path = self.path / "results.csv"
-        tmp = path.with_name(".results.csv.tmp")
+        tmp = path.with_name(f".results.csv.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
         with tmp.open("w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
             writer.writeheader()
@@ -201,8 +283,13 @@ def run_sweep(
 
     task_fn = task_fn or run_task
     sweep = SweepDir(directory, spec)
+    with sweep.lock():
+        return _run_tasks(sweep, spec, client, progress, task_fn)
+
+
+def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn) -> dict:
     sweep.start()
-    todo = [t for t in spec.tasks() if not sweep.done(t["name"])]
+    todo = [t for t in spec.tasks() if not sweep.done(t)]
     skipped = len(spec.tasks()) - len(todo)
     failed: dict[str, str] = {}
     bar = None
@@ -239,21 +326,48 @@ def run_sweep(
     return {"ran": len(todo) - len(failed), "skipped": skipped, "failed": failed}
 
 
+SCHEDULER_ADDRESS = re.compile(r"(tcp|tls|ucx|inproc)://[^\s/:]+(:\d{1,5})?")
+MAX_WORKERS = 256
+
+
+def check_workers(workers: int | None) -> int:
+    """--workers: None (one per core) or 1 … MAX_WORKERS."""
+    if workers is None:
+        return os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= MAX_WORKERS:
+        raise OdobenchError(f"--workers must be an integer in 1..{MAX_WORKERS}, got {workers!r}")
+    return workers
+
+
+def check_scheduler(address: str) -> str:
+    """--scheduler: PROTOCOL://HOST[:PORT] (tcp, tls, ucx, inproc)."""
+    if not SCHEDULER_ADDRESS.fullmatch(address.strip()):
+        raise OdobenchError(
+            f"--scheduler must look like tcp://HOST:PORT (or tls://…), got {address!r}"
+        )
+    return address.strip()
+
+
 def connect(scheduler: str | None, workers: int | None = None, *, processes: bool = True):
     """A Dask client: the scheduler at ``scheduler`` (fails within seconds if unreachable), or
-    a LocalCluster with one single-threaded worker per core."""
-    import os
-
+    a LocalCluster on 127.0.0.1 with one single-threaded worker per core (or ``workers``)."""
     from distributed import Client, LocalCluster
 
+    n = check_workers(workers)
     address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
     if address:
+        address = check_scheduler(address)
         try:
             return Client(address, timeout="5s")
-        except (OSError, TimeoutError) as e:
+        except (OSError, TimeoutError, ValueError) as e:
             raise OdobenchError(f"scheduler {address!r} is not reachable ({e})") from None
-    n = workers or os.cpu_count() or 1
+    # worker processes talk over TCP on loopback only; threads (processes=False) in-process
+    where = {"host": "127.0.0.1"} if processes else {}
     cluster = LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0"
+        n_workers=n,
+        threads_per_worker=1,
+        processes=processes,
+        dashboard_address="127.0.0.1:0",
+        **where,
     )
     return Client(cluster)

@@ -35,6 +35,7 @@ def _run(task: dict) -> dict:
     config = SensorConfig.from_classes(*task["cell"])
     r_xy = default_vehicle().geometry.r_xy
     result = {k: task[k] for k in ("name", "cell", "tuned_on", "seed")}
+    result["budget"] = {k: task[k] for k in ("particles", "iterations", "reps")}
     if task["tuned_on"] == "none":
         sigmas = TABLE1.tuned()
         result["tuning"] = None

@@ -53,6 +53,8 @@ def main(argv=None) -> int:
     SweepDir(args.out, spec)  # refuses another sweep's directory before anything starts
     start = time.perf_counter()
     with connect(args.scheduler, args.workers) as client:
+        if client.dashboard_link and not args.json:
+            print(f"Dask dashboard: {client.dashboard_link}", file=sys.stderr)
         summary = run_sweep(spec, args.out, client=client, progress=not args.json)
     summary["wall_s"] = round(time.perf_counter() - start, 1)
     rows = SweepDir(args.out, spec).rows()

@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -205,3 +206,70 @@ def test_consistency_findings_name_the_cells_that_lose_filters():
         "Untuned, validated on DSA: 1 of 2 cells lose filters (most: W5-S2-G3, 25.0 %); "
         "median NIS 10 (χ² 9), median NEES of v, ω, β 4 (χ² 3).",
     ]
+
+
+def _set_e_rp(path, value):
+    result = json.loads(path.read_text())
+    result["validation"]["DSA"]["e_rp"] = value
+    path.write_text(json.dumps(result))
+
+
+def _bad_copy(small, tmp_path, edit):
+    out = tmp_path / "edited"
+    shutil.copytree(small, out)
+    tasks = sorted((out / "tasks").glob("*.json"))
+    edit(tasks)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("edit", "problem"),
+    [
+        (lambda t: t[0].write_text(t[0].read_text()[:40]), "unreadable"),
+        (lambda t: shutil.copy(t[1], t[0]), "has name"),
+        (
+            lambda t: _set_e_rp(t[0], float("nan")),
+            "e_rp = nan",
+        ),
+        (
+            lambda t: t[0].write_text(
+                json.dumps({**json.loads(t[0].read_text()), "budget": {"particles": 99}})
+            ),
+            "budget",
+        ),
+    ],
+    ids=["truncated", "another cell's", "nan e_rp", "another budget"],
+)
+def test_a_bad_task_file_is_reported_and_recomputed(small, tmp_path, capsys, edit, problem):
+    out = _bad_copy(small, tmp_path, edit)
+    summary = run_sweep(SMALL, out)
+    assert summary["ran"] == 1 and summary["skipped"] == 3 and not summary["failed"]
+    assert problem in capsys.readouterr().err
+    assert len(list((out / "tasks").glob("*.bad"))) == 1
+    assert (out / "results.csv").read_text() == (small / "results.csv").read_text()
+    assert not list(out.glob(".*.tmp"))
+
+
+def test_two_sweeps_on_one_directory_are_refused(small, tmp_path):
+    out = tmp_path / "busy"
+    shutil.copytree(small, out)
+    with SweepDir(out, SMALL).lock(), pytest.raises(OdobenchError, match="in use by another"):
+        run_sweep(SMALL, out)
+    assert run_sweep(SMALL, out)["skipped"] == 4  # released
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (["--workers", "-2"], r"--workers must be an integer in 1\.\.256, got -2"),
+        (["--workers", "0"], r"--workers must be an integer in 1\.\.256, got 0"),
+        (["--scheduler", "garbage"], r"--scheduler must look like tcp://HOST:PORT"),
+        (["--tune-on", "DSE,DSE"], r"tune_on names a dataset twice"),
+    ],
+)
+def test_bad_sweep_arguments_fail_before_any_work(tmp_path, args, match):
+    cmd = [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--out", str(tmp_path / "s")]
+    r = subprocess.run([*cmd, *args], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert re.search(match, r.stderr) and "Traceback" not in r.stderr
+    assert not (tmp_path / "s").exists()
