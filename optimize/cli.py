@@ -7,6 +7,7 @@ from pathlib import Path
 
 from optimize.tuning import TuneSettings
 from sim.errors import OdobenchError
+from sim.files import abandon_claims, claim_directory
 
 BUNDLE_CASES = {"DSA": ("crab-right-2m", "opposite-right-5m")}  # the paper's Fig. 16 examples
 
@@ -38,10 +39,9 @@ def settings_from_args(args) -> TuneSettings:
     )
 
 
-def output_dir(path: Path) -> Path:
-    if path.exists() and not path.is_dir():
-        raise OdobenchError(f"--out: '{path}' exists and is not a directory")
-    return path
+def output_dir(path: Path, what: str = "--out") -> Path:
+    """The run directory, created, checked writable and locked before any work."""
+    return claim_directory(path, what)
 
 
 def bundle_cases(dataset: str, names: list[str]) -> list[int]:
@@ -55,5 +55,6 @@ def run(main: Callable[[], int]) -> None:
     try:
         sys.exit(main())
     except OdobenchError as e:
+        abandon_claims()
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)

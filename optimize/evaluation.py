@@ -11,6 +11,7 @@ lost filters, the mean NIS (χ² expectation 9) and the mean NEES of (v, ω, β)
 Drives' truth (expectation 3) per configuration.
 """
 
+import os
 import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -28,16 +29,37 @@ from sim.sensors.corrupt import corrupt
 PENALTY_M = 100.0
 PENALTY_DEG = 180.0
 PURPOSES = ("tune", "validate")
+SEED_MAX = 2**32 - 1  # numpy's legacy seeding (pyswarms) takes 32 bits
+MEMORY_SHARE = 0.5  # of the available memory one evaluation's arrays may take
 
 
 def noise_seed(seed: int, purpose: str) -> int:
     """The experiment seed of one purpose: tuning and validation never share noise."""
     if purpose not in PURPOSES:
         raise OdobenchError(f"noise purpose must be one of {PURPOSES}, got {purpose!r}")
-    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-        raise OdobenchError(f"seed must be an integer >= 0, got {seed!r}")
+    if (
+        not isinstance(seed, (int, np.integer))
+        or isinstance(seed, bool)
+        or not 0 <= seed <= SEED_MAX
+    ):
+        raise OdobenchError(f"seed must be an integer in 0..{SEED_MAX}, got {seed!r}")
     ss = np.random.SeedSequence(int(seed), spawn_key=(zlib.crc32(purpose.encode()),))
     return int(ss.generate_state(1, np.uint32)[0])
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (physical pages not in use)."""
+    return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+
+
+def check_memory(nbytes: int, what: str) -> None:
+    """Refuse, before allocating, arrays that would not fit: the message names the input."""
+    limit = MEMORY_SHARE * available_memory()
+    if nbytes > limit:
+        raise OdobenchError(
+            f"{what} needs {nbytes / 2**30:.1f} GiB, more than {limit / 2**30:.1f} GiB "
+            f"({MEMORY_SHARE:.0%} of the memory available); lower it"
+        )
 
 
 def pose_errors(poses: np.ndarray, truth: np.ndarray):
@@ -93,6 +115,7 @@ class Evaluator:
         self.grid = distance_grid(max(d.distance for d in self.cases), grid_step)
         n_series = len(self.cases) * self.reps
         t_max = max(len(d.t) for d in self.cases)
+        check_memory(n_series * t_max * 9 * 8, f"reps = {self.reps} ({n_series} noisy series)")
         self.measurements = np.zeros((n_series, t_max, 9))
         self.lengths = np.empty(n_series, np.int64)
         self.record_at = np.empty((n_series, len(self.grid) + 1), np.int64)
@@ -124,6 +147,9 @@ class Evaluator:
     def evaluate(self, q_diag: np.ndarray, r_diag: np.ndarray) -> Evaluation:
         """Score P configurations given by Q, R diagonals (P, 10), (P, 9)."""
         n_conf, n_series = len(q_diag), len(self.lengths)
+        # poses and errors on the grid, several arrays of (P, K, G+1, 3)
+        grid_bytes = n_conf * n_series * self.record_at.shape[1] * 3 * 8 * 6
+        check_memory(grid_bytes, f"{n_conf} configurations × {n_series} series")
         # filters ordered by series length, then configuration: the lanes of a compute chunk
         # end at about the same step, so few of them idle
         by_length = np.argsort(self.lengths, kind="stable")

@@ -87,10 +87,10 @@ class Criteria:
     nees_mean: np.ndarray | None = None
 
     def row(self, k: int = 0) -> dict:
-        """The scalar criteria of configuration k as a plain dict."""
+        """The scalar criteria of configuration k as a plain dict (those computed: the
+        consistency ones need the filter's NIS/NEES and are absent without them)."""
         return {
-            key: float(value[k]) if (value := getattr(self, key)) is not None else float("nan")
-            for key in SCALARS
+            key: float(value[k]) for key in SCALARS if (value := getattr(self, key)) is not None
         }
 
 

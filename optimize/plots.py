@@ -14,6 +14,7 @@ import numpy as np
 
 from optimize.evaluation import Evaluation, Evaluator
 from sim.figures import pyplot
+from sim.files import save_figure
 
 
 def convergence_figure(history: list[float], before: float, path: Path, title: str) -> Path:
@@ -27,7 +28,7 @@ def convergence_figure(history: list[float], before: float, path: Path, title: s
     ax.legend()
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -81,7 +82,7 @@ def error_band_figure(grid, before: Evaluation, after: Evaluation, path: Path, t
         ax.set_xlabel("travelled distance L (m)")
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -185,6 +186,6 @@ def bundle_figure(
         hist.legend(fontsize=8)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path

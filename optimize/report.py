@@ -5,6 +5,7 @@ from pathlib import Path
 
 from optimize.evaluation import PENALTY_DEG, PENALTY_M
 from optimize.views import EXPECTED
+from sim.files import write_text_atomic
 
 PAPER_TABLE5 = {"DSA": (515, 603), "DSE": (219, 264)}
 PAPER_REAL_END = (0.11, 0.4)  # m, °: mean end errors of the paper's tuned real vehicle (UM7)
@@ -122,5 +123,5 @@ def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
         "",
     ]
     path = out / "report.md"
-    path.write_text("\n".join(lines))
+    write_text_atomic(path, "\n".join(lines))
     return path

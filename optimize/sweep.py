@@ -11,8 +11,8 @@ sweep's results is refused. ``DIR/results.csv`` is rebuilt from the task files.
 A task file counts only if it is the task's own: readable JSON whose name, cell, tuning
 dataset, seed and budget are the task's, with finite, non-negative criteria for both
 validation datasets and finite σ's > 0. Anything else (truncated, copied from another cell,
-NaN) is reported, moved aside as ``*.bad``, and computed again. One sweep at a time writes a
-directory: ``DIR/.lock`` is held (an OS file lock, released when the process ends) for the run.
+NaN) is reported, moved aside as ``*.bad``, and computed again. One run at a time writes a
+directory: its lock (``sim.files``, an OS file lock released when the process ends) is held.
 
 Dask: the LocalCluster listens on 127.0.0.1 only, its dashboard too. A remote scheduler
 (``--scheduler``) is trusted fully: Dask sends tasks and results to it as pickles, which can
@@ -20,14 +20,13 @@ run code, so give only the address of a cluster you control (preferably over ``t
 """
 
 import csv
-import fcntl
 import json
 import math
 import os
 import re
 import sys
-import uuid
 from collections.abc import Callable, Iterable
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -36,6 +35,7 @@ import numpy as np
 from optimize.metrics import SCALARS
 from optimize.tuning import TuneSettings, write_json_atomic
 from sim.errors import OdobenchError
+from sim.files import atomic_target, lock_directory
 from sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
 TUNINGS = ("none", "DSE", "DSA")
@@ -180,7 +180,7 @@ class SweepDir:
                     f"sweep directory '{self.path}' holds another sweep's results "
                     f"({found} ≠ {spec.identity()}); choose another directory"
                 )
-        elif self.path.exists() and any(p.name != ".lock" for p in self.path.iterdir()):
+        elif self.path.exists() and any(self.path.iterdir()):
             raise OdobenchError(f"sweep directory '{self.path}' is not empty and holds no sweep")
 
     def start(self) -> None:
@@ -241,28 +241,24 @@ class SweepDir:
                 )
         return rows
 
+    @contextmanager
     def lock(self):
-        """Hold DIR/.lock for a run: a second sweep on the same directory is refused."""
+        """Hold the directory's lock for a run: a second sweep (or any other odobench run) on
+        the same directory is refused."""
         self.path.mkdir(parents=True, exist_ok=True)
-        handle = (self.path / ".lock").open("a")
+        fd = lock_directory(self.path, "sweep directory")
         try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.close()
-            raise OdobenchError(
-                f"sweep directory '{self.path}' is in use by another sweep; wait for it or "
-                f"choose another --out"
-            ) from None
-        return handle
+            yield
+        finally:
+            os.close(fd)
 
     def write_table(self) -> Path:
         path = self.path / "results.csv"
-        tmp = path.with_name(f".results.csv.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-        with tmp.open("w", newline="") as f:
+        rows = self.rows()
+        with atomic_target(path) as tmp, tmp.open("w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
             writer.writeheader()
-            writer.writerows(self.rows())
-        tmp.replace(path)
+            writer.writerows(rows)
         return path
 
 

@@ -6,6 +6,7 @@ import numpy as np
 
 from optimize.views import EXPECTED
 from sim.figures import pyplot
+from sim.files import save_figure, write_text_atomic
 
 FACTORS = ("wheel", "steer", "gyro")
 TUNING_COLOURS = {"none": "tab:grey", "DSE": "tab:green", "DSA": "tab:pink"}
@@ -67,7 +68,7 @@ def sweep_figures(rows: list[dict], out: Path) -> list[Path]:
         fig.suptitle(f"Validation on {on} (steering class along x, grouped by gyro class)", y=1.0)
         fig.tight_layout()
         path = out / f"sweep_{on}.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path, dpi=110)
         plt.close(fig)
         paths.append(path)
     return paths
@@ -167,5 +168,5 @@ def write_report(rows: list[dict], out: Path, spec_text: str) -> Path:
     lines += ["", "## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figures]
     lines += ["", f"The table: [results.csv](results.csv) ({len(rows)} rows).", ""]
     path = out / "report.md"
-    path.write_text("\n".join(lines))
+    write_text_atomic(path, "\n".join(lines))
     return path

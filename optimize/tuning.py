@@ -12,9 +12,8 @@ from 4 until the 95th-quantile position line of Table 1 moves by less than 5 % o
 """
 
 import json
-import os
+import math
 import time
-import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import metadata
@@ -26,9 +25,15 @@ from estimator.noise import TABLE1, TUNED, noise_diagonals
 from optimize.evaluation import Evaluation, Evaluator, noise_seed
 from optimize.pso import PSO, Bounds
 from sim.errors import OdobenchError
+from sim.files import write_text_atomic
 from sim.record import Drive
 from sim.sensors.config import SensorConfig
 
+# Budget limits: far beyond any useful tuning, small enough to refuse a typo before hours of work
+MAX_PARTICLES = 4096
+MAX_ITERATIONS = 10_000
+MAX_REPS = 1000
+SIGMA_RANGE = (1e-9, 1e3)  # a σ outside this (in its SI unit) is a unit or file error
 DEFAULT_BOUNDS = Bounds(np.full(len(TUNED), -5.0), np.full(len(TUNED), 0.0))
 REPS_START, REPS_MAX, REPS_TOL = 4, 64, 0.05
 
@@ -45,16 +50,28 @@ class TuneSettings:
     c2: float = 1.5
 
     def __post_init__(self):
-        if self.reps != "auto" and (not isinstance(self.reps, int) or self.reps < 1):
-            raise OdobenchError(f"reps must be an integer >= 1 or 'auto', got {self.reps!r}")
-        if not isinstance(self.iterations, int) or self.iterations < 1:
-            raise OdobenchError(f"iterations must be an integer >= 1, got {self.iterations!r}")
+        if self.reps != "auto" and not _count(self.reps, MAX_REPS):
+            raise OdobenchError(
+                f"reps must be an integer in 1..{MAX_REPS} or 'auto', got {self.reps!r}"
+            )
+        if not _count(self.iterations, MAX_ITERATIONS):
+            raise OdobenchError(
+                f"iterations must be an integer in 1..{MAX_ITERATIONS}, got {self.iterations!r}"
+            )
+        if not _count(self.particles, MAX_PARTICLES):
+            raise OdobenchError(
+                f"particles must be an integer in 1..{MAX_PARTICLES}, got {self.particles!r}"
+            )
         PSO(self.particles, self.w, self.c1, self.c2)  # validates the swarm options
         noise_seed(self.seed, "tune")  # validates the seed
         if len(self.bounds.lower) != len(TUNED):
             raise OdobenchError(
                 f"bounds: need {len(TUNED)} dimensions, got {len(self.bounds.lower)}"
             )
+
+
+def _count(value, most: int) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= most
 
 
 def versions() -> dict:
@@ -197,10 +214,7 @@ def write_json_atomic(path: Path, payload: dict) -> Path:
         text = json.dumps(payload, indent=2, allow_nan=False)
     except ValueError as e:
         raise OdobenchError(f"{path}: refusing to write a non-finite number ({e})") from None
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-    return path
+    return write_text_atomic(path, text)
 
 
 def load_sigmas(spec: str) -> tuple[np.ndarray, str]:
@@ -211,13 +225,19 @@ def load_sigmas(spec: str) -> tuple[np.ndarray, str]:
     if not path.is_file():
         raise OdobenchError(f"--sigmas: '{spec}' is neither 'table1' nor a file")
     try:
-        record = json.loads(path.read_text())
-        sigmas = np.array([float(record["sigmas"][name]) for name in TUNED])
-    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
+        record = json.loads(path.read_text(encoding="utf-8"))
+        values = [record["sigmas"][name] for name in TUNED]
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as e:
         raise OdobenchError(f"--sigmas: '{spec}' is not a tune result.json ({e})") from None
-    if not np.all(np.isfinite(sigmas)) or np.any(sigmas <= 0):
-        raise OdobenchError(f"--sigmas: '{spec}' holds σ's that are not finite and > 0")
-    return sigmas, str(path)
+    lo, hi = SIGMA_RANGE
+    for name, value in zip(TUNED, values, strict=True):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise OdobenchError(f"--sigmas: '{spec}': {name} = {value!r} is not a number")
+        if not (math.isfinite(value) and lo <= value <= hi):
+            raise OdobenchError(
+                f"--sigmas: '{spec}': {name} = {value!r} must be finite and in [{lo:g}, {hi:g}]"
+            )
+    return np.array(values, dtype=float), str(path)
 
 
 def validate(

@@ -22,6 +22,7 @@ from optimize.views import EXPECTED
 from sim.datasets import Dataset, load_dataset
 from sim.drive import default_vehicle
 from sim.figures import pyplot
+from sim.files import save_figure
 from sim.sensors.config import SensorConfig
 
 DATASETS = ("DSE", "DSA")
@@ -55,7 +56,7 @@ def figure(validation: dict, path: Path, title: str) -> None:
         ax.grid(alpha=0.3, axis="y")
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 

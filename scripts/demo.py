@@ -48,6 +48,8 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     start = time.perf_counter()
     out = output_dir(args.out)
+    if args.export_tum:
+        output_dir(args.export_tum, "--export-tum")
     config = SensorConfig.parse(args.sensors)
     settings = QUICK if args.quick else FULL
     geometry = default_vehicle().geometry

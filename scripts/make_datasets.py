@@ -9,17 +9,18 @@ DIR/datasets.json.
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
+from optimize.cli import run
+from optimize.tuning import write_json_atomic
 from sim.coverage import coverage
 from sim.datasets import load_dataset
 from sim.drive import default_vehicle
 from sim.dsa import dsa_maneuvers
-from sim.errors import OdobenchError
 from sim.feasible import feasible_set_for
 from sim.figures import dsa_gallery_figure, dse_path_figure, state_coverage_figure
+from sim.files import claim_directory
 
 PAPER = {"DSA": (515.0, 603.0), "DSE": (219.0, 264.0)}  # Table 5: m, s
 
@@ -34,19 +35,13 @@ def main(argv=None) -> int:
         "--cache", type=Path, help="Drive cache (default: $ODOBENCH_CACHE or .cache/drives)"
     )
     args = p.parse_args(argv)
-    if args.out.exists() and not args.out.is_dir():
-        print(f"error: --out: '{args.out}' exists and is not a directory", file=sys.stderr)
-        return 2
-    try:
-        start = time.perf_counter()
-        data = {
-            name: load_dataset(name, cache=args.cache, progress=not args.json)
-            for name in ("DSA", "DSE")
-        }
-        wall = time.perf_counter() - start
-    except OdobenchError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+    claim_directory(args.out)
+    start = time.perf_counter()
+    data = {
+        name: load_dataset(name, cache=args.cache, progress=not args.json)
+        for name in ("DSA", "DSE")
+    }
+    wall = time.perf_counter() - start
     geometry = default_vehicle().geometry
     feasible = feasible_set_for(geometry.r_xy)
     table = {}
@@ -62,13 +57,12 @@ def main(argv=None) -> int:
             "paper_duration_s": PAPER[name][1],
             "cached": ds.cached,
         }
-    args.out.mkdir(parents=True, exist_ok=True)
     dsa, dse = data["DSA"], data["DSE"]
     state_coverage_figure(dsa.cases, dse.cases, feasible, args.out / "state_coverage.png")
     dse_path_figure(dse.sources[0], dse.cases, args.out / "dse_path.png")
     dsa_gallery_figure(dsa_maneuvers(geometry), dsa.cases, args.out / "dsa_gallery.png")
     summary = {**table, "simulation_wall_s": round(wall, 2)}
-    (args.out / "datasets.json").write_text(json.dumps(summary, indent=2))
+    write_json_atomic(args.out / "datasets.json", summary)
     if args.json:
         print(json.dumps(table, indent=2))
         return 0
@@ -86,4 +80,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run(main)

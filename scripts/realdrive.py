@@ -19,6 +19,7 @@ from optimize.reallog import read_geometry, read_log, read_marks
 from optimize.tuning import load_sigmas, write_json_atomic
 from sim.errors import OdobenchError
 from sim.figures import pyplot
+from sim.files import claim_directory, save_figure
 
 
 def boxplot(rows: list[dict], path: Path) -> None:
@@ -34,7 +35,7 @@ def boxplot(rows: list[dict], path: Path) -> None:
         ax.grid(alpha=0.3)
     fig.suptitle("End errors of the logged drives (Fig. 22)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -51,8 +52,8 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.marks and len(args.marks) != len(args.logs):
         raise OdobenchError(f"--marks: give one per log ({len(args.logs)}), got {len(args.marks)}")
-    if args.out and args.out.exists() and not args.out.is_dir():
-        raise OdobenchError(f"--out: '{args.out}' exists and is not a directory")
+    if args.out:
+        claim_directory(args.out)
     sigmas, label = load_sigmas(args.sigmas)
     r_xy, _ = read_geometry(args.geometry)
     rows = []
@@ -73,7 +74,6 @@ def main(argv=None) -> int:
         rows.append(row)
     summary = {"sigmas": label, "drives": rows}
     if args.out:
-        args.out.mkdir(parents=True, exist_ok=True)
         write_json_atomic(args.out / "realdrive.json", summary)
         if args.marks and len(rows) > 1:
             boxplot(rows, args.out / "realdrive_boxplot.png")

@@ -15,13 +15,14 @@ Every maneuver is simulated before anything is written, so bad input leaves no p
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
 
 from tqdm import tqdm
 
+from optimize.cli import run
 from sim.drive import simulate
 from sim.errors import OdobenchError
+from sim.files import claim_directory
 from sim.library import REFERENCE, maneuver_by_name
 from sim.maneuver_file import load_maneuver_file
 from sim.sensors.config import SensorConfig
@@ -83,29 +84,25 @@ def print_table(rows: list[dict]) -> None:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    try:
-        if args.out.exists() and not args.out.is_dir():
-            raise OdobenchError(f"--out: '{args.out}' exists and is not a directory")
-        config = SensorConfig.parse(args.sensors) if args.sensors else None
-        names = args.names or ([] if args.maneuver_file else list(REFERENCE))
-        maneuvers = [maneuver_by_name(n) for n in names]
-        maneuvers += [load_maneuver_file(f) for f in args.maneuver_file]
-        seen = [m.name for m in maneuvers]
-        twice = sorted({n for n in seen if seen.count(n) > 1})
-        if twice:
-            raise OdobenchError(f"maneuver names given twice (one Drive file each): {twice}")
-        results = [
-            simulate(m)
-            for m in tqdm(maneuvers, desc="simulating", unit="maneuver", disable=args.json or None)
-        ]
-        measurements = [
-            corrupt(r.drive, config, seed=args.seed, reps=args.reps) if config else None
-            for r in results
-        ]
-    except OdobenchError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    args.out.mkdir(parents=True, exist_ok=True)
+    if args.sensors is not None and not args.sensors.strip():
+        raise OdobenchError("--sensors: empty; give a sensor config such as W5-S2-G4")
+    config = SensorConfig.parse(args.sensors) if args.sensors else None
+    names = args.names or ([] if args.maneuver_file else list(REFERENCE))
+    maneuvers = [maneuver_by_name(n) for n in names]
+    maneuvers += [load_maneuver_file(f) for f in args.maneuver_file]
+    seen = [m.name for m in maneuvers]
+    twice = sorted({n for n in seen if seen.count(n) > 1})
+    if twice:
+        raise OdobenchError(f"maneuver names given twice (one Drive file each): {twice}")
+    claim_directory(args.out)  # writable and ours before any simulating
+    results = [
+        simulate(m)
+        for m in tqdm(maneuvers, desc="simulating", unit="maneuver", disable=args.json or None)
+    ]
+    measurements = [
+        corrupt(r.drive, config, seed=args.seed, reps=args.reps) if config else None
+        for r in results
+    ]
     for r, meas in zip(results, measurements, strict=True):
         r.drive.save(args.out / f"{r.drive.name}.npz")
         if meas is not None:
@@ -121,4 +118,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run(main)

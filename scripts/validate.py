@@ -13,7 +13,7 @@ import argparse
 import json
 from pathlib import Path
 
-from optimize.cli import run
+from optimize.cli import output_dir, run
 from optimize.evaluation import Evaluator
 from optimize.tuning import load_sigmas
 from optimize.views import EXPECTED, export_tum
@@ -42,6 +42,8 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
     sigmas, label = load_sigmas(args.sigmas)
+    if args.export_tum:
+        output_dir(args.export_tum, "--export-tum")  # writable before the filtering
     dataset = Dataset.parse(args.dataset).value
     cases = load_dataset(dataset, cache=args.cache, progress=not args.json).cases
     evaluator = Evaluator(

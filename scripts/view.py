@@ -23,6 +23,7 @@ from sim.cache import cached_simulate
 from sim.datasets import Dataset, load_dataset
 from sim.drive import default_vehicle
 from sim.errors import OdobenchError
+from sim.files import check_writable_file
 from sim.library import REFERENCE, maneuver_by_name
 from sim.sensors.config import SensorConfig
 
@@ -61,8 +62,8 @@ def main(argv=None) -> int:
     labelled = {"table1": load_sigmas("table1")[0]}
     if args.sigmas:
         labelled["tuned"] = load_sigmas(args.sigmas)[0]
-    if args.save and args.save.exists() and args.save.is_dir():
-        raise OdobenchError(f"--save: '{args.save}' is a directory")
+    if args.save:
+        check_writable_file(args.save, "--save")
     cases = find_cases(args.maneuver, args.dataset, args.cache)
     r_xy = default_vehicle().geometry.r_xy
     evaluator = Evaluator(

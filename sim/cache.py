@@ -10,7 +10,6 @@ anew (with a warning).
 import hashlib
 import json
 import os
-import uuid
 import warnings
 import zipfile
 from pathlib import Path
@@ -19,6 +18,7 @@ import mujoco
 
 from sim.drive import SAMPLE_TIME, default_vehicle, simulate
 from sim.errors import OdobenchError
+from sim.files import atomic_target
 from sim.maneuver import Maneuver
 from sim.record import Drive
 from sim.vehicle import MODELS_DIR, Vehicle
@@ -71,7 +71,6 @@ def cached_simulate(
             warnings.warn(f"drive cache: rebuilding '{path}' ({e})", stacklevel=2)
     drive = simulate(maneuver, vehicle=vehicle).drive
     folder.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp.npz")
-    drive.save(tmp)
-    os.replace(tmp, path)
+    with atomic_target(path) as tmp:
+        drive.save(tmp)
     return drive, False

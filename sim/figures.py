@@ -11,6 +11,7 @@ import numpy as np
 
 from sim.coverage import state_samples
 from sim.feasible import FeasibleSet
+from sim.files import save_figure
 from sim.record import Drive
 
 
@@ -54,7 +55,7 @@ def state_coverage_figure(
     ax.set_title("Vehicle states of DSA and DSE within the feasible set (grey)")
     ax.legend(loc="upper left")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -82,7 +83,7 @@ def dse_path_figure(dse_source: Drive, segments: Sequence[Drive], path: Path) ->
     ax2.set_title("stationary states, 5 s each, 3 s transitions")
     ax2.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -116,7 +117,7 @@ def dsa_gallery_figure(maneuvers, drives: Sequence[Drive], path: Path) -> Path:
         ax.axis("off")
     fig.suptitle("DSA: 35 parking maneuvers from 8 scenarios (dashed: start pose)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -136,6 +137,6 @@ def tyre_curves_figure(lateral, longitudinal, load: float, path: Path) -> Path:
         ax.grid(alpha=0.3)
     fig.suptitle(f"tyre rig at F_z = {load / 1e3:.2f} kN, 1 m/s")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path

@@ -1,6 +1,8 @@
 """Bad inputs end in an OdobenchError that names the file, row or field and the valid range,
 and leave nothing half-written: logs, geometry and marks files, Drive files and the cache."""
 
+import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -201,3 +203,92 @@ def test_bad_drive_columns(drives, column, value, match):
     cols[column] = value
     with pytest.raises(OdobenchError, match=match):
         Drive(meta=d.meta, **cols)
+
+
+def script(name: str, *args, cwd=None) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, str(ROOT / "scripts" / f"{name}.py"), *map(str, args)]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=cwd)
+
+
+def sigmas_file(tmp_path: Path, **override) -> Path:
+    from estimator.noise import TABLE1, TUNED
+
+    record = {"sigmas": {**dict(zip(TUNED, TABLE1.tuned().tolist(), strict=True)), **override}}
+    path = tmp_path / "result.json"
+    path.write_text(json.dumps(record))
+    return path
+
+
+CLI_CASES = {
+    "seed beyond 32 bits": (
+        lambda tmp: ("tune", "--sensors", "real-um7", "--dataset", "DSE", "--out", tmp / "o",
+                     "--seed", 2**32),
+        r"seed must be an integer in 0\.\.4294967295, got 4294967296",
+    ),
+    "a million particles": (
+        lambda tmp: ("tune", "--sensors", "real-um7", "--dataset", "DSE", "--out", tmp / "o",
+                     "--particles", 1_000_000),
+        r"particles must be an integer in 1\.\.4096",
+    ),
+    "a million repetitions": (
+        lambda tmp: ("validate", "--sensors", "real-um7", "--sigmas", "table1", "--dataset",
+                     "DSA", "--reps", 1_000_000),
+        r"reps .* GiB|reps must be",
+    ),
+    "out below a file": (
+        lambda tmp: ("tune", "--sensors", "real-um7", "--dataset", "DSE", "--out",
+                     tmp / "file" / "o"),
+        r"--out: cannot write into",
+    ),
+    "export-tum below a file": (
+        lambda tmp: ("validate", "--sensors", "real-um7", "--sigmas", "table1", "--dataset",
+                     "DSA", "--export-tum", tmp / "file" / "tum"),
+        r"--export-tum: cannot write into",
+    ),
+    "view into a missing folder": (
+        lambda tmp: ("view", "--maneuver", "spin", "--sensors", "real-um7", "--save",
+                     tmp / "missing" / "v.rrd"),
+        r"--save: the folder .*missing' does not exist",
+    ),
+    "sigma 1e200": (
+        lambda tmp: ("validate", "--sensors", "real-um7", "--dataset", "DSA", "--sigmas",
+                     sigmas_file(tmp, sigma_v=1e200)),
+        r"result.json': sigma_v = 1e\+200 must be finite and in \[1e-09, 1000\]",
+    ),
+    "sigma true": (
+        lambda tmp: ("validate", "--sensors", "real-um7", "--dataset", "DSA", "--sigmas",
+                     sigmas_file(tmp, sigma_steer=True)),
+        r"sigma_steer = True is not a number",
+    ),
+    "empty sensors": (
+        lambda tmp: ("simulate", "spin", "--out", tmp / "o", "--sensors", ""),
+        r"--sensors: empty",
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", CLI_CASES, ids=str)
+def test_bad_command_line_fails_fast_and_writes_nothing(tmp_path, case):
+    make_args, match = CLI_CASES[case]
+    (tmp_path / "file").write_text("not a directory")
+    args = make_args(tmp_path)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    r = script(*args)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    assert re.search(match, r.stderr), r.stderr
+    assert "Traceback" not in r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written
+
+
+def test_a_run_directory_has_one_writer(tmp_path):
+    from sim.files import claim_directory, release_directory
+
+    out = tmp_path / "busy"
+    claim_directory(out)
+    try:
+        r = script("simulate", "spin", "--out", out)
+        assert r.returncode == 2 and "in use by another odobench run" in r.stderr
+        assert not any(out.iterdir())
+    finally:
+        release_directory(out)
+    assert script("simulate", "spin", "--out", out).returncode == 0

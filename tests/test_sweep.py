@@ -273,3 +273,11 @@ def test_bad_sweep_arguments_fail_before_any_work(tmp_path, args, match):
     assert r.returncode == 2, r.stderr
     assert re.search(match, r.stderr) and "Traceback" not in r.stderr
     assert not (tmp_path / "s").exists()
+
+
+def test_the_local_cluster_listens_on_loopback_only():
+    with connect(None, workers=1) as client:
+        assert client.scheduler.address.startswith("tcp://127.0.0.1:")
+        assert client.dashboard_link.startswith("http://127.0.0.1:")
+        worker_addresses = list(client.scheduler_info()["workers"])
+        assert worker_addresses and all(a.startswith("tcp://127.0.0.1:") for a in worker_addresses)

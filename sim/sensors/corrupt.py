@@ -35,8 +35,8 @@ def repetition_seeds(
     seed: int, config: SensorConfig, maneuver: str, reps: int, first: int = 0
 ) -> list[np.random.SeedSequence]:
     """SeedSequences of repetitions first … first + reps − 1."""
-    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-        raise OdobenchError(f"seed must be an integer >= 0, got {seed!r}")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or not 0 <= seed < 2**32:
+        raise OdobenchError(f"seed must be an integer in 0..{2**32 - 1}, got {seed!r}")
     if not isinstance(reps, (int, np.integer)) or reps < 1:
         raise OdobenchError(f"reps must be an integer >= 1, got {reps!r}")
     base = (_key(config.name), _key(maneuver))
