@@ -28,14 +28,31 @@ Choices beyond the paper, and why:
   sigma points that straddle v = ω = 0 it scatters ε over ±90°, which no Gaussian describes
   (the filter diverges within a few steps of a stop). So ε moves only by the share
   w = |u|² / (|u|² + u₀²) · z²/(z² + u₀²) of its eq.-1g step, u being the contact-point speed
-  of the *mean* state, z the largest |wheel speed| of the sample being filtered (the encoders
-  count over exactly the interval the step predicts) and u₀ = ``HOLD_SPEED``. The encoder gate
-  is needed because v̂ lags a stop by ~0.1 s with Table 1's σ's: with the state's u alone,
-  ε kept 77–87 % of a step towards straight ahead while the wheels re-steered at rest, 50° off
-  the steering readings each step; those innovations, through the v–ε covariance, held v̂ at
-  0.1–0.19 m/s with every wheel reading 0 (DSA ``narrow-turn-left-8m``, UM7 gyro noise), and
-  the spin that followed settled on v̂ = 3.7 m/s, ω̂ = 0.42 rad/s (gyro 0.50), ε 8° off — 33 m
-  and 83° at the end. Gated: 4 cm. β moves by the share smoothstep((g − 0.8) / 0.16) of its
+  of *each sigma point itself*, z the largest |wheel speed| of the sample being filtered (the
+  encoders count over exactly the interval the step predicts) and u₀ = ``HOLD_SPEED``
+  (0.1 m/s). The encoder gate is needed because v̂ lags a stop by ~0.1 s with Table 1's σ's:
+  with the state's u alone, ε kept 77–87 % of a step towards straight ahead while the wheels
+  re-steered at rest, 50° off the steering readings each step; those innovations, through
+  the v–ε covariance, held v̂ at 0.1–0.19 m/s with every wheel reading 0 (DSA
+  ``narrow-turn-left-8m``, UM7 gyro noise), and the spin that followed settled on
+  v̂ = 3.7 m/s, ω̂ = 0.42 rad/s (gyro 0.50), ε 8° off — 33 m and 83° at the end. Gated: 4 cm.
+  *Per sigma point, not from the mean state:* w(u)·∠u is a smooth function of (v, β, ω) whose
+  slope in u is bounded by ~1/u₀, whereas the direction ∠u alone turns by 1/|u| per m/s; with
+  one share from the mean for all points, every sigma point near rest got that 1/|u| slope.
+  Traced on DSA ``parallel-right-r5`` (Table 1, noise-free), pulling away backwards from a
+  stop onto a preset arc: v̂ lags the speed ramp by ~0.1 s (v gain ≈ 0.1 per step with
+  σ_wheel-speed 0.2 m/s) while ω̂ follows the gyro, so the mean state's ICR is wrong by a
+  factor 2–3 in the first 0.2 s; sigma points 0.1 m/s apart in v then predicted ε 1–11° apart,
+  and in 0.2 s (t = 8.46–8.64 s) the steering channels' corrections, through that nonlinear
+  ε–(x, v, ω, θ) covariance, moved the position 4.4 cm (error 0.07 -> 3.6 cm) and θ by −0.17°,
+  and pushed ω̂ below the gyro; the end error was 0.21° (0.5 of the position bound). Per
+  sigma point with u₀ = 0.1 m/s: 0.002°. Over DSA (noise-free) the worst end heading went
+  0.21° -> 0.04°, the worst position 0.56 -> 0.37 of 2 cm + 0.5 % of distance; with the UM7
+  gyro's noise alone DSA's median mean end error 0.44 -> 0.19 cm, its maximum 6.8 -> 3.6 cm
+  (``parallel-right-long``: its ratio to the median grows, 15 -> 19, since the median fell
+  more). u₀ = 0.05 per sigma point left 0.14° on ``parallel-{right,left}-r5``. DSE is not
+  helped (0.33° worst; that is the tyre slip angle, see ``tests/test_filter_states.py``), and
+  DSE-05 went 0.15 -> 0.31°. β moves by the share smoothstep((g − 0.8) / 0.16) of its
   step, g = (λ₁ − λ₂)/(λ₁ + λ₂) ∈ [0, 1] the eigenvalue gap of the mean state's N: g = 1 for
   a rigid motion, ≈ 0.99 with a few degrees of steering noise, 0.48 for rotation on the spot
   (φ undetermined). A held β does not spread: σ_β² enters Q by the same share
@@ -89,7 +106,7 @@ MEAS_NAMES = (
 V, OMEGA, BETA = 3, 4, 5
 EPS = slice(6, 10)
 EPS_FOLD_MARGIN = np.pi / 18  # 10°: beyond ±(90° + margin) the mean of ε folds back by π
-HOLD_SPEED = 0.05  # m/s, u₀ of the standstill hold of ε
+HOLD_SPEED = 0.1  # m/s, u₀ of the standstill hold of ε (per sigma point and encoder gate)
 BETA_GAP = (0.8, 0.96)  # f_β eigenvalue gap g below which β holds, above which it moves fully
 MM_FLOOR = 1e-12  # m², keeps mᵀm > 0 (m = 0 only for rotation about the COG)
 # A filter is lost once its state leaves these bounds for LOST_STEPS steps in a row (see
@@ -145,8 +162,9 @@ def f_beta(eps, r_xy, beta_branch, beta_previous=None, share=1.0):
 
 
 class Holds(NamedTuple):
-    """What the mean state decides for all its sigma points: the shares of their eq.-1f/1g
-    steps that β (()) and ε ((4,)) take, and the branch β is taken on (rad)."""
+    """What the mean state decides for all its sigma points: the share of its eq.-1f step that
+    β (()) takes, the encoder gate of ε's eq.-1g steps ((4,); each sigma point's own
+    contact-point speed scales it further in ``process``), and the branch β is taken on (rad)."""
 
     beta: float
     eps: np.ndarray
@@ -165,16 +183,11 @@ def hold_shares(state, r_xy, wheel_speeds=None) -> Holds:
     """The ``Holds`` of the mean state (10,) for the step to the sample whose wheel speeds
     (4,) m/s (or the whole measurement (9,)) are given; None leaves out the encoder gate (only
     for callers that predate it, such as a timing loop: the filters always pass them)."""
-    v, omega, beta = state[V], state[OMEGA], state[BETA]
-    ux = v * np.cos(beta) - r_xy[:, 1] * omega
-    uy = v * np.sin(beta) + r_xy[:, 0] * omega
-    speed2 = ux * ux + uy * uy
     _, gap = rigid_direction(state[EPS], r_xy)
     lo, hi = BETA_GAP
     g = np.clip((gap - lo) / (hi - lo), 0.0, 1.0)
     gate = 1.0 if wheel_speeds is None else standstill_gate(wheel_speeds)
-    eps_share = speed2 / (speed2 + HOLD_SPEED**2) * gate
-    return Holds(g * g * (3 - 2 * g), eps_share, beta)
+    return Holds(g * g * (3 - 2 * g), np.full(4, gate), state[BETA])
 
 
 def process_noise(q_diag, holds: Holds):
@@ -201,7 +214,8 @@ def process(state, dt: float, r_xy, holds: Holds):
     v_, beta_, omega_ = v[..., None], beta[..., None], omega[..., None]
     num = v_ * np.sin(beta_) + r_xy[:, 0] * omega_  # eq. 1g, lateral
     den = v_ * np.cos(beta_) - r_xy[:, 1] * omega_  # eq. 1g, longitudinal
-    out[..., EPS] = turn_towards(eps, den, num, eps_share)
+    speed2 = num * num + den * den  # each point's own contact-point speed² (see module notes)
+    out[..., EPS] = turn_towards(eps, den, num, speed2 / (speed2 + HOLD_SPEED**2) * eps_share)
     return out
 
 

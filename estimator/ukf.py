@@ -138,25 +138,28 @@ def _sigma_points(x, chol, sig):
 
 @numba.njit(**JIT)
 def _shares(x, z, g, wb, we):
-    """model.hold_shares for every lane and its measurement z (M, C): wb (C,), we (4, C)."""
+    """model.hold_shares for every lane and its measurement z (M, C): wb (C,) the share of β,
+    we (C,) the encoder gate of ε (each sigma point's own contact speed scales it further)."""
     h2 = model.HOLD_SPEED * model.HOLD_SPEED
     for i in range(C):
         zw = max(max(abs(z[i]), abs(z[C + i])), max(abs(z[2 * C + i]), abs(z[3 * C + i])))
-        gate = zw * zw / (zw * zw + h2)
-        v, w = x[3 * C + i], x[4 * C + i]
-        sb, cb = sincos(x[5 * C + i])
+        we[i] = zw * zw / (zw * zw + h2)
         s0, c0 = sincos(x[6 * C + i])
         s1, c1 = sincos(x[7 * C + i])
         s2, c2 = sincos(x[8 * C + i])
         s3, c3 = sincos(x[9 * C + i])
-        for k in range(4):
-            ux = v * cb - g[4 + k] * w
-            uy = v * sb + g[k] * w
-            sp2 = ux * ux + uy * uy
-            we[k * C + i] = sp2 / (sp2 + h2) * gate
         _, gap = _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g)
         u = min(max((gap - BETA_LO) / (BETA_HI - BETA_LO), 0.0), 1.0)
         wb[i] = u * u * (3.0 - 2.0 * u)
+
+
+@numba.njit(inline="always", **JIT)
+def _turn_held(previous, sp, cp, dir_x, dir_y, gate):
+    """_turn by the point's own share |u|² / (|u|² + u₀²) of its contact-point velocity
+    u = (dir_x, dir_y), times the encoder gate (model.process)."""
+    sp2 = dir_x * dir_x + dir_y * dir_y
+    share = sp2 / (sp2 + model.HOLD_SPEED * model.HOLD_SPEED) * gate
+    return _turn(previous, sp, cp, dir_x, dir_y, share)
 
 
 @numba.njit(**JIT)
@@ -184,11 +187,12 @@ def _process(sig, out, g, dt, wb, we, x):
             out[o + 3 * C + i] = v
             out[o + 4 * C + i] = w
             branch = x[5 * C + i]
+            gate = we[i]
             out[o + 5 * C + i] = b + wb[i] * (branch + _wrap_half_pi(phi - branch) - b)
-            out[o + 6 * C + i] = _turn(e0, s0, c0, vc - ry0 * w, vs + rx0 * w, we[i])
-            out[o + 7 * C + i] = _turn(e1, s1, c1, vc - ry1 * w, vs + rx1 * w, we[C + i])
-            out[o + 8 * C + i] = _turn(e2, s2, c2, vc - ry2 * w, vs + rx2 * w, we[2 * C + i])
-            out[o + 9 * C + i] = _turn(e3, s3, c3, vc - ry3 * w, vs + rx3 * w, we[3 * C + i])
+            out[o + 6 * C + i] = _turn_held(e0, s0, c0, vc - ry0 * w, vs + rx0 * w, gate)
+            out[o + 7 * C + i] = _turn_held(e1, s1, c1, vc - ry1 * w, vs + rx1 * w, gate)
+            out[o + 8 * C + i] = _turn_held(e2, s2, c2, vc - ry2 * w, vs + rx2 * w, gate)
+            out[o + 9 * C + i] = _turn_held(e3, s3, c3, vc - ry3 * w, vs + rx3 * w, gate)
 
 
 @numba.njit(**JIT)

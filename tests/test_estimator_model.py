@@ -75,8 +75,12 @@ def test_process_eps_is_eq_1g_and_observe_is_eq_2a():
     state[:, 3], state[:, 4], state[:, 5] = v, omega, beta
     state[:, 6:] = eps_1g + rng.normal(0, 0.05, (500, 4))  # previous ε near the new one
     nxt = model.process(state, 0.01, R_XY, model.Holds(1.0, np.ones(4), state[..., 5]))
-    np.testing.assert_allclose(model.wrap_half_pi(nxt[:, 6:] - eps_1g), 0, atol=1e-12)
-    state[:, 6:] = nxt[:, 6:]
+    # each point's ε takes the share |u|² / (|u|² + u₀²) of its eq.-1g step (the hold)
+    ux, uy = contact_velocity(*velocity_from_twist(v, beta), omega, R_XY)
+    share = (ux**2 + uy**2) / (ux**2 + uy**2 + model.HOLD_SPEED**2)
+    step = model.wrap_half_pi(eps_1g - state[:, 6:])
+    np.testing.assert_allclose(nxt[:, 6:] - state[:, 6:], share * step, atol=1e-12)
+    state[:, 6:] = eps_1g
     z = model.observe(state, R_XY)
     ux, uy = contact_velocity(*velocity_from_twist(v, beta), omega, R_XY)
     along = ux * np.cos(state[:, 6:]) + uy * np.sin(state[:, 6:])
@@ -145,7 +149,7 @@ def test_encoders_at_rest_hold_eps_even_when_the_state_moves():
     state = np.zeros(10)
     state[3] = 0.13
     assert np.all(model.hold_shares(state, R_XY, np.zeros(4)).eps == 0.0)
-    assert np.all(model.hold_shares(state, R_XY, np.full(4, 0.13)).eps > 0.7)
+    assert np.all(model.hold_shares(state, R_XY, np.full(4, 0.3)).eps > 0.85)
 
 
 def test_f_beta_takes_the_branch_of_the_mean_for_every_sigma_point():

@@ -123,3 +123,36 @@ def test_a_start_while_moving_does_not_rest_on_the_first_wheel_sample(states_dri
         assert pos.max() < 0.02 + 0.005 * dist and yaw.max() < 0.3
         ends.append(pos.max())
     assert ends[1] < ends[0] + 0.01  # a 0 first sample costs at most 1 cm
+
+
+def _cases(drives, datasets):
+    return {
+        "reference": [d for _, d in drives.values()],
+        "DSA": datasets["DSA"].cases,
+        "DSE": datasets["DSE"].cases,
+    }
+
+
+# Orientation bound reached with noise-free signals (°): 0.1 on the reference maneuvers and DSA
+# (worst 0.04); DSE's segments end up to 0.33° off, which is the tyre slip angle eq. 2c does not
+# model (with the true contact directions as steering readings they end ≤ 0.11°).
+YAW_BOUND = {"reference": 0.1, "DSA": 0.1, "DSE": 0.35}
+
+
+def test_noise_free_signals_end_on_the_truth_on_every_case(drives, datasets, vehicle):
+    for group, cases in _cases(drives, datasets).items():
+        for d in cases:
+            res = filter_states(d, ideal(d), vehicle)
+            pos, yaw = end_error(d, res.poses)
+            assert pos[0] < 0.02 + 0.005 * d.distance, (group, d.name, pos[0])
+            assert yaw[0] < YAW_BOUND[group], (group, d.name, yaw[0])
+
+
+def test_um7_gyro_noise_alone_no_case_exceeds_three_medians_on_dse(datasets, vehicle):
+    """Holds on DSE (ratio 1.4); on DSA and the reference maneuvers it does not (see
+    estimator/model.py: the parallel-parking pull-aways stay the worst cases)."""
+    means = []
+    for d in datasets["DSE"].cases:
+        pos, _ = end_error(d, filter_states(d, with_um7_gyro(d), vehicle).poses)
+        means.append(pos.mean())
+    assert max(means) <= 3 * np.median(means)
