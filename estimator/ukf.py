@@ -19,14 +19,17 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
   memory is O(filters × grid), not O(filters × samples).
 """
 
+import hashlib
 import math
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numba
 import numpy as np
 from numba import prange
 
-from estimator import model
+from estimator import fastmath, model, sigma_points
 from estimator.fastmath import FLAGS, atan, atan2, sincos
 from estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, weights
 from sim.errors import OdobenchError
@@ -43,6 +46,33 @@ WM, WC, SCALE = weights(N)
 HALF_PI = math.pi / 2
 BETA_LO, BETA_HI = model.BETA_GAP
 JIT = dict(cache=True, error_model="numpy", fastmath=FLAGS)
+
+
+def _drop_stale_kernels() -> None:
+    """numba's on-disk cache checks only this file's timestamp, but the kernels also freeze
+    the constants and inlined functions of the modules below: when those change, the cached
+    kernels are deleted so that they compile anew (a stamp names the modules' hash)."""
+    deps = hashlib.sha256()
+    for module in (model, fastmath, sigma_points):
+        deps.update(Path(module.__file__).read_bytes())
+    stamp_name = f"ukf.deps-{deps.hexdigest()[:16]}.stamp"
+    here = Path(__file__).resolve().parent
+    folders = [here / "__pycache__"]
+    if os.environ.get("NUMBA_CACHE_DIR"):  # numba mirrors the source path below it
+        folders.append(Path(os.environ["NUMBA_CACHE_DIR"]) / str(here).lstrip(os.sep))
+    for folder in folders:
+        if not folder.is_dir() or (folder / stamp_name).exists():
+            continue
+        for old in (
+            *folder.glob("ukf.*.nbi"),
+            *folder.glob("ukf.*.nbc"),
+            *folder.glob("ukf.deps-*"),
+        ):
+            old.unlink(missing_ok=True)
+        (folder / stamp_name).touch()
+
+
+_drop_stale_kernels()
 
 
 @numba.njit(inline="always", **JIT)
