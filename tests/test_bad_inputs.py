@@ -18,7 +18,21 @@ from sim.record import Drive
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples"
 GEOMETRY = (EXAMPLE / "geometry.toml").read_text()
-MARKS = (EXAMPLE / "garage-right-45.marks.toml").read_text()
+MARKS = """accuracy_m = 0.002
+side = 1
+
+[reference]
+ref1 = [12.590783591984977, -1.3216939427261867]
+ref2 = [15.420866848398678, -4.148463965520194]
+
+[marks]
+front_m = 2.25
+rear_m = 2.25
+
+[end]
+front = [5.202163011671202, 3.010398644698075]
+rear = [3.010398644698073, 5.202163011671204]
+"""  # a consistent set: the marks 4.5 m apart
 
 
 def good_log(tmp_path: Path) -> Path:
