@@ -13,9 +13,9 @@ Choices beyond the paper, and why:
   folded into ±90°. At the ±90° steering stop (crab driving) a fold would flip ε by 180°
   between neighbouring sigma points, and with it the sign of the predicted wheel speed (eq. 2a).
   So every direction is taken on the branch (mod π) nearest its previous value:
-  ε' = ε + atan(cross / dot) of the new direction against the old one. The state mean folds ε
-  back by π only once it is more than ``EPS_FOLD_MARGIN`` beyond ±90°, so ε stays on the
-  branch of the wheel's rolling direction.
+  ε' = ε + atan(cross / dot) of the new direction against the old one. ε therefore stays on
+  the branch of the steering angle δ it starts from and is measured by — the wheel's own
+  angle, within ±90° but for slip and sensor noise — and is never folded.
 - **f_β.** The paper uses a lookup table from the four ε_i. Here: a rigid twist with COG
   velocity direction φ and curvature κ = ω/|V| moves contact point i along ε_i exactly when
   sin(ε_i − φ) = κ m_i, m_i = r_xi cos ε_i + r_yi sin ε_i. Eliminating κ by least squares
@@ -81,8 +81,14 @@ Choices beyond the paper, and why:
 - **Residuals.** θ is unwrapped and β, ε move continuously, so sigma-point residuals are
   plain differences: then the resampled points' spread is exactly P⁻ and the posterior
   P⁻ − K S Kᵀ stays positive semi-definite by construction. (Wrapping them mod π once a
-  spread passes ±90° breaks that and the filter diverges.) Only the innovation of a steering
-  angle wraps into ±π/2, since a measured direction line is the same mod π.
+  spread passes ±90° breaks that and the filter diverges.) The steering innovation is a plain
+  difference too: a steering sensor measures the joint angle δ, not a line mod π — δ = +89°
+  and −91° point the wheel, rolling forwards, in opposite directions, and eq. 2a's wheel
+  speed changes sign between them. Wrapping it into ±90° (and folding ε back by π beyond
+  ±100°, as an earlier version did) let a filter in crab at β = 90° take a noisy reading of
+  94.6° for −85.4°: ε and then β swung to −90° with v̂ still positive, and the filter drove
+  the other way (DSA ``crab-left-2m``, DSE-tuned σ's, real-um7, one of 8 repetitions:
+  1.64 m off at the end, the other seven 1 cm). With plain differences: 0.3 cm.
 """
 
 from typing import NamedTuple
@@ -105,7 +111,6 @@ MEAS_NAMES = (
 )
 V, OMEGA, BETA = 3, 4, 5
 EPS = slice(6, 10)
-EPS_FOLD_MARGIN = np.pi / 18  # 10°: beyond ±(90° + margin) the mean of ε folds back by π
 HOLD_SPEED = 0.1  # m/s, u₀ of the standstill hold of ε (per sigma point and encoder gate)
 BETA_GAP = (0.8, 0.96)  # f_β eigenvalue gap g below which β holds, above which it moves fully
 MM_FLOOR = 1e-12  # m², keeps mᵀm > 0 (m = 0 only for rotation about the COG)
@@ -233,28 +238,18 @@ def observe(state, r_xy):
 
 
 def innovation(z, z_predicted):
-    """Measurement z (9,) minus prediction, steering angles wrapped into ±π/2."""
-    d = z - z_predicted
-    d[..., 5:9] = wrap_half_pi(d[..., 5:9])
-    return d
-
-
-def fold_eps(state):
-    """Fold ε components lying beyond ±(π/2 + margin) back by π (in place; returns state)."""
-    eps = state[..., EPS]
-    beyond = np.abs(eps) > np.pi / 2 + EPS_FOLD_MARGIN
-    state[..., EPS] = np.where(beyond, wrap_half_pi(eps), eps)
-    return state
+    """Measurement z (9,) minus prediction: plain differences (see the module notes)."""
+    return z - z_predicted
 
 
 def mean_x(sigmas, wm):
-    """Weighted mean of sigma points (k, 10) -> (10,), ε folded to its rolling branch."""
-    return fold_eps(np.dot(wm, sigmas))
+    """Weighted mean of sigma points (k, 10) -> (10,)."""
+    return np.dot(wm, sigmas)
 
 
 def add_x(x, dx):
-    """x + dx with ε folded to its rolling branch."""
-    return fold_eps(x + dx)
+    """x + dx (every component moves continuously)."""
+    return x + dx
 
 
 def initial_state(start_pose, first_measurement, r_xy):

@@ -108,11 +108,6 @@ def _turn(previous, sp, cp, dir_x, dir_y, share):
     return previous + share * step
 
 
-@numba.njit(inline="always", **JIT)
-def _fold_eps(e):
-    return _wrap_half_pi(e) if abs(e) > HALF_PI + model.EPS_FOLD_MARGIN else e
-
-
 @numba.njit(**JIT)
 def _cholesky(a, out, n, scale, floor_from, floor, ok, tmp, inv):
     """Lane-wise Cholesky of scale · A (packed lower, n(n+1)/2 rows of C lanes) into ``out``.
@@ -261,10 +256,6 @@ def _mean_and_deviations(pts, n, mean):
             o = (j * n + s) * C
             for i in range(C):
                 mean[s * C + i] += WM[j] * pts[o + i]
-    if n == N:  # ε means fold to their rolling branch
-        for s in range(6, N):
-            for i in range(C):
-                mean[s * C + i] = _fold_eps(mean[s * C + i])
     for j in range(NS):
         for s in range(n):
             o = (j * n + s) * C
@@ -328,11 +319,10 @@ def _whiten(pxz, schol, u, tmp):
 
 @numba.njit(**JIT)
 def _correct(xm, u, schol, z, zm, x, p, y, tmp):
-    """x = xm + U L⁻¹ (z − ẑ) (steering innovations wrapped, ε folded); P −= U Uᵀ."""
+    """x = xm + U L⁻¹ (z − ẑ); P −= U Uᵀ."""
     for m in range(M):
         for i in range(C):
-            d = z[m * C + i] - zm[m * C + i]
-            tmp[i] = _wrap_half_pi(d) if m >= 5 else d
+            tmp[i] = z[m * C + i] - zm[m * C + i]
         for k in range(m):
             mk = (m * (m + 1) // 2 + k) * C
             for i in range(C):
@@ -347,7 +337,7 @@ def _correct(xm, u, schol, z, zm, x, p, y, tmp):
             for i in range(C):
                 tmp[i] += u[(a * M + m) * C + i] * y[m * C + i]
         for i in range(C):
-            x[a * C + i] = _fold_eps(tmp[i]) if a >= 6 else tmp[i]
+            x[a * C + i] = tmp[i]
     for a in range(N):
         for b in range(a + 1):
             ab = (a * (a + 1) // 2 + b) * C

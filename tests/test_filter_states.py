@@ -107,6 +107,32 @@ def test_crab_at_plus_and_minus_90_degrees(states_drives, vehicle):
     assert pos.max() < 0.02 + 0.005 * d.distance and yaw.max() < 0.1
 
 
+def test_crab_with_steering_readings_beyond_90_degrees_keeps_its_branch(states_drives, vehicle):
+    """Noisy steering readings past ±90° (a crab at the stop) and a filter that trusts them
+    (σ_steer 0.15°, as tuned ones do): ε is the wheel's angle, never folded by π, so β and the
+    direction of travel stay right in every repetition."""
+    from estimator.noise import NoiseParams
+
+    d = states_drives["crab-both"]
+    rng = np.random.default_rng(7)
+    meas = np.repeat(ideal(d)[None], 8, axis=0)
+    meas[..., 5:] += rng.normal(0.0, math.radians(3.0), meas[..., 5:].shape)
+    tuned_like = NoiseParams(3e-2, 3e-4, 1e-3, 2e-2, 4e-4, 3e-4, math.radians(0.15))
+    n = len(meas)
+    res = run_filters(
+        meas,
+        rows=np.arange(n),
+        q_diag=np.tile(tuned_like.q_diag(), (n, 1)),
+        r_diag=np.tile(tuned_like.r_diag(), (n, 1)),
+        start_poses=np.tile([d.x[0], d.y[0], d.yaw[0]], (n, 1)),
+        r_xy=vehicle.geometry.r_xy,
+        dt=d.meta.sample_time,
+    )
+    assert np.degrees(np.abs(d.steer)).max() > 89.9  # the wheels reach the stop
+    pos, _ = end_error(d, res.poses)
+    assert pos.max() < 0.05, pos
+
+
 def test_a_start_while_moving_does_not_rest_on_the_first_wheel_sample(states_drives, vehicle):
     d = states_drives["long-arc"]
     start = int(np.argmax(d.v > 1.1))
