@@ -184,14 +184,13 @@ def standstill_gate(wheel_speeds):
     return z * z / (z * z + HOLD_SPEED**2)
 
 
-def hold_shares(state, r_xy, wheel_speeds=None) -> Holds:
+def hold_shares(state, r_xy, wheel_speeds) -> Holds:
     """The ``Holds`` of the mean state (10,) for the step to the sample whose wheel speeds
-    (4,) m/s (or the whole measurement (9,)) are given; None leaves out the encoder gate (only
-    for callers that predate it, such as a timing loop: the filters always pass them)."""
+    (4,) m/s (or the whole measurement (9,)) are given."""
     _, gap = rigid_direction(state[EPS], r_xy)
     lo, hi = BETA_GAP
     g = np.clip((gap - lo) / (hi - lo), 0.0, 1.0)
-    gate = 1.0 if wheel_speeds is None else standstill_gate(wheel_speeds)
+    gate = standstill_gate(wheel_speeds)
     return Holds(g * g * (3 - 2 * g), np.full(4, gate), state[BETA])
 
 

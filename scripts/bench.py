@@ -104,9 +104,9 @@ def bench_ukf(repeat: int) -> dict:
 
     import numba
 
-    from estimator import model
     from estimator.noise import TABLE1
     from estimator.oracle import filterpy_ukf
+    from estimator.oracle import step as oracle_step
     from estimator.ukf import run_filters
     from sim.drive import default_vehicle
     from sim.sensors.config import SensorConfig
@@ -149,8 +149,7 @@ def bench_ukf(repeat: int) -> dict:
     n_fp = 300
     start = time.perf_counter()
     for z in meas[0, 1 : n_fp + 1]:
-        ukf.predict(shares=model.hold_shares(ukf.x, r_xy))
-        ukf.update(z)
+        oracle_step(ukf, z, TABLE1.q_diag(), r_xy)
     filterpy_rate = n_fp / (time.perf_counter() - start)
 
     numba.set_num_threads(threads)
