@@ -8,8 +8,9 @@ array per named column, all of length T, sampled every ``sample_time`` s, plus `
   ``v`` (m/s, signed COG speed), ``beta`` (rad, ±π/2), ``omega`` (rad/s), ``dist`` (m,
   travelled distance of the COG);
 - for each wheel w in fl, fr, rl, rr: ``eps_w`` (rad, direction of the contact point's
-  velocity, ε = δ + α with the tyre slip angle α; within ±π/2 but for the slip at the
-  steering stops), ``steer_w`` (rad, steering joint angle), ``wheel_angle_w``
+  velocity, ε = δ ± α with the tyre slip angle α, + rolling forwards, − backwards; within
+  ±π/2 but for the slip at the steering stops), ``steer_w`` (rad, steering joint angle),
+  ``wheel_angle_w``
   (rad, cumulative rotation), ``wheel_speed_w`` (m/s, rotation rate × tyre radius),
   ``slip_angle_w`` (rad, the tyre's α = atan(v_y / |v_x|) of its contact velocity in the wheel
   frame, 0 at rest), ``slip_ratio_w`` (–, κ = (wheel speed − v_x) / max(|v_x|, 0.01 m/s));
