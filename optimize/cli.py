@@ -5,7 +5,8 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from optimize.tuning import TuneSettings
+from optimize.evaluation import noise_seed
+from optimize.tuning import MAX_REPS, TuneSettings
 from sim.errors import OdobenchError
 from sim.files import abandon_claims, claim_directory
 
@@ -33,6 +34,13 @@ def add_tuning_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=TuneSettings.seed, help="experiment seed")
 
 
+def check_noise_args(reps: int, seed: int) -> None:
+    """--reps and --seed of a validation or a view, checked before any data is loaded."""
+    if isinstance(reps, bool) or not isinstance(reps, int) or not 1 <= reps <= MAX_REPS:
+        raise OdobenchError(f"--reps must be an integer in 1..{MAX_REPS}, got {reps!r}")
+    noise_seed(seed, "validate")  # raises naming the valid range
+
+
 def settings_from_args(args) -> TuneSettings:
     return TuneSettings(
         particles=args.particles, iterations=args.iters, reps=args.reps, seed=args.seed
@@ -50,11 +58,27 @@ def bundle_cases(dataset: str, names: list[str]) -> list[int]:
     return wanted or list(range(min(2, len(names))))
 
 
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with its errors as one line ``error: …`` (exit 2), like the project's."""
+
+    def error(self, message: str):
+        print(f"error: {self.prog}: {message} (see --help)", file=sys.stderr)
+        sys.exit(2)
+
+
 def run(main: Callable[[], int]) -> None:
-    """Run a command's main; project errors become one line on stderr and exit status 2."""
+    """Run a command's main; project errors become one line on stderr and exit status 2, and
+    run directories a failed command created empty are removed."""
     try:
         sys.exit(main())
     except OdobenchError as e:
         abandon_claims()
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
+    except (OverflowError, RecursionError) as e:  # a number or nesting no reader takes
+        abandon_claims()
+        print(f"error: an input is too large or too deeply nested ({e})", file=sys.stderr)
+        sys.exit(2)
+    except BaseException:
+        abandon_claims()
+        raise

@@ -121,6 +121,8 @@ def read_log(path: str | Path) -> DriveLog:
     for column in ("t", *SIGNALS):
         if column not in header:
             raise OdobenchError(f"log '{path}': missing column '{column}'")
+        if header.count(column) > 1:
+            raise OdobenchError(f"log '{path}': row {row + 1}: column '{column}' appears twice")
     index = {c: header.index(c) for c in ("t", *SIGNALS)}
     row += 1
     units = {c: (next(iter(UNITS[_kind(c)])), 1.0) for c in index}
@@ -222,11 +224,12 @@ def read_geometry(spec: str | Path) -> tuple[np.ndarray, float]:
     if not path.is_file():
         raise OdobenchError(f"--geometry: '{spec}' is neither 'model' nor a file")
     try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-        wheels = doc["wheels"]
+        doc = _load_toml(path)
+        top = _table(doc, "", {"tyre_radius_m", "wheels"})
+        wheels = _table(doc, "wheels", set(QUADRANTS))
         r_xy = np.array([_number_list(wheels[w], 2, f"wheels.{w}") for w in QUADRANTS])
-        radius = _number(doc["tyre_radius_m"], "tyre_radius_m")
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError, KeyError, TypeError, ValueError) as e:
+        radius = _number(top["tyre_radius_m"], "tyre_radius_m")
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, RecursionError, ValueError) as e:
         raise OdobenchError(f"geometry '{path}': {e}") from None
     if not TYRE_RADIUS_M[0] <= radius <= TYRE_RADIUS_M[1]:
         raise OdobenchError(
@@ -247,9 +250,33 @@ def _number(value, field: str) -> float:
     """A TOML number (not a bool) that is finite."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"{field} must be a number, got {value!r}")
+    try:
+        value = float(value)
+    except OverflowError:
+        raise ValueError(f"{field} is too large") from None
     if not math.isfinite(value):
         raise ValueError(f"{field} must be finite, got {value!r}")
-    return float(value)
+    return value
+
+
+def _table(doc: dict, name: str, keys: set[str], optional: set[str] = frozenset()) -> dict:
+    """doc[name] (or doc itself for name ''), a TOML table holding ``keys`` and perhaps
+    ``optional`` ones; a missing or unknown key is an error naming it."""
+    table = doc if not name else doc.get(name)
+    where = f"[{name}]" if name else "the top level"
+    if not isinstance(table, dict):
+        raise ValueError(f"missing table [{name}]" if table is None else f"{name} must be a table")
+    missing = sorted(keys - set(table))
+    if missing:
+        raise ValueError(f"missing {', '.join(missing)} in {where}")
+    unknown = sorted(set(table) - keys - optional)
+    if unknown:
+        raise ValueError(f"unknown {', '.join(map(repr, unknown))} in {where} (misspelt?)")
+    return table
+
+
+def _load_toml(path: Path) -> dict:
+    return tomllib.loads(path.read_text(encoding="utf-8"))
 
 
 def _number_list(value, n: int, field: str) -> list[float]:
@@ -302,21 +329,25 @@ def read_marks(path: str | Path) -> Marks:
     if not path.is_file():
         raise OdobenchError(f"--marks: no such file '{path}'")
     try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+        doc = _load_toml(path)
+        _table(doc, "", {"reference", "marks", "end"}, {"side", "accuracy_m"})
+        reference = _table(doc, "reference", {"ref1", "ref2"})
+        offsets = _table(doc, "marks", {"front_m", "rear_m"})
+        end = _table(doc, "end", {"front", "rear"})
         side = doc.get("side", 1)
         if isinstance(side, bool) or side not in (1, -1):
             raise ValueError(f"side must be +1 or -1, got {side!r}")
         marks = Marks(
-            ref1=np.array(_number_list(doc["reference"]["ref1"], 2, "reference.ref1")),
-            ref2=np.array(_number_list(doc["reference"]["ref2"], 2, "reference.ref2")),
+            ref1=np.array(_number_list(reference["ref1"], 2, "reference.ref1")),
+            ref2=np.array(_number_list(reference["ref2"], 2, "reference.ref2")),
             side=int(side),
-            front_m=_number(doc["marks"]["front_m"], "marks.front_m"),
-            rear_m=_number(doc["marks"]["rear_m"], "marks.rear_m"),
-            front=tuple(_number_list(doc["end"]["front"], 2, "end.front")),
-            rear=tuple(_number_list(doc["end"]["rear"], 2, "end.rear")),
+            front_m=_number(offsets["front_m"], "marks.front_m"),
+            rear_m=_number(offsets["rear_m"], "marks.rear_m"),
+            front=tuple(_number_list(end["front"], 2, "end.front")),
+            rear=tuple(_number_list(end["rear"], 2, "end.rear")),
             accuracy_m=_number(doc.get("accuracy_m", 0.0), "accuracy_m"),
         )
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError, KeyError, TypeError, ValueError) as e:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, RecursionError, ValueError) as e:
         raise OdobenchError(f"marks '{path}': {e}") from None
     problems = [
         f"end.{name} distances {list(d)} must lie in (0, {MARK_DISTANCE_M:g}] m"
@@ -335,4 +366,10 @@ def read_marks(path: str | Path) -> Marks:
         problems.append(f"reference points must lie within ±{MARK_DISTANCE_M:g} m")
     if problems:
         raise OdobenchError(f"marks '{path}': {'; '.join(problems)}")
+    from optimize.realdrive import measured_end_pose  # the distances must also solve eq. 7
+
+    try:
+        measured_end_pose(marks)
+    except OdobenchError as e:
+        raise OdobenchError(f"marks '{path}': [end] front, rear: {e}") from None
     return marks

@@ -50,12 +50,16 @@ def parse_classes(text: str | None, kind: str, valid: Iterable[int]) -> list[int
         return valid
     out: set[int] = set()
     for part in str(text).split(","):
-        m = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
+        m = re.fullmatch(r"\s*(\d{1,3})\s*(?:-\s*(\d{1,3})\s*)?", part)
         if not m:
             raise OdobenchError(f"--{kind}: malformed class list {text!r} (e.g. 1,5 or 1-5)")
         lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
         if lo > hi:
             raise OdobenchError(f"--{kind}: empty range {part.strip()!r}")
+        if lo < valid[0] or hi > valid[-1]:
+            raise OdobenchError(
+                f"--{kind}: classes {part.strip()!r} do not exist (valid: {valid[0]}..{valid[-1]})"
+            )
         out.update(range(lo, hi + 1))
     bad = sorted(out - set(valid))
     if bad:

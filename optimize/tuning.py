@@ -226,13 +226,24 @@ def load_sigmas(spec: str) -> tuple[np.ndarray, str]:
         raise OdobenchError(f"--sigmas: '{spec}' is neither 'table1' nor a file")
     try:
         record = json.loads(path.read_text(encoding="utf-8"))
-        values = [record["sigmas"][name] for name in TUNED]
-    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as e:
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError, OSError) as e:
         raise OdobenchError(f"--sigmas: '{spec}' is not a tune result.json ({e})") from None
+    sigmas = record.get("sigmas") if isinstance(record, dict) else None
+    if not isinstance(sigmas, dict):
+        raise OdobenchError(
+            f"--sigmas: '{spec}' is not a tune result.json: it needs an object \"sigmas\" "
+            f"with {', '.join(TUNED)}"
+        )
+    missing = [name for name in TUNED if name not in sigmas]
+    if missing:
+        raise OdobenchError(f"--sigmas: '{spec}': \"sigmas\" lacks {', '.join(missing)}")
+    values = [sigmas[name] for name in TUNED]
     lo, hi = SIGMA_RANGE
     for name, value in zip(TUNED, values, strict=True):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise OdobenchError(f"--sigmas: '{spec}': {name} = {value!r} is not a number")
+        if isinstance(value, int) and abs(value) > hi:
+            value = math.inf  # a huge integer (no float holds it): out of range below
         if not (math.isfinite(value) and lo <= value <= hi):
             raise OdobenchError(
                 f"--sigmas: '{spec}': {name} = {value!r} must be finite and in [{lo:g}, {hi:g}]"

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from optimize.cli import ArgumentParser
+
 
 def bench_sim(repeat: int) -> dict:
     from sim.drive import default_vehicle, simulate
@@ -241,9 +243,7 @@ PARTS: dict[str, Callable[..., dict]] = {
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("parts", nargs="*", metavar="PART", help=f"any of {list(PARTS)} (default: all)")
     p.add_argument("--json", action="store_true", help="JSON only (no progress lines)")
     p.add_argument("--repeat", type=int, default=5, help="runs per measurement; the best counts")

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from estimator.noise import TABLE1
-from optimize.cli import add_tuning_args, output_dir, run, settings_from_args
+from optimize.cli import ArgumentParser, add_tuning_args, output_dir, run, settings_from_args
 from optimize.tuning import tune, validate, write_json_atomic
 from optimize.views import EXPECTED
 from sim.datasets import Dataset, load_dataset
@@ -61,9 +61,7 @@ def figure(validation: dict, path: Path, title: str) -> None:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sensors", required=True, metavar="CFG")
     p.add_argument("--out", required=True, type=Path, help="run directory")
     p.add_argument("--json", action="store_true")

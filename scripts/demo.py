@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from estimator.noise import TABLE1
-from optimize.cli import bundle_cases, output_dir, run
+from optimize.cli import ArgumentParser, bundle_cases, output_dir, run
 from optimize.evaluation import Evaluator
 from optimize.plots import bundle_figure, convergence_figure, error_band_figure
 from optimize.recording import write_recording
@@ -37,9 +37,7 @@ QUICK = TuneSettings(particles=6, iterations=3, reps=2, seed=0)
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", type=Path, default=Path("runs/demo"), help="run directory")
     p.add_argument("--quick", action="store_true", help="tiny budget: a fast smoke test")
     p.add_argument("--sensors", default=DEFAULT_SENSORS, metavar="CFG", help="sensor config")

@@ -12,7 +12,7 @@ import json
 import time
 from pathlib import Path
 
-from optimize.cli import run
+from optimize.cli import ArgumentParser, run
 from optimize.tuning import write_json_atomic
 from sim.coverage import coverage
 from sim.datasets import load_dataset
@@ -26,9 +26,7 @@ PAPER = {"DSA": (515.0, 603.0), "DSE": (219.0, 264.0)}  # Table 5: m, s
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", required=True, type=Path, help="directory for figures and JSON")
     p.add_argument("--json", action="store_true", help="print the comparison as JSON")
     p.add_argument(

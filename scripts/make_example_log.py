@@ -9,7 +9,7 @@ import argparse
 import math
 from pathlib import Path
 
-from optimize.cli import run
+from optimize.cli import ArgumentParser, run
 from optimize.evaluation import noise_seed
 from optimize.realdrive import marks_for_pose
 from optimize.reallog import write_geometry, write_log
@@ -47,9 +47,7 @@ def marks_toml(marks) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", type=Path, default=Path("examples"))
     p.add_argument("--maneuver", default="garage-right-45")
     p.add_argument("--seed", type=int, default=0)

@@ -13,7 +13,7 @@ import argparse
 import json
 from pathlib import Path
 
-from optimize.cli import run
+from optimize.cli import ArgumentParser, run
 from optimize.realdrive import end_errors, filter_log, measured_end_pose
 from optimize.reallog import read_geometry, read_log, read_marks
 from optimize.tuning import load_sigmas, write_json_atomic
@@ -40,9 +40,7 @@ def boxplot(rows: list[dict], path: Path) -> None:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("logs", nargs="+", type=Path, metavar="LOG")
     p.add_argument("--sigmas", required=True, help="table1 or a tune result.json")
     p.add_argument("--geometry", required=True, help="model or a geometry TOML file")

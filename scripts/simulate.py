@@ -19,7 +19,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from optimize.cli import run
+from optimize.cli import ArgumentParser, check_noise_args, run
 from sim.drive import simulate
 from sim.errors import OdobenchError
 from sim.files import claim_directory
@@ -31,9 +31,7 @@ from sim.sensors.measurements import measurement_path, save_measurements
 
 
 def parse_args(argv=None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument(
         "names",
         nargs="*",
@@ -87,6 +85,10 @@ def main(argv=None) -> int:
     if args.sensors is not None and not args.sensors.strip():
         raise OdobenchError("--sensors: empty; give a sensor config such as W5-S2-G4")
     config = SensorConfig.parse(args.sensors) if args.sensors else None
+    if config is None and (args.reps != 1 or args.seed != 0):
+        raise OdobenchError("--reps and --seed draw sensor noise: give --sensors too")
+    if config is not None:
+        check_noise_args(args.reps, args.seed)
     names = args.names or ([] if args.maneuver_file else list(REFERENCE))
     maneuvers = [maneuver_by_name(n) for n in names]
     maneuvers += [load_maneuver_file(f) for f in args.maneuver_file]

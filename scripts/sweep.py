@@ -17,7 +17,7 @@ import sys
 import time
 from pathlib import Path
 
-from optimize.cli import add_tuning_args, run
+from optimize.cli import ArgumentParser, add_tuning_args, run
 from optimize.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
 from optimize.sweep_report import findings, write_report
 from sim.errors import OdobenchError
@@ -25,9 +25,7 @@ from sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", required=True, type=Path, help="sweep directory")
     p.add_argument("--wheel", help="wheel classes, e.g. 1,5 or 1-5 (default all)")
     p.add_argument("--steer", help="steering classes (default all)")

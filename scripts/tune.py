@@ -12,7 +12,14 @@ import argparse
 import json
 from pathlib import Path
 
-from optimize.cli import add_tuning_args, bundle_cases, output_dir, run, settings_from_args
+from optimize.cli import (
+    ArgumentParser,
+    add_tuning_args,
+    bundle_cases,
+    output_dir,
+    run,
+    settings_from_args,
+)
 from optimize.plots import bundle_figure, convergence_figure, error_band_figure
 from optimize.tuning import tune, write_json_atomic
 from sim.datasets import Dataset, load_dataset
@@ -21,9 +28,7 @@ from sim.sensors.config import SensorConfig
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sensors", required=True, metavar="CFG", help="e.g. W5-S2-G4 or real-um7")
     p.add_argument("--dataset", required=True, help="DSE or DSA")
     p.add_argument("--out", required=True, type=Path, help="run directory")

@@ -13,7 +13,7 @@ import argparse
 import json
 from pathlib import Path
 
-from optimize.cli import output_dir, run
+from optimize.cli import ArgumentParser, check_noise_args, output_dir, run
 from optimize.evaluation import Evaluator
 from optimize.tuning import load_sigmas
 from optimize.views import EXPECTED, export_tum
@@ -23,9 +23,7 @@ from sim.sensors.config import SensorConfig
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sensors", required=True, metavar="CFG")
     p.add_argument("--sigmas", required=True, help="table1 or a tune result.json")
     p.add_argument("--dataset", required=True, help="DSA or DSE")
@@ -41,6 +39,7 @@ def main(argv=None) -> int:
     p.add_argument("--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or .cache/drives)")
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
+    check_noise_args(args.reps, args.seed)
     sigmas, label = load_sigmas(args.sigmas)
     if args.export_tum:
         output_dir(args.export_tum, "--export-tum")  # writable before the filtering

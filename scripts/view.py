@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from optimize.cli import run
+from optimize.cli import ArgumentParser, check_noise_args, run
 from optimize.evaluation import Evaluator
 from optimize.recording import write_recording
 from optimize.tuning import load_sigmas
@@ -43,9 +43,7 @@ def find_cases(maneuver: str | None, dataset: str | None, cache):
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     what = p.add_mutually_exclusive_group(required=True)
     what.add_argument("--maneuver", help="a reference maneuver, DSA maneuver or DSE segment")
     what.add_argument("--dataset", help="DSA or DSE: every test case")
@@ -59,6 +57,7 @@ def main(argv=None) -> int:
     p.add_argument("--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or .cache/drives)")
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
+    check_noise_args(args.reps, args.seed)
     labelled = {"table1": load_sigmas("table1")[0]}
     if args.sigmas:
         labelled["tuned"] = load_sigmas(args.sigmas)[0]

@@ -36,7 +36,12 @@ _SOURCES = (
 
 
 def cache_dir(path: str | Path | None = None) -> Path:
-    return Path(path or os.environ.get("ODOBENCH_CACHE") or DEFAULT_DIR)
+    """The Drive cache folder: ``path``, else $ODOBENCH_CACHE, else the default; an existing
+    file there is an error (a folder is created when the first Drive is written)."""
+    folder = Path(path or os.environ.get("ODOBENCH_CACHE") or DEFAULT_DIR)
+    if folder.exists() and not folder.is_dir():
+        raise OdobenchError(f"--cache (or $ODOBENCH_CACHE): '{folder}' is not a directory")
+    return folder
 
 
 def code_version() -> str:

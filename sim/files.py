@@ -16,7 +16,8 @@ from pathlib import Path
 
 from sim.errors import OdobenchError
 
-_held: dict[Path, tuple[int, bool]] = {}  # run directories held: (locked fd, created here)
+# run directories held: (locked fd, the folders this process created for it, innermost first)
+_held: dict[Path, tuple[int, list[Path]]] = {}
 
 
 def temporary_sibling(path: Path) -> Path:
@@ -75,7 +76,7 @@ def claim_directory(path: str | Path, what: str = "--out") -> Path:
         return path
     if path.exists() and not path.is_dir():
         raise OdobenchError(f"{what}: '{path}' exists and is not a directory")
-    created = not path.exists()
+    created = [p for p in (path.resolve(), *path.resolve().parents) if not p.exists()]
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = temporary_sibling(path / "probe")
@@ -86,10 +87,17 @@ def claim_directory(path: str | Path, what: str = "--out") -> Path:
     try:
         _held[key] = (lock_directory(path, what), created)
     except OdobenchError:
-        if created:
-            path.rmdir()
+        _remove_if_empty(created)
         raise
     return path
+
+
+def _remove_if_empty(folders: list[Path]) -> None:
+    """Remove the folders a claim created (innermost first) while they are empty."""
+    for folder in folders:
+        if not folder.is_dir() or any(folder.iterdir()):
+            return
+        folder.rmdir()
 
 
 def check_writable_file(path: str | Path, what: str) -> Path:
@@ -118,5 +126,4 @@ def abandon_claims() -> None:
     for key, (fd, created) in list(_held.items()):
         os.close(fd)
         del _held[key]
-        if created and key.is_dir() and not any(key.iterdir()):
-            key.rmdir()
+        _remove_if_empty(created)

@@ -57,7 +57,10 @@ def _number(where: str, table: dict, key: str, valid: str, ok) -> float:
     value = table[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise OdobenchError(f"{where}: {key} must be a number ({valid}), got {value!r}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:
+        raise OdobenchError(f"{where}: {key} is out of range ({valid})") from None
     if not (math.isfinite(value) and ok(value)):
         raise OdobenchError(f"{where}: {key} = {value:g} is out of range ({valid})")
     return value
@@ -196,6 +199,6 @@ def load_maneuver_file(path: str | Path, *, vehicle: Vehicle | None = None) -> M
         raise OdobenchError(f"maneuver file: no such file '{path}'")
     try:
         doc = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError, RecursionError) as e:
         raise OdobenchError(f"maneuver file '{path}': not valid TOML ({e})") from None
     return parse_maneuver(doc, str(path), vehicle=vehicle)

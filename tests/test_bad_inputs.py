@@ -306,3 +306,128 @@ def test_a_run_directory_has_one_writer(tmp_path):
     finally:
         release_directory(out)
     assert script("simulate", "spin", "--out", out).returncode == 0
+
+
+# Found by an independent probe: sizes no float holds, nesting no reader takes, misspelt keys
+GEOMETRY_CASES_2 = {
+    "a 400-digit radius": (GEOMETRY.replace("0.32", "1" * 400), r"tyre_radius_m is too large"),
+    "an unknown key": (GEOMETRY + "mass_kg = 1500\n", r"unknown 'mass_kg' in \[wheels\]"),
+    "wheels not a table": (
+        "tyre_radius_m = 0.32\nwheels = [1, 2]\n",
+        r"wheels must be a table",
+    ),
+    "deep nesting": (GEOMETRY + "junk = " + "[" * 5000 + "]" * 5000 + "\n", r"geometry"),
+}
+MARKS_CASES_2 = {
+    "a misspelt accuracy": (
+        MARKS.replace("accuracy_m", "acuracy_m"),
+        r"unknown 'acuracy_m' in the top level",
+    ),
+    "reference not a table": (
+        'reference = "x"\n' + MARKS[MARKS.index("[marks]") :],
+        r"reference must be a table",
+    ),
+    "distances that do not meet": (
+        MARKS.replace("front = [5.202163011671202, 3.010398644698075]", "front = [0.5, 0.5]"),
+        r"m.toml': \[end\] front, rear: .*triangle inequality",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", GEOMETRY_CASES_2, ids=str)
+def test_bad_geometry_found_by_probing(tmp_path, case):
+    text, match = GEOMETRY_CASES_2[case]
+    (tmp_path / "g.toml").write_text(text)
+    with pytest.raises(OdobenchError, match=match):
+        read_geometry(tmp_path / "g.toml")
+
+
+@pytest.mark.parametrize("case", MARKS_CASES_2, ids=str)
+def test_bad_marks_found_by_probing(tmp_path, case):
+    text, match = MARKS_CASES_2[case]
+    (tmp_path / "m.toml").write_text(text)
+    with pytest.raises(OdobenchError, match=match):
+        read_marks(tmp_path / "m.toml")
+
+
+def test_a_log_with_two_time_columns(tmp_path):
+    path = good_log(tmp_path)
+    lines = path.read_text().splitlines()
+    lines[1] += ",t"
+    lines[2] += ",s"
+    lines[3:] = [row + ",0" for row in lines[3:]]
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(OdobenchError, match=r"column 't' appears twice"):
+        read_log(path)
+
+
+CLI_CASES_2 = {
+    "a 5000-digit sensor class": (
+        lambda tmp: ("simulate", "spin", "--out", tmp / "o", "--sensors", f"W{'5' * 5000}-S2-G4"),
+        r"sensor|class",
+    ),
+    "a class range to 10**10": (
+        lambda tmp: ("sweep", "--out", tmp / "o", "--gyro", "1-10000000000"),
+        r"--gyro: malformed class list",
+    ),
+    "a cache that is a file": (
+        lambda tmp: ("tune", "--sensors", "real-um7", "--dataset", "DSE", "--out", tmp / "o",
+                     "--cache", tmp / "file"),
+        r"--cache .*is not a directory",
+    ),
+    "more repetitions than the limit": (
+        lambda tmp: ("simulate", "spin", "--out", tmp / "o", "--sensors", "W5-S2-G4", "--reps",
+                     1001),
+        r"--reps must be an integer in 1\.\.1000",
+    ),
+    "repetitions without sensors": (
+        lambda tmp: ("simulate", "spin", "--out", tmp / "o", "--reps", 5),
+        r"give --sensors too",
+    ),
+    "validate --reps 0 before loading data": (
+        lambda tmp: ("validate", "--sensors", "real-um7", "--sigmas", "table1", "--dataset", "DSA",
+                     "--reps", 0, "--cache", tmp / "cache"),
+        r"--reps must be an integer in 1\.\.1000, got 0",
+    ),
+    "a σ file holding a list": (
+        lambda tmp: ("validate", "--sensors", "real-um7", "--dataset", "DSA", "--sigmas",
+                     _write(tmp / "l.json", "[1, 2, 3]")),
+        r'needs an object "sigmas"',
+    ),
+    "a σ file nested 100 000 deep": (
+        lambda tmp: ("validate", "--sensors", "real-um7", "--dataset", "DSA", "--sigmas",
+                     _write(tmp / "d.json", "[" * 100_000 + "]" * 100_000)),
+        r"not a tune result.json",
+    ),
+    "a σ of 400 digits": (
+        lambda tmp: ("validate", "--sensors", "real-um7", "--dataset", "DSA", "--sigmas",
+                     _write(tmp / "h.json", json.dumps({"sigmas": {"sigma_v": 10**400}}))),
+        r"lacks sigma_omega|sigma_v",
+    ),
+    "a nested out whose command fails": (
+        lambda tmp: ("simulate", "nope", "--out", tmp / "a" / "b" / "c"),
+        r"unknown name 'nope'",
+    ),
+    "an argparse error is one line": (
+        lambda tmp: ("simulate", "spin", "--out", tmp / "o", "--seed", "1.5"),
+        r"^error: simulate.py: argument --seed: invalid int value: '1.5' \(see --help\)\n$",
+    ),
+}  # fmt: skip
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("case", CLI_CASES_2, ids=str)
+def test_bad_command_line_found_by_probing(tmp_path, case):
+    make_args, match = CLI_CASES_2[case]
+    (tmp_path / "file").write_text("not a directory")
+    args = make_args(tmp_path)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    r = script(*args)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    assert re.search(match, r.stderr), r.stderr
+    assert "Traceback" not in r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == before

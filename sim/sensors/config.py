@@ -176,7 +176,7 @@ def _coarser_class_resolution(arw_deg_per_sqrt_h: float) -> float:
     return min(candidates)[1] if candidates else GYRO_CLASSES[1][2]
 
 
-_CLASS_NAME = re.compile(r"W(\d+)-S(\d+)-G(\d+)")
+_CLASS_NAME = re.compile(r"W(\d{1,3})-S(\d{1,3})-G(\d{1,3})")
 
 
 @dataclass(frozen=True)
