@@ -70,7 +70,7 @@ def run(main: Callable[[], int]) -> None:
     """Run a command's main; project errors become one line on stderr and exit status 2, and
     run directories a failed command created empty are removed."""
     try:
-        sys.exit(main())
+        code = main()
     except OdobenchError as e:
         abandon_claims()
         print(f"error: {e}", file=sys.stderr)
@@ -79,6 +79,9 @@ def run(main: Callable[[], int]) -> None:
         abandon_claims()
         print(f"error: an input is too large or too deeply nested ({e})", file=sys.stderr)
         sys.exit(2)
-    except BaseException:
+    except BaseException:  # argparse's exit, an interrupt, a bug: leave no empty folders
         abandon_claims()
         raise
+    if code:
+        abandon_claims()
+    sys.exit(code)
