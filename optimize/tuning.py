@@ -242,11 +242,12 @@ def load_sigmas(spec: str) -> tuple[np.ndarray, str]:
     for name, value in zip(TUNED, values, strict=True):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise OdobenchError(f"--sigmas: '{spec}': {name} = {value!r} is not a number")
-        if isinstance(value, int) and abs(value) > hi:
-            value = math.inf  # a huge integer (no float holds it): out of range below
-        if not (math.isfinite(value) and lo <= value <= hi):
+        # a huge integer holds no float: compare it as an integer
+        inside = lo <= value <= hi if isinstance(value, int) else math.isfinite(value)
+        if not (inside and lo <= value <= hi):
+            shown = f"{value!r:.40}" + ("…" if len(repr(value)) > 40 else "")
             raise OdobenchError(
-                f"--sigmas: '{spec}': {name} = {value!r} must be finite and in [{lo:g}, {hi:g}]"
+                f"--sigmas: '{spec}': {name} = {shown} must be finite and in [{lo:g}, {hi:g}]"
             )
     return np.array(values, dtype=float), str(path)
 

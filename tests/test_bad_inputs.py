@@ -108,6 +108,13 @@ GEOMETRY_CASES = {
     "tyre radius in mm": (GEOMETRY.replace("0.32", "320"), r"tyre_radius_m = 320 must lie in"),
     "one coordinate": (GEOMETRY.replace("[1.25, 0.8]", "[1.25]"), r"wheels.fl must be a list of 2"),
     "bool": (GEOMETRY.replace("0.32", "true"), r"tyre_radius_m must be a number"),
+    "a 400-digit radius": (GEOMETRY.replace("0.32", "1" * 400), r"tyre_radius_m is too large"),
+    "an unknown key": (GEOMETRY + "mass_kg = 1500\n", r"unknown 'mass_kg' in \[wheels\]"),
+    "wheels not a table": (
+        "tyre_radius_m = 0.32\nwheels = [1, 2]\n",
+        r"wheels must be a table",
+    ),
+    "deep nesting": (GEOMETRY + "junk = " + "[" * 5000 + "]" * 5000 + "\n", r"geometry"),
 }
 
 
@@ -140,6 +147,18 @@ MARKS_CASES = {
     "3-D reference": (
         MARKS.replace("ref1 = [12.590783591984977, -1.3216939427261867]", "ref1 = [1.0, 2.0, 3.0]"),
         r"reference.ref1 must be a list of 2 numbers",
+    ),
+    "a misspelt accuracy": (
+        MARKS.replace("accuracy_m", "acuracy_m"),
+        r"unknown 'acuracy_m' in the top level",
+    ),
+    "reference not a table": (
+        'reference = "x"\n' + MARKS[MARKS.index("[marks]") :],
+        r"reference must be a table",
+    ),
+    "distances that do not meet": (
+        MARKS.replace("front = [5.202163011671202, 3.010398644698075]", "front = [0.5, 0.5]"),
+        r"m.toml': \[end\] front, rear: .*triangle inequality",
     ),
 }
 
@@ -278,90 +297,6 @@ CLI_CASES = {
         lambda tmp: ("simulate", "spin", "--out", tmp / "o", "--sensors", ""),
         r"--sensors: empty",
     ),
-}  # fmt: skip
-
-
-@pytest.mark.parametrize("case", CLI_CASES, ids=str)
-def test_bad_command_line_fails_fast_and_writes_nothing(tmp_path, case):
-    make_args, match = CLI_CASES[case]
-    (tmp_path / "file").write_text("not a directory")
-    args = make_args(tmp_path)
-    before = sorted(p.name for p in tmp_path.iterdir())
-    r = script(*args)
-    assert r.returncode == 2, (r.stdout, r.stderr)
-    assert re.search(match, r.stderr), r.stderr
-    assert "Traceback" not in r.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written
-
-
-def test_a_run_directory_has_one_writer(tmp_path):
-    from sim.files import claim_directory, release_directory
-
-    out = tmp_path / "busy"
-    claim_directory(out)
-    try:
-        r = script("simulate", "spin", "--out", out)
-        assert r.returncode == 2 and "in use by another odobench run" in r.stderr
-        assert not any(out.iterdir())
-    finally:
-        release_directory(out)
-    assert script("simulate", "spin", "--out", out).returncode == 0
-
-
-# Found by an independent probe: sizes no float holds, nesting no reader takes, misspelt keys
-GEOMETRY_CASES_2 = {
-    "a 400-digit radius": (GEOMETRY.replace("0.32", "1" * 400), r"tyre_radius_m is too large"),
-    "an unknown key": (GEOMETRY + "mass_kg = 1500\n", r"unknown 'mass_kg' in \[wheels\]"),
-    "wheels not a table": (
-        "tyre_radius_m = 0.32\nwheels = [1, 2]\n",
-        r"wheels must be a table",
-    ),
-    "deep nesting": (GEOMETRY + "junk = " + "[" * 5000 + "]" * 5000 + "\n", r"geometry"),
-}
-MARKS_CASES_2 = {
-    "a misspelt accuracy": (
-        MARKS.replace("accuracy_m", "acuracy_m"),
-        r"unknown 'acuracy_m' in the top level",
-    ),
-    "reference not a table": (
-        'reference = "x"\n' + MARKS[MARKS.index("[marks]") :],
-        r"reference must be a table",
-    ),
-    "distances that do not meet": (
-        MARKS.replace("front = [5.202163011671202, 3.010398644698075]", "front = [0.5, 0.5]"),
-        r"m.toml': \[end\] front, rear: .*triangle inequality",
-    ),
-}
-
-
-@pytest.mark.parametrize("case", GEOMETRY_CASES_2, ids=str)
-def test_bad_geometry_found_by_probing(tmp_path, case):
-    text, match = GEOMETRY_CASES_2[case]
-    (tmp_path / "g.toml").write_text(text)
-    with pytest.raises(OdobenchError, match=match):
-        read_geometry(tmp_path / "g.toml")
-
-
-@pytest.mark.parametrize("case", MARKS_CASES_2, ids=str)
-def test_bad_marks_found_by_probing(tmp_path, case):
-    text, match = MARKS_CASES_2[case]
-    (tmp_path / "m.toml").write_text(text)
-    with pytest.raises(OdobenchError, match=match):
-        read_marks(tmp_path / "m.toml")
-
-
-def test_a_log_with_two_time_columns(tmp_path):
-    path = good_log(tmp_path)
-    lines = path.read_text().splitlines()
-    lines[1] += ",t"
-    lines[2] += ",s"
-    lines[3:] = [row + ",0" for row in lines[3:]]
-    path.write_text("\n".join(lines) + "\n")
-    with pytest.raises(OdobenchError, match=r"column 't' appears twice"):
-        read_log(path)
-
-
-CLI_CASES_2 = {
     "a 5000-digit sensor class": (
         lambda tmp: ("simulate", "spin", "--out", tmp / "o", "--sensors", f"W{'5' * 5000}-S2-G4"),
         r"sensor|class",
@@ -401,8 +336,8 @@ CLI_CASES_2 = {
     ),
     "a σ of 400 digits": (
         lambda tmp: ("validate", "--sensors", "real-um7", "--dataset", "DSA", "--sigmas",
-                     _write(tmp / "h.json", json.dumps({"sigmas": {"sigma_v": 10**400}}))),
-        r"lacks sigma_omega|sigma_v",
+                     sigmas_file(tmp, sigma_v=10**400)),
+        r"result.json': sigma_v = 10{39}… must be finite and in \[1e-09, 1000\]",
     ),
     "a nested out whose command fails": (
         lambda tmp: ("simulate", "nope", "--out", tmp / "a" / "b" / "c"),
@@ -415,14 +350,9 @@ CLI_CASES_2 = {
 }  # fmt: skip
 
 
-def _write(path: Path, text: str) -> Path:
-    path.write_text(text)
-    return path
-
-
-@pytest.mark.parametrize("case", CLI_CASES_2, ids=str)
-def test_bad_command_line_found_by_probing(tmp_path, case):
-    make_args, match = CLI_CASES_2[case]
+@pytest.mark.parametrize("case", CLI_CASES, ids=str)
+def test_bad_command_line_fails_fast_and_writes_nothing(tmp_path, case):
+    make_args, match = CLI_CASES[case]
     (tmp_path / "file").write_text("not a directory")
     args = make_args(tmp_path)
     before = sorted(p.name for p in tmp_path.iterdir())
@@ -430,4 +360,34 @@ def test_bad_command_line_found_by_probing(tmp_path, case):
     assert r.returncode == 2, (r.stdout, r.stderr)
     assert re.search(match, r.stderr), r.stderr
     assert "Traceback" not in r.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written
+
+
+def test_a_run_directory_has_one_writer(tmp_path):
+    from sim.files import claim_directory, release_directory
+
+    out = tmp_path / "busy"
+    claim_directory(out)
+    try:
+        r = script("simulate", "spin", "--out", out)
+        assert r.returncode == 2 and "in use by another odobench run" in r.stderr
+        assert not any(out.iterdir())
+    finally:
+        release_directory(out)
+    assert script("simulate", "spin", "--out", out).returncode == 0
+
+
+def test_a_log_with_two_time_columns(tmp_path):
+    path = good_log(tmp_path)
+    lines = path.read_text().splitlines()
+    lines[1] += ",t"
+    lines[2] += ",s"
+    lines[3:] = [row + ",0" for row in lines[3:]]
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(OdobenchError, match=r"column 't' appears twice"):
+        read_log(path)
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
