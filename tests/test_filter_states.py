@@ -4,6 +4,7 @@ Noise-free signals are the Drive's ideal ones in the order of ``sim.sensors.corr
 "gyro noise" replaces the yaw rate by the UM7 gyro's (wheels and steering stay perfect).
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -40,16 +41,16 @@ def with_um7_gyro(d, reps=4):
     return m
 
 
-def filter_states(d, meas, vehicle, start=0):
-    """Whole states (reps, T − start, 10) of Table-1 filters from sample ``start`` on."""
+def filter_states(d, meas, vehicle, start=0, noise=TABLE1):
+    """Whole states (reps, T − start, 10) of filters (Table 1 σ's) from sample ``start`` on."""
     meas = np.atleast_3d(meas)[:, start:] if meas.ndim == 3 else meas[None, start:]
     n = len(meas)
     twist = np.stack([d.v, d.omega, d.beta], axis=1)[start:]
     return run_filters(
         meas,
         rows=np.arange(n),
-        q_diag=np.tile(TABLE1.q_diag(), (n, 1)),
-        r_diag=np.tile(TABLE1.r_diag(), (n, 1)),
+        q_diag=np.tile(noise.q_diag(), (n, 1)),
+        r_diag=np.tile(noise.r_diag(), (n, 1)),
         start_poses=np.tile([d.x[start], d.y[start], d.yaw[start]], (n, 1)),
         r_xy=vehicle.geometry.r_xy,
         dt=d.meta.sample_time,
@@ -175,10 +176,22 @@ def test_noise_free_signals_end_on_the_truth_on_every_case(drives, datasets, veh
 
 
 def test_um7_gyro_noise_alone_no_case_exceeds_three_medians_on_dse(datasets, vehicle):
-    """Holds on DSE (ratio 1.4); on DSA and the reference maneuvers it does not (see
-    estimator/model.py: the parallel-parking pull-aways stay the worst cases)."""
+    """Holds on DSE (ratio 1.4); on DSA (18.5) and the reference maneuvers (3.9) it does not
+    with Table 1's σ's (estimator/model.py, "What Table 1 leaves"; the next test)."""
     means = []
     for d in datasets["DSE"].cases:
         pos, _ = end_error(d, filter_states(d, with_um7_gyro(d), vehicle).poses)
         means.append(pos.mean())
     assert max(means) <= 3 * np.median(means)
+
+
+def test_the_parallel_parking_residual_is_table1s_speed_lag(datasets, vehicle):
+    """The worst DSA case with the UM7 gyro (estimator/model.py, "What Table 1 leaves"): its
+    noise-free end error comes from v̂ lagging with σ_wheel-speed 0.2 m/s; without the lag it
+    is gone."""
+    d = next(c for c in datasets["DSA"].cases if c.name == "parallel-right-long")
+    lagging = end_error(d, filter_states(d, ideal(d), vehicle).poses)[0][0]
+    following = dataclasses.replace(TABLE1, sigma_wheel_speed=0.02)
+    prompt = end_error(d, filter_states(d, ideal(d), vehicle, noise=following).poses)[0][0]
+    assert 0.025 < lagging < 0.02 + 0.005 * d.distance
+    assert prompt < 0.005
