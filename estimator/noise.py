@@ -8,8 +8,7 @@ import math
 from dataclasses import astuple, dataclass, fields
 
 import numpy as np
-
-from sim.errors import OdobenchError
+from odobench.sim.errors import OdobenchError
 
 TUNED = (
     "sigma_v",

@@ -3,9 +3,8 @@ square root: the independent implementation the tests and the benchmark compare 
 filterpy is a test dependency, imported when called."""
 
 import numpy as np
-
-from estimator import model
-from estimator.sigma_points import ALPHA, BETA, KAPPA, regularized_sqrt, weights
+from odobench.estimator import model
+from odobench.estimator.sigma_points import ALPHA, BETA, KAPPA, regularized_sqrt, weights
 
 
 def filterpy_ukf(q_diag, r_diag, r_xy, dt: float, start_pose, first_measurement):

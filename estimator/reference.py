@@ -14,9 +14,8 @@ has one row per measurement row, row 0 being the start pose.
 from dataclasses import dataclass
 
 import numpy as np
-
-from estimator import model
-from estimator.sigma_points import NotPositiveDefinite, sigma_points, weights
+from odobench.estimator import model
+from odobench.estimator.sigma_points import NotPositiveDefinite, sigma_points, weights
 
 
 @dataclass

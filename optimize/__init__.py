@@ -1,1 +1,1 @@
-"""Metrics, objective, PSO tuning, validation, sensitivity sweep and reports."""
+"""Tuning, real drives and reports, each a subpackage (``tuning``, ``realdrive``, ``report``)."""

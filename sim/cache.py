@@ -15,13 +15,12 @@ import zipfile
 from pathlib import Path
 
 import mujoco
-
-from sim.drive import SAMPLE_TIME, default_vehicle, simulate
-from sim.errors import OdobenchError
-from sim.files import atomic_target
-from sim.maneuver import Maneuver
-from sim.record import Drive
-from sim.vehicle import MODELS_DIR, Vehicle
+from odobench.sim.drive import SAMPLE_TIME, default_vehicle, simulate
+from odobench.sim.errors import OdobenchError
+from odobench.sim.files import atomic_target
+from odobench.sim.maneuver import Maneuver
+from odobench.sim.record import Drive
+from odobench.sim.vehicle import MODELS_DIR, Vehicle
 
 DEFAULT_DIR = MODELS_DIR.parent / ".cache" / "drives"
 _SOURCES = (

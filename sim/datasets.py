@@ -4,15 +4,14 @@ from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
+from odobench.sim.cache import cached_simulate
+from odobench.sim.drive import default_vehicle
+from odobench.sim.dsa import dsa_maneuvers
+from odobench.sim.dse import DSEParams, dse_maneuver, split_segments
+from odobench.sim.errors import OdobenchError
+from odobench.sim.feasible import feasible_set_for
+from odobench.sim.record import Drive
 from tqdm import tqdm
-
-from sim.cache import cached_simulate
-from sim.drive import default_vehicle
-from sim.dsa import dsa_maneuvers
-from sim.dse import DSEParams, dse_maneuver, split_segments
-from sim.errors import OdobenchError
-from sim.feasible import feasible_set_for
-from sim.record import Drive
 
 
 class Dataset(Enum):

@@ -14,14 +14,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-
-from sim.controller import STEER_RATE_MAX, resteer_time
-from sim.errors import OdobenchError
-from sim.feasible import FeasibleSet
-from sim.kinematics import velocity_from_twist, wheel_commands
-from sim.maneuver import Hold, Maneuver, Step, Stop
-from sim.record import Drive
-from sim.vehicle import Geometry
+from odobench.sim.controller import STEER_RATE_MAX, resteer_time
+from odobench.sim.errors import OdobenchError
+from odobench.sim.feasible import FeasibleSet
+from odobench.sim.kinematics import velocity_from_twist, wheel_commands
+from odobench.sim.maneuver import Hold, Maneuver, Step, Stop
+from odobench.sim.record import Drive
+from odobench.sim.vehicle import Geometry
 
 
 @dataclass(frozen=True)

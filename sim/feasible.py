@@ -19,8 +19,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-
-from sim.errors import OdobenchError
+from odobench.sim.errors import OdobenchError
 
 V_MAX = 7 / 3.6  # m/s
 A_Y_MAX = 0.5  # m/s²

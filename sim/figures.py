@@ -8,11 +8,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-
-from sim.coverage import state_samples
-from sim.feasible import FeasibleSet
-from sim.files import save_figure
-from sim.record import Drive
+from odobench.sim.coverage import state_samples
+from odobench.sim.feasible import FeasibleSet
+from odobench.sim.files import save_figure
+from odobench.sim.record import Drive
 
 
 def pyplot():

@@ -12,14 +12,13 @@ largest force over load; the relaxation length is the distance the lateral force
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import mujoco
 import numpy as np
+from odobench.sim.tyre import TyreParams, tyre_forces
+from odobench.sim.vehicle import MODELS_DIR
 
-from sim.tyre import TyreParams, tyre_forces
-
-RIG_SCENE = Path(__file__).resolve().parents[1] / "models" / "rig" / "tyre_rig.xml"
+RIG_SCENE = MODELS_DIR / "rig" / "tyre_rig.xml"
 SPEED_M_S = 1.0  # carriage speed (m/s), walking pace as in parking
 SETTLE_M = 3.0  # m travelled before averaging: ten lateral relaxation lengths
 AVERAGE_M = 0.5  # m averaged over

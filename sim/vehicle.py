@@ -7,15 +7,15 @@ this module hands out.
 import hashlib
 from dataclasses import dataclass
 from functools import cached_property
+from importlib.resources import files
 from pathlib import Path
 
 import mujoco
 import numpy as np
+from odobench.sim.errors import OdobenchError
+from odobench.sim.tyre import TyreParams
 
-from sim.errors import OdobenchError
-from sim.tyre import TyreParams
-
-MODELS_DIR = Path(__file__).resolve().parents[1] / "models"
+MODELS_DIR = Path(str(files("odobench.models")))  # package data: models/ in the repository
 DEFAULT_SCENE = MODELS_DIR / "scene.xml"
 WHEELS = ("fl", "fr", "rl", "rr")
 _PREFIX = {"fl": "FL", "fr": "FR", "rl": "RL", "rr": "RR"}

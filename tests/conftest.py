@@ -1,9 +1,8 @@
 """Shared fixtures: each reference maneuver is simulated once per test session."""
 
 import pytest
-
-from sim.drive import default_vehicle, simulate
-from sim.library import REFERENCE, maneuver_by_name
+from odobench.sim.drive import default_vehicle, simulate
+from odobench.sim.library import REFERENCE, maneuver_by_name
 
 
 @pytest.fixture(scope="session")
@@ -30,6 +29,6 @@ def drive_cache(tmp_path_factory):
 @pytest.fixture(scope="session")
 def datasets(drive_cache):
     """DSA and DSE simulated once per session: name -> DatasetDrives."""
-    from sim.datasets import load_dataset
+    from odobench.sim.datasets import load_dataset
 
     return {name: load_dataset(name, cache=drive_cache) for name in ("DSA", "DSE")}

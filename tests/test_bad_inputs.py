@@ -9,11 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from optimize.reallog import read_geometry, read_log, read_marks, write_log
-from optimize.tuning import write_json_atomic
-from sim.errors import OdobenchError
-from sim.record import Drive
+from odobench.optimize.realdrive.reallog import read_geometry, read_log, read_marks, write_log
+from odobench.optimize.tuning.tune import write_json_atomic
+from odobench.sim.errors import OdobenchError
+from odobench.sim.record import Drive
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples"
@@ -172,7 +171,7 @@ def test_bad_marks(tmp_path, case):
 
 
 def test_marks_spacing_must_match_the_offsets(tmp_path):
-    from optimize.realdrive import measured_end_pose
+    from odobench.optimize.realdrive.scoring import measured_end_pose
 
     (tmp_path / "m.toml").write_text(MARKS.replace("front_m = 2.25", "front_m = 4.25"))
     with pytest.raises(OdobenchError, match=r"marks 4.500 m apart, but front_m \+ rear_m = 6.500"):
@@ -211,8 +210,8 @@ def test_corrupt_drive_file(tmp_path, content, match):
 
 
 def test_a_damaged_cache_file_is_rebuilt(tmp_path, vehicle):
-    from sim.cache import cached_simulate
-    from sim.library import maneuver_by_name
+    from odobench.sim.cache import cached_simulate
+    from odobench.sim.library import maneuver_by_name
 
     maneuver = maneuver_by_name("spin")
     drive, hit = cached_simulate(maneuver, vehicle=vehicle, directory=tmp_path)
@@ -244,7 +243,7 @@ def script(name: str, *args, cwd=None) -> subprocess.CompletedProcess:
 
 
 def sigmas_file(tmp_path: Path, **override) -> Path:
-    from estimator.noise import TABLE1, TUNED
+    from odobench.estimator.noise import TABLE1, TUNED
 
     record = {"sigmas": {**dict(zip(TUNED, TABLE1.tuned().tolist(), strict=True)), **override}}
     path = tmp_path / "result.json"
@@ -364,7 +363,7 @@ def test_bad_command_line_fails_fast_and_writes_nothing(tmp_path, case):
 
 
 def test_a_run_directory_has_one_writer(tmp_path):
-    from sim.files import claim_directory, release_directory
+    from odobench.sim.files import claim_directory, release_directory
 
     out = tmp_path / "busy"
     claim_directory(out)

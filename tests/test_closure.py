@@ -4,9 +4,8 @@ path of every reference maneuver, DSA maneuver and DSE segment."""
 
 import numpy as np
 import pytest
-
-from sim.kinematics import contact_velocity
-from sim.record import Drive
+from odobench.sim.kinematics import contact_velocity
+from odobench.sim.record import Drive
 
 
 def rolling_speed(drive: Drive, r_xy: np.ndarray) -> np.ndarray:

@@ -4,11 +4,10 @@ import dataclasses
 
 import numpy as np
 import pytest
-
-from sim.errors import OdobenchError
-from sim.sensors.config import SensorConfig
-from sim.sensors.corrupt import CHANNELS, corrupt, repetition_seeds
-from sim.sensors.measurements import load_measurements, save_measurements
+from odobench.sim.errors import OdobenchError
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.sensors.corrupt import CHANNELS, corrupt, repetition_seeds
+from odobench.sim.sensors.measurements import load_measurements, save_measurements
 
 CFG = SensorConfig.parse("W3-S3-G3")
 

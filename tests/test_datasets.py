@@ -10,14 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from sim.coverage import coverage
-from sim.datasets import Dataset, load_dataset
-from sim.dsa import SCENARIOS, dsa_maneuvers
-from sim.dse import DSEParams, dse_maneuver, split_segments
-from sim.errors import OdobenchError
-from sim.feasible import FeasibleSet, feasible_set_for
-from sim.maneuver import Hold, planned_path
+from odobench.sim.coverage import coverage
+from odobench.sim.datasets import Dataset, load_dataset
+from odobench.sim.dsa import SCENARIOS, dsa_maneuvers
+from odobench.sim.dse import DSEParams, dse_maneuver, split_segments
+from odobench.sim.errors import OdobenchError
+from odobench.sim.feasible import FeasibleSet, feasible_set_for
+from odobench.sim.maneuver import Hold, planned_path
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -62,7 +61,7 @@ def test_dsa_has_35_maneuvers_from_8_scenarios_near_table_5(datasets):
 
 
 def dsa_maneuvers_of(drives):
-    from sim.drive import default_vehicle
+    from odobench.sim.drive import default_vehicle
 
     maneuvers = dsa_maneuvers(default_vehicle().geometry)
     assert [m.name for m in maneuvers] == [d.name for d in drives]

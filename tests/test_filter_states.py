@@ -9,13 +9,12 @@ import math
 
 import numpy as np
 import pytest
-
-from estimator.noise import TABLE1
-from estimator.ukf import run_filters
-from sim.drive import simulate
-from sim.maneuver import Hold, Maneuver, Stop
-from sim.sensors.config import SensorConfig
-from sim.sensors.corrupt import corrupt
+from odobench.estimator.noise import TABLE1
+from odobench.estimator.ukf import run_filters
+from odobench.sim.drive import simulate
+from odobench.sim.maneuver import Hold, Maneuver, Stop
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.sensors.corrupt import corrupt
 
 HALF_PI = math.pi / 2
 MANEUVERS = {
@@ -112,7 +111,7 @@ def test_crab_with_steering_readings_beyond_90_degrees_keeps_its_branch(states_d
     """Noisy steering readings past ±90° (a crab at the stop) and a filter that trusts them
     (σ_steer 0.15°, as tuned ones do): ε is the wheel's angle, never folded by π, so β and the
     direction of travel stay right in every repetition."""
-    from estimator.noise import NoiseParams
+    from odobench.estimator.noise import NoiseParams
 
     d = states_drives["crab-both"]
     rng = np.random.default_rng(7)

@@ -2,8 +2,7 @@
 
 import numpy as np
 import pytest
-
-from sim.kinematics import (
+from odobench.sim.kinematics import (
     contact_velocity,
     fold_direction,
     hold_where_undefined,

@@ -4,10 +4,9 @@ import math
 
 import numpy as np
 import pytest
-
-from sim.errors import OdobenchError
-from sim.library import REFERENCE, maneuver_by_name
-from sim.maneuver import Hold, Maneuver, PieceKind, Stop
+from odobench.sim.errors import OdobenchError
+from odobench.sim.library import REFERENCE, maneuver_by_name
+from odobench.sim.maneuver import Hold, Maneuver, PieceKind, Stop
 
 
 @pytest.mark.parametrize("name", list(REFERENCE))

@@ -6,12 +6,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from sim.controller import resteer_time
-from sim.drive import simulate
-from sim.errors import OdobenchError
-from sim.maneuver import Hold, Stop
-from sim.maneuver_file import load_maneuver_file
+from odobench.sim.controller import resteer_time
+from odobench.sim.drive import simulate
+from odobench.sim.errors import OdobenchError
+from odobench.sim.maneuver import Hold, Stop
+from odobench.sim.maneuver_file import load_maneuver_file
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "spin-reverse-crab.toml"
 

@@ -5,9 +5,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
-
-from sim.drive import Physics
-from sim.vehicle import MODELS_DIR, WHEELS, Vehicle
+from odobench.sim.drive import Physics
+from odobench.sim.vehicle import MODELS_DIR, WHEELS, Vehicle
 
 SCENES = sorted(MODELS_DIR.glob("scene*.xml"))
 

@@ -9,26 +9,25 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from estimator.noise import TABLE1, TUNED
-from optimize.evaluation import PENALTY_M, Evaluator, noise_seed, pose_errors
-from optimize.metrics import (
+from odobench.estimator.noise import TABLE1, TUNED
+from odobench.optimize.tuning.evaluation import PENALTY_M, Evaluator, noise_seed, pose_errors
+from odobench.optimize.tuning.metrics import (
     criteria,
     distance_grid,
     grid_samples,
     quantile_line,
     relative_criterion,
 )
-from optimize.pso import PSO, Bounds
-from optimize.tuning import (
+from odobench.optimize.tuning.pso import PSO, Bounds
+from odobench.optimize.tuning.tune import (
     TuneSettings,
     choose_reps,
     load_sigmas,
     tune,
     write_json_atomic,
 )
-from sim.errors import OdobenchError
-from sim.sensors.config import SensorConfig
+from odobench.sim.errors import OdobenchError
+from odobench.sim.sensors.config import SensorConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 UM7 = SensorConfig.parse("real-um7")

@@ -8,16 +8,20 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from estimator.noise import TABLE1
-from optimize.evaluation import noise_seed
-from optimize.realdrive import end_errors, filter_log, marks_for_pose, measured_end_pose
-from optimize.reallog import DriveLog, read_log, write_log
-from optimize.trilateration import distances, pose_from_marks, trilaterate
-from sim.drive import default_vehicle
-from sim.errors import OdobenchError
-from sim.sensors.config import SensorConfig
-from sim.sensors.corrupt import corrupt
+from odobench.estimator.noise import TABLE1
+from odobench.optimize.realdrive.reallog import DriveLog, read_log, write_log
+from odobench.optimize.realdrive.scoring import (
+    end_errors,
+    filter_log,
+    marks_for_pose,
+    measured_end_pose,
+)
+from odobench.optimize.realdrive.trilateration import distances, pose_from_marks, trilaterate
+from odobench.optimize.tuning.evaluation import noise_seed
+from odobench.sim.drive import default_vehicle
+from odobench.sim.errors import OdobenchError
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.sensors.corrupt import corrupt
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples"

@@ -5,9 +5,8 @@ import json
 
 import numpy as np
 import pytest
-
-from sim.errors import OdobenchError
-from sim.record import FORMAT_VERSION, Drive
+from odobench.sim.errors import OdobenchError
+from odobench.sim.record import FORMAT_VERSION, Drive
 
 EXPECTED_COLUMNS = {"t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate"} | {
     f"{q}_{w}"

@@ -3,9 +3,8 @@
 import math
 
 import pytest
-
-from sim.errors import OdobenchError
-from sim.sensors.config import (
+from odobench.sim.errors import OdobenchError
+from odobench.sim.sensors.config import (
     GYRO_CLASSES,
     STEERING_DATASHEETS,
     GyroSpec,

@@ -5,10 +5,9 @@ import math
 import allantools
 import numpy as np
 import pytest
+from odobench.sim.sensors.config import GyroSpec, deg_per_h, deg_per_sqrt_h
+from odobench.sim.sensors.gyro import measure_yaw_rate
 from scipy.signal import welch
-
-from sim.sensors.config import GyroSpec, deg_per_h, deg_per_sqrt_h
-from sim.sensors.gyro import measure_yaw_rate
 
 DT = 0.01
 N = int(3600 / DT)  # one hour at 100 Hz, standing still

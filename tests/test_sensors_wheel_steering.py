@@ -6,10 +6,9 @@ import math
 
 import numpy as np
 import pytest
-
-from sim.sensors.config import WHEEL_PPR, SteeringSpec, WheelSpeedSpec
-from sim.sensors.steering import measure_steering
-from sim.sensors.wheel import measure_wheel_speeds
+from odobench.sim.sensors.config import WHEEL_PPR, SteeringSpec, WheelSpeedSpec
+from odobench.sim.sensors.steering import measure_steering
+from odobench.sim.sensors.wheel import measure_wheel_speeds
 
 DT, RADIUS = 0.01, 0.32
 

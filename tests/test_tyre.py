@@ -5,11 +5,10 @@ import math
 
 import numpy as np
 import pytest
-
-from sim.errors import OdobenchError
-from sim.tyre import TyreParams
-from sim.tyre_rig import TyreRig, measure
-from sim.vehicle import Vehicle
+from odobench.sim.errors import OdobenchError
+from odobench.sim.tyre import TyreParams
+from odobench.sim.tyre_rig import TyreRig, measure
+from odobench.sim.vehicle import Vehicle
 
 
 @pytest.fixture(scope="module")

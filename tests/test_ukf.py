@@ -2,15 +2,14 @@
 
 import numpy as np
 import pytest
-
-from estimator.noise import TABLE1, noise_diagonals
-from estimator.oracle import filterpy_ukf
-from estimator.oracle import step as oracle_step
-from estimator.reference import run_reference
-from estimator.ukf import run_filters
-from sim.errors import OdobenchError
-from sim.sensors.config import SensorConfig
-from sim.sensors.corrupt import corrupt
+from odobench.estimator.noise import TABLE1, noise_diagonals
+from odobench.estimator.oracle import filterpy_ukf
+from odobench.estimator.oracle import step as oracle_step
+from odobench.estimator.reference import run_reference
+from odobench.estimator.ukf import run_filters
+from odobench.sim.errors import OdobenchError
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.sensors.corrupt import corrupt
 
 DT = 0.01
 STEPS = 2000

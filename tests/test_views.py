@@ -11,14 +11,13 @@ import numpy as np
 import pyarrow as pa
 import pytest
 import rerun.chunk
-
-from estimator.noise import TABLE1
-from optimize.evaluation import PENALTY_M, Evaluator, pose_errors
-from optimize.plots import bundle_frame, clip_band, clip_tracks
-from optimize.tum import read_tum, write_tum
-from optimize.views import case_rows
-from sim.figures import pyplot
-from sim.sensors.config import SensorConfig
+from odobench.estimator.noise import TABLE1
+from odobench.optimize.report.plots import bundle_frame, clip_band, clip_tracks
+from odobench.optimize.report.tum import read_tum, write_tum
+from odobench.optimize.report.views import case_rows
+from odobench.optimize.tuning.evaluation import PENALTY_M, Evaluator, pose_errors
+from odobench.sim.figures import pyplot
+from odobench.sim.sensors.config import SensorConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 

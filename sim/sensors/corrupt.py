@@ -10,13 +10,12 @@ import zlib
 from collections.abc import Sequence
 
 import numpy as np
-
-from sim.errors import OdobenchError
-from sim.record import WHEELS, Drive
-from sim.sensors.config import SensorConfig
-from sim.sensors.gyro import measure_yaw_rate
-from sim.sensors.steering import measure_steering
-from sim.sensors.wheel import measure_wheel_speeds
+from odobench.sim.errors import OdobenchError
+from odobench.sim.record import WHEELS, Drive
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.sensors.gyro import measure_yaw_rate
+from odobench.sim.sensors.steering import measure_steering
+from odobench.sim.sensors.wheel import measure_wheel_speeds
 
 CHANNELS = (
     *(f"wheel_speed_{w}" for w in WHEELS),

@@ -18,10 +18,9 @@ from collections.abc import Sequence
 
 import numpy as np
 import scipy.fft
-
-from sim.sensors.config import BIS_FLOOR_PER_B, GyroSpec
-from sim.sensors.draws import normals
-from sim.sensors.steering import quantize
+from odobench.sim.sensors.config import BIS_FLOOR_PER_B, GyroSpec
+from odobench.sim.sensors.draws import normals
+from odobench.sim.sensors.steering import quantize
 
 
 def white_rate_noise(z: np.ndarray, arw: float, sample_time: float) -> np.ndarray:

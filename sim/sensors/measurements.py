@@ -11,11 +11,10 @@ from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
-
-from sim.errors import OdobenchError
-from sim.record import Drive
-from sim.sensors.config import SensorConfig
-from sim.sensors.corrupt import CHANNELS
+from odobench.sim.errors import OdobenchError
+from odobench.sim.record import Drive
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.sensors.corrupt import CHANNELS
 
 
 def measurement_path(directory: Path, drive: Drive, config: SensorConfig) -> Path:

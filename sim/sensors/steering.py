@@ -3,9 +3,8 @@
 from collections.abc import Sequence
 
 import numpy as np
-
-from sim.sensors.config import SteeringSpec
-from sim.sensors.draws import normals
+from odobench.sim.sensors.config import SteeringSpec
+from odobench.sim.sensors.draws import normals
 
 
 def quantize(values: np.ndarray, resolution: float) -> np.ndarray:

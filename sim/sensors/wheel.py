@@ -13,9 +13,8 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-
-from sim.sensors.config import WheelSpeedSpec
-from sim.sensors.draws import uniforms
+from odobench.sim.sensors.config import WheelSpeedSpec
+from odobench.sim.sensors.draws import uniforms
 
 
 def pulse_counts(wheel_angle: np.ndarray, spec: WheelSpeedSpec, phase: np.ndarray) -> np.ndarray:

@@ -17,8 +17,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-
-from sim.errors import OdobenchError
+from odobench.sim.errors import OdobenchError
 
 SPACING_TOLERANCE_M = 0.03  # m: the marks' measured spacing against front_m + rear_m
 

@@ -11,10 +11,9 @@ its frame) and counted in the legend; so are lost or diverged tracks (■ at the
 from pathlib import Path
 
 import numpy as np
-
-from optimize.evaluation import Evaluation, Evaluator
-from sim.figures import pyplot
-from sim.files import save_figure
+from odobench.optimize.tuning.evaluation import Evaluation, Evaluator
+from odobench.sim.figures import pyplot
+from odobench.sim.files import save_figure
 
 
 def convergence_figure(history: list[float], before: float, path: Path, title: str) -> Path:

@@ -3,10 +3,9 @@
 from pathlib import Path
 
 import numpy as np
-
-from optimize.views import EXPECTED
-from sim.figures import pyplot
-from sim.files import save_figure, write_text_atomic
+from odobench.optimize.report.views import EXPECTED
+from odobench.sim.figures import pyplot
+from odobench.sim.files import save_figure, write_text_atomic
 
 FACTORS = ("wheel", "steer", "gyro")
 TUNING_COLOURS = {"none": "tab:grey", "DSE": "tab:green", "DSA": "tab:pink"}

@@ -31,12 +31,11 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-
-from optimize.metrics import SCALARS
-from optimize.tuning import TuneSettings, write_json_atomic
-from sim.errors import OdobenchError
-from sim.files import atomic_target, lock_directory
-from sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
+from odobench.optimize.tuning.metrics import SCALARS
+from odobench.optimize.tuning.tune import TuneSettings, write_json_atomic
+from odobench.sim.errors import OdobenchError
+from odobench.sim.files import atomic_target, lock_directory
+from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
 TUNINGS = ("none", "DSE", "DSA")
 VALIDATION = ("DSA", "DSE")
@@ -279,7 +278,7 @@ def run_sweep(
     Returns {"ran": n, "skipped": n, "failed": {task: error}}; raises nothing for a failed
     task: its result is simply absent, and the next run retries it.
     """
-    from optimize.sweep_task import run_task
+    from odobench.optimize.tuning.sweep_task import run_task
 
     task_fn = task_fn or run_task
     sweep = SweepDir(directory, spec)

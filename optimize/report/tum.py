@@ -3,8 +3,7 @@
 from pathlib import Path
 
 import numpy as np
-
-from sim.errors import OdobenchError
+from odobench.sim.errors import OdobenchError
 
 
 def write_tum(path: str | Path, t, x, y, yaw) -> Path:

@@ -1,14 +1,15 @@
-"""Shared pieces of the command lines (tune, validate, compare_datasets)."""
+"""What every command shares: its argument parser, the tuning options, the run directory
+and how errors end a command (one line, exit status 2)."""
 
 import argparse
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from optimize.evaluation import noise_seed
-from optimize.tuning import MAX_REPS, TuneSettings
-from sim.errors import OdobenchError
-from sim.files import abandon_claims, claim_directory
+from odobench.optimize.tuning.evaluation import noise_seed
+from odobench.optimize.tuning.tune import MAX_REPS, TuneSettings
+from odobench.sim.errors import OdobenchError
+from odobench.sim.files import abandon_claims, claim_directory
 
 BUNDLE_CASES = {"DSA": ("crab-right-2m", "opposite-right-5m")}  # the paper's Fig. 16 examples
 
@@ -66,11 +67,11 @@ class ArgumentParser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def run(main: Callable[[], int]) -> None:
-    """Run a command's main; project errors become one line on stderr and exit status 2, and
-    run directories a failed command created empty are removed."""
+def run(main: Callable[..., int], argv: list[str] | None = None) -> None:
+    """Run a command's ``main(argv)``; project errors become one line on stderr and exit
+    status 2, and run directories a failed command created empty are removed."""
     try:
-        code = main()
+        code = main(argv)
     except OdobenchError as e:
         abandon_claims()
         print(f"error: {e}", file=sys.stderr)

@@ -20,14 +20,13 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
-
-from estimator.noise import TABLE1, TUNED, noise_diagonals
-from optimize.evaluation import Evaluation, Evaluator, noise_seed
-from optimize.pso import PSO, Bounds
-from sim.errors import OdobenchError
-from sim.files import write_text_atomic
-from sim.record import Drive
-from sim.sensors.config import SensorConfig
+from odobench.estimator.noise import TABLE1, TUNED, noise_diagonals
+from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, noise_seed
+from odobench.optimize.tuning.pso import PSO, Bounds
+from odobench.sim.errors import OdobenchError
+from odobench.sim.files import write_text_atomic
+from odobench.sim.record import Drive
+from odobench.sim.sensors.config import SensorConfig
 
 # Budget limits: far beyond any useful tuning, small enough to refuse a typo before hours of work
 MAX_PARTICLES = 4096

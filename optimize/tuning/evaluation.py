@@ -17,14 +17,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-
-from estimator.noise import noise_diagonals
-from estimator.ukf import run_filters
-from optimize.metrics import Criteria, criteria, distance_grid, grid_samples
-from sim.errors import OdobenchError
-from sim.record import Drive
-from sim.sensors.config import SensorConfig
-from sim.sensors.corrupt import corrupt
+from odobench.estimator.noise import noise_diagonals
+from odobench.estimator.ukf import run_filters
+from odobench.optimize.tuning.metrics import Criteria, criteria, distance_grid, grid_samples
+from odobench.sim.errors import OdobenchError
+from odobench.sim.record import Drive
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.sensors.corrupt import corrupt
 
 PENALTY_M = 100.0
 PENALTY_DEG = 180.0

@@ -5,11 +5,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from optimize.evaluation import Evaluation, Evaluator, pose_errors
-from optimize.recording import CaseView
-from optimize.tum import write_tum
-from sim.sensors.corrupt import CHANNELS
+from odobench.optimize.report.recording import CaseView
+from odobench.optimize.report.tum import write_tum
+from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, pose_errors
+from odobench.sim.sensors.corrupt import CHANNELS
 
 # The χ² expectations the consistency columns are read against: a consistent filter's mean NIS
 # is the measurement dimension, its mean NEES of (v, ω, β) the number of those states.

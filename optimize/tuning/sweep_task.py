@@ -3,14 +3,13 @@
 from functools import lru_cache
 
 import numpy as np
-
-from estimator.noise import TABLE1
-from optimize.tuning import TuneSettings, sigmas_dict, tune, validate
+from odobench.estimator.noise import TABLE1
+from odobench.optimize.tuning.tune import TuneSettings, sigmas_dict, tune, validate
 
 
 @lru_cache(maxsize=2)
 def _cases(dataset: str):
-    from sim.datasets import load_dataset
+    from odobench.sim.datasets import load_dataset
 
     return load_dataset(dataset).cases
 
@@ -29,8 +28,8 @@ def run_task(task: dict) -> dict:
 
 
 def _run(task: dict) -> dict:
-    from sim.drive import default_vehicle
-    from sim.sensors.config import SensorConfig
+    from odobench.sim.drive import default_vehicle
+    from odobench.sim.sensors.config import SensorConfig
 
     config = SensorConfig.from_classes(*task["cell"])
     r_xy = default_vehicle().geometry.r_xy

@@ -3,12 +3,11 @@
 import math
 
 import numpy as np
-
-from estimator.noise import noise_diagonals
-from estimator.ukf import run_filters
-from optimize.reallog import SAMPLE_TIME, DriveLog, Marks
-from optimize.trilateration import distances, pose_from_marks
-from sim.errors import OdobenchError
+from odobench.estimator.noise import noise_diagonals
+from odobench.estimator.ukf import run_filters
+from odobench.optimize.realdrive.reallog import SAMPLE_TIME, DriveLog, Marks
+from odobench.optimize.realdrive.trilateration import distances, pose_from_marks
+from odobench.sim.errors import OdobenchError
 
 
 def filter_log(log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray) -> np.ndarray:

@@ -14,8 +14,7 @@ from typing import Protocol
 from unittest import mock
 
 import numpy as np
-
-from sim.errors import OdobenchError
+from odobench.sim.errors import OdobenchError
 
 Cost = Callable[[np.ndarray], np.ndarray]  # (n, d) -> (n,)
 

@@ -26,9 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from estimator.model import MEAS_NAMES
-from sim.errors import OdobenchError
+from odobench.estimator.model import MEAS_NAMES
+from odobench.sim.errors import OdobenchError
 
 SAMPLE_TIME = 0.01
 GAP_LIMIT_S = 0.05
@@ -216,7 +215,7 @@ def write_log(path: str | Path, t, measurements, start_pose) -> Path:
 def read_geometry(spec: str | Path) -> tuple[np.ndarray, float]:
     """``model`` (the MJCF vehicle) or a TOML file -> (r_xy (4, 2) m, tyre radius m)."""
     if str(spec) == "model":
-        from sim.drive import default_vehicle
+        from odobench.sim.drive import default_vehicle
 
         g = default_vehicle().geometry
         return g.r_xy, g.tyre_radius
@@ -366,7 +365,9 @@ def read_marks(path: str | Path) -> Marks:
         problems.append(f"reference points must lie within ±{MARK_DISTANCE_M:g} m")
     if problems:
         raise OdobenchError(f"marks '{path}': {'; '.join(problems)}")
-    from optimize.realdrive import measured_end_pose  # the distances must also solve eq. 7
+    from odobench.optimize.realdrive.scoring import (
+        measured_end_pose,  # the distances must also solve eq. 7
+    )
 
     try:
         measured_end_pose(marks)

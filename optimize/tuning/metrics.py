@@ -12,8 +12,7 @@ last sample.
 from dataclasses import dataclass
 
 import numpy as np
-
-from sim.errors import OdobenchError
+from odobench.sim.errors import OdobenchError
 
 GRID_STEP_M = 0.25
 QUANTILE = 95.0

@@ -3,9 +3,9 @@ numbers, and the figures."""
 
 from pathlib import Path
 
-from optimize.evaluation import PENALTY_DEG, PENALTY_M
-from optimize.views import EXPECTED
-from sim.files import write_text_atomic
+from odobench.optimize.report.views import EXPECTED
+from odobench.optimize.tuning.evaluation import PENALTY_DEG, PENALTY_M
+from odobench.sim.files import write_text_atomic
 
 PAPER_TABLE5 = {"DSA": (515, 603), "DSE": (219, 264)}
 PAPER_REAL_END = (0.11, 0.4)  # m, °: mean end errors of the paper's tuned real vehicle (UM7)

@@ -1,0 +1,5 @@
+"""``python -m odobench COMMAND``."""
+
+from odobench.commands.main import main
+
+main()

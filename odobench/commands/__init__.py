@@ -1,0 +1,1 @@
+"""The command lines: one module per ``odobench`` subcommand, ``common`` what they share."""

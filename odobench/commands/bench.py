@@ -1,0 +1,269 @@
+#!/usr/bin/env python3
+"""Benchmarks of the bench itself; prints JSON. Record the latest numbers in BENCHMARKS.md.
+
+    python scripts/bench.py [PART...] [--json]
+
+Parts: sim (MuJoCo real-time factor on one core), tyre (the tyre rig: measured cornering and
+slip stiffness, friction limit and relaxation length against the parameters; with --figures
+DIR also DIR/tyre_curves.png), sensors (corruption throughput for a
+10-minute Drive and 32 repetitions), ukf (filter-steps per second on one core against filterpy,
+and the peak memory of a tuning-sized call), datasets (DSA + DSE from a cold cache), sweep
+(cells per hour on a LocalCluster with 1 and 2 workers).
+Timings are the best of --repeat runs.
+"""
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from odobench.commands.common import ArgumentParser
+
+
+def bench_sim(repeat: int) -> dict:
+    from odobench.sim.drive import default_vehicle, simulate
+    from odobench.sim.library import maneuver_by_name
+
+    vehicle = default_vehicle()
+    by_maneuver = {}
+    simulated, wall = 0.0, 0.0
+    for name in ("straight", "circle"):
+        maneuver = maneuver_by_name(name)
+        simulate(maneuver, vehicle=vehicle)  # warm-up
+        walls = [simulate(maneuver, vehicle=vehicle).wall_time for _ in range(repeat)]
+        best = min(walls)
+        by_maneuver[name] = round(maneuver.duration / best, 1)
+        simulated += maneuver.duration
+        wall += best
+    return {
+        "sim_realtime_factor": round(simulated / wall, 1),
+        "sim_realtime_factor_by_maneuver": by_maneuver,
+        "sim_physics_step_s": vehicle.timestep,
+    }
+
+
+def bench_tyre(repeat: int, figures: Path | None = None) -> dict:
+    from odobench.sim.figures import tyre_curves_figure
+    from odobench.sim.tyre_rig import measure
+
+    wall = time.perf_counter()
+    result = measure()
+    wall = time.perf_counter() - wall
+    if figures is not None:
+        curves = result["curves"]
+        load = result["measured"]["wheel_load_n"]
+        tyre_curves_figure(
+            curves["lateral"], curves["longitudinal"], load, figures / "tyre_curves.png"
+        )
+    rounded = {k: round(v, 4) for k, v in result["measured"].items()}
+    return {
+        "tyre_params": result["params"],
+        "tyre_measured": rounded,
+        "tyre_rig_wall_s": round(wall, 2),
+    }
+
+
+def ten_minute_drive():
+    """A 10-minute Drive (a slow circle, repeated), simulated once per process."""
+    from odobench.sim.drive import simulate
+    from odobench.sim.maneuver import Hold, Maneuver, Stop
+
+    circle = Hold(1.5, 0.0, 1.5 / 8.0, 600.0 - 13.0)
+    return simulate(Maneuver("bench-10min", (Stop(), circle, Stop()))).drive
+
+
+def bench_sensors(repeat: int) -> dict:
+    from odobench.sim.sensors.config import SensorConfig
+    from odobench.sim.sensors.corrupt import corrupt
+
+    drive, reps = ten_minute_drive(), 32
+    config = SensorConfig.parse("W5-S2-G4")
+    corrupt(drive, config, seed=0, reps=2)  # warm-up
+    walls = []
+    for i in range(repeat):
+        start = time.perf_counter()
+        corrupt(drive, config, seed=i, reps=reps)
+        walls.append(time.perf_counter() - start)
+    samples = len(drive.t) * reps
+    return {
+        "sensors_samples_x_reps_per_s": round(samples / min(walls)),
+        "sensors_drive_s": round(drive.duration, 1),
+        "sensors_reps": reps,
+        "sensors_wall_s": round(min(walls), 4),
+    }
+
+
+def bench_ukf(repeat: int) -> dict:
+    """Filter-steps per second on one core for N = 1 … 4096 filters, filterpy on the same data,
+    and the peak memory of a tuning-sized call (32 particles × 16 repetitions × 60 000 samples)."""
+    import resource
+
+    import numba
+
+    from odobench.estimator.noise import TABLE1
+    from odobench.estimator.oracle import filterpy_ukf
+    from odobench.estimator.oracle import step as oracle_step
+    from odobench.estimator.ukf import run_filters
+    from odobench.sim.drive import default_vehicle
+    from odobench.sim.sensors.config import SensorConfig
+    from odobench.sim.sensors.corrupt import corrupt
+
+    drive, reps = ten_minute_drive(), 16
+    r_xy = default_vehicle().geometry.r_xy
+    meas = corrupt(drive, SensorConfig.parse("real-um7"), seed=0, reps=reps)
+    starts = np.zeros((reps, 3))
+
+    def call(n: int, samples: int, grid_points: int = 1):
+        record = np.linspace(0, samples - 1, grid_points).astype(int)
+        return run_filters(
+            meas[:, :samples],
+            rows=np.arange(n) % reps,
+            q_diag=np.tile(TABLE1.q_diag(), (n, 1)),
+            r_diag=np.tile(TABLE1.r_diag(), (n, 1)),
+            start_poses=starts,
+            r_xy=r_xy,
+            dt=drive.meta.sample_time,
+            record_at=np.tile(record, (reps, 1)),
+        )
+
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    call(1, 10)  # compile
+    rates = {}
+    for n in (1, 64, 1024, 4096):
+        samples = 20000 if n == 1 else 1000
+        best = float("inf")
+        for _ in range(repeat):
+            start = time.perf_counter()
+            steps = call(n, samples).filter_steps
+            best = min(best, time.perf_counter() - start)
+        rates[str(n)] = round(steps / best)
+
+    ukf = filterpy_ukf(
+        TABLE1.q_diag(), TABLE1.r_diag(), r_xy, drive.meta.sample_time, (0, 0, 0), meas[0, 0]
+    )
+    n_fp = 300
+    start = time.perf_counter()
+    for z in meas[0, 1 : n_fp + 1]:
+        oracle_step(ukf, z, TABLE1.q_diag(), r_xy)
+    filterpy_rate = n_fp / (time.perf_counter() - start)
+
+    numba.set_num_threads(threads)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    start = time.perf_counter()
+    tuning = call(32 * reps, 60000, grid_points=100)
+    wall = time.perf_counter() - start
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return {
+        "ukf_steps_per_s": rates,
+        "filterpy_steps_per_s": round(filterpy_rate),
+        "ukf_tuning_call": {
+            "filters": 32 * reps,
+            "samples": 60000,
+            "threads": threads,
+            "wall_s": round(wall, 2),
+            "steps_per_s": round(tuning.filter_steps / wall),
+            "peak_rss_mib": round(peak),
+            "peak_rss_before_call_mib": round(before),
+            "diverged": int(tuning.diverged.sum()),
+        },
+    }
+
+
+def bench_datasets(repeat: int) -> dict:
+    """Wall time to simulate DSA and DSE from a cold (empty) cache, one core."""
+    import tempfile
+
+    from odobench.sim.datasets import load_dataset
+
+    walls = []
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory() as cache:
+            start = time.perf_counter()
+            sizes = {name: load_dataset(name, cache=cache) for name in ("DSA", "DSE")}
+            walls.append(time.perf_counter() - start)
+    simulated = sum(d.duration for ds in sizes.values() for d in ds.sources)
+    return {
+        "datasets_cold_cache_s": round(min(walls), 2),
+        "datasets_simulated_s": round(simulated, 1),
+    }
+
+
+def bench_sweep(repeat: int) -> dict:
+    """Sweep throughput on a LocalCluster with 1 and 2 workers: 4 cells (gyro 3–6), the
+    default swarm (16 particles, 8 repetitions) but 2 PSO iterations; the default budget's
+    20 iterations cost about 10× the tuning part (reported as an estimate)."""
+    import tempfile
+
+    from odobench.optimize.tuning.sweep import SweepSpec, connect, run_sweep
+
+    spec = SweepSpec(wheel=(5,), steer=(2,), gyro=(3, 4, 5, 6), particles=16, iterations=2, reps=8)
+    out = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory() as d, connect(None, workers) as client:
+            start = time.perf_counter()
+            summary = run_sweep(spec, Path(d), client=client)
+            wall = time.perf_counter() - start
+            results = [json.loads(p.read_text()) for p in (Path(d) / "tasks").glob("*.DSE.json")]
+        tune_s = sum(r["tuning"]["wall_s"] for r in results)
+        cells = len(spec.cells)
+        # per cell: the measured wall, with its tuning part scaled from 2 to 20 iterations
+        estimate = (wall + 9 * tune_s / workers) / cells
+        out[str(workers)] = {
+            "cells": cells,
+            "wall_s": round(wall, 1),
+            "tasks_ran": summary["ran"],
+            "cells_per_hour_2_iters": round(3600 * cells / wall, 1),
+            "est_cells_per_hour_default_budget": round(3600 / estimate, 1),
+        }
+    per_core = out["1"]["est_cells_per_hour_default_budget"]
+    return {
+        "sweep": out,
+        "sweep_est_full_200_cells_h": {
+            "2_cores": round(200 / out["2"]["est_cells_per_hour_default_budget"], 1),
+            "64_cores": round(200 / (64 * per_core), 2),
+        },
+    }
+
+
+PARTS: dict[str, Callable[..., dict]] = {
+    "sim": bench_sim,
+    "tyre": bench_tyre,
+    "sensors": bench_sensors,
+    "ukf": bench_ukf,
+    "datasets": bench_datasets,
+    "sweep": bench_sweep,
+}
+
+
+def main(argv=None) -> int:
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("parts", nargs="*", metavar="PART", help=f"any of {list(PARTS)} (default: all)")
+    p.add_argument("--json", action="store_true", help="JSON only (no progress lines)")
+    p.add_argument("--repeat", type=int, default=5, help="runs per measurement; the best counts")
+    p.add_argument("--figures", type=Path, help="folder for the parts' figures (tyre)")
+    args = p.parse_args(argv)
+    unknown = sorted(set(args.parts) - set(PARTS))
+    if unknown:
+        p.error(f"unknown part(s) {unknown}; known: {list(PARTS)}")
+    results = {
+        "machine": {
+            "cpu_count": os.cpu_count(),
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+        },
+        "date": time.strftime("%Y-%m-%d"),
+    }
+    for part in args.parts or list(PARTS):
+        if not args.json:
+            print(f"benchmarking {part} ...", file=sys.stderr)
+        extra = {"figures": args.figures} if part == "tyre" else {}
+        results.update(PARTS[part](args.repeat, **extra))
+    print(json.dumps(results, indent=2))
+    return 0

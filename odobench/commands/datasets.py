@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""Simulate DSA and DSE in MuJoCo (cached), compare them as in Table 5, and plot them.
+
+    python scripts/make_datasets.py --out runs/datasets [--json] [--cache DIR]
+
+Writes DIR/state_coverage.png (Fig. 17), DIR/dse_path.png (Fig. 13), DIR/dsa_gallery.png and
+DIR/datasets.json.
+"""
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from odobench.commands.common import ArgumentParser
+from odobench.optimize.tuning.tune import write_json_atomic
+from odobench.sim.coverage import coverage
+from odobench.sim.datasets import load_dataset
+from odobench.sim.drive import default_vehicle
+from odobench.sim.dsa import dsa_maneuvers
+from odobench.sim.feasible import feasible_set_for
+from odobench.sim.figures import dsa_gallery_figure, dse_path_figure, state_coverage_figure
+from odobench.sim.files import claim_directory
+
+PAPER = {"DSA": (515.0, 603.0), "DSE": (219.0, 264.0)}  # Table 5: m, s
+
+
+def main(argv=None) -> int:
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", required=True, type=Path, help="directory for figures and JSON")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    p.add_argument(
+        "--cache", type=Path, help="Drive cache (default: $ODOBENCH_CACHE or .cache/drives)"
+    )
+    args = p.parse_args(argv)
+    claim_directory(args.out)
+    start = time.perf_counter()
+    data = {
+        name: load_dataset(name, cache=args.cache, progress=not args.json)
+        for name in ("DSA", "DSE")
+    }
+    wall = time.perf_counter() - start
+    geometry = default_vehicle().geometry
+    feasible = feasible_set_for(geometry.r_xy)
+    table = {}
+    for name, ds in data.items():
+        cov = coverage(ds.cases, feasible)
+        table[name] = {
+            "maneuvers": len(ds.cases),
+            "distance_m": round(sum(d.distance for d in ds.cases), 1),
+            "duration_s": round(sum(d.duration for d in ds.cases), 1),
+            "coverage": round(cov.coverage, 3),
+            "homogeneity_cv": round(cov.homogeneity_cv, 3),
+            "paper_distance_m": PAPER[name][0],
+            "paper_duration_s": PAPER[name][1],
+            "cached": ds.cached,
+        }
+    dsa, dse = data["DSA"], data["DSE"]
+    state_coverage_figure(dsa.cases, dse.cases, feasible, args.out / "state_coverage.png")
+    dse_path_figure(dse.sources[0], dse.cases, args.out / "dse_path.png")
+    dsa_gallery_figure(dsa_maneuvers(geometry), dsa.cases, args.out / "dsa_gallery.png")
+    summary = {**table, "simulation_wall_s": round(wall, 2)}
+    write_json_atomic(args.out / "datasets.json", summary)
+    if args.json:
+        print(json.dumps(table, indent=2))
+        return 0
+    header = f"{'':6}{'cases':>7}{'distance m':>12}{'duration s':>12}{'coverage':>10}{'CV':>7}"
+    print(header + "   paper (Table 5)")
+    for name, row in table.items():
+        paper = f"{PAPER[name][0]:.0f} m, {PAPER[name][1]:.0f} s"
+        print(
+            f"{name:6}{row['maneuvers']:>7}{row['distance_m']:>12.1f}{row['duration_s']:>12.1f}"
+            f"{row['coverage']:>10.3f}{row['homogeneity_cv']:>7.2f}   {paper}"
+        )
+    cached = sum(d.cached for d in data.values())
+    print(f"simulated in {wall:.1f} s ({cached} Drives from the cache); figures in {args.out}/")
+    return 0

@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""Make the example real-drive files from a simulated DSA maneuver with the real-um7 sensors:
+the log, the vehicle geometry and the floor marks of its true end pose.
+
+    python scripts/make_example_log.py --out examples [--maneuver garage-right-45]
+"""
+
+import argparse
+import math
+from pathlib import Path
+
+from odobench.commands.common import ArgumentParser
+from odobench.optimize.realdrive.reallog import write_geometry, write_log
+from odobench.optimize.realdrive.scoring import marks_for_pose
+from odobench.optimize.tuning.evaluation import noise_seed
+from odobench.sim.datasets import load_dataset
+from odobench.sim.drive import default_vehicle
+from odobench.sim.errors import OdobenchError
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.sensors.corrupt import corrupt
+
+FRONT_M, REAR_M = 2.25, 2.25  # laser pointers at the centres of the front and rear plates
+ACCURACY_M = 0.002  # a laser distance meter, 1σ
+
+
+def marks_toml(marks) -> str:
+    return "\n".join(
+        [
+            "# floor marks of the end pose (paper Fig. 20, eq. 7); distances in m",
+            f"accuracy_m = {marks.accuracy_m!r}",
+            f"side = {marks.side}",
+            "",
+            "[reference]  # world coordinates of the two reference points",
+            f"ref1 = [{float(marks.ref1[0])!r}, {float(marks.ref1[1])!r}]",
+            f"ref2 = [{float(marks.ref2[0])!r}, {float(marks.ref2[1])!r}]",
+            "",
+            "[marks]  # laser marks ahead of and behind the COG, along the vehicle axis",
+            f"front_m = {marks.front_m!r}",
+            f"rear_m = {marks.rear_m!r}",
+            "",
+            "[end]  # measured distances (to ref1, to ref2)",
+            f"front = [{marks.front[0]!r}, {marks.front[1]!r}]",
+            f"rear = [{marks.rear[0]!r}, {marks.rear[1]!r}]",
+            "",
+        ]
+    )
+
+
+def main(argv=None) -> int:
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", type=Path, default=Path("examples"))
+    p.add_argument("--maneuver", default="garage-right-45")
+    p.add_argument("--seed", type=int, default=0)
+    args = p.parse_args(argv)
+    drive = next((d for d in load_dataset("DSA").cases if d.name == args.maneuver), None)
+    if drive is None:
+        raise OdobenchError(f"--maneuver: no DSA maneuver named {args.maneuver!r}")
+    meas = corrupt(drive, SensorConfig.parse("real-um7"), seed=noise_seed(args.seed, "validate"))[0]
+    g = default_vehicle().geometry
+    args.out.mkdir(parents=True, exist_ok=True)
+    start = (float(drive.x[0]), float(drive.y[0]), float(drive.yaw[0]))
+    write_log(args.out / f"{drive.name}.csv", drive.t, meas, start)
+    write_geometry(args.out / "geometry.toml", g.r_xy, g.tyre_radius)
+    end = (float(drive.x[-1]), float(drive.y[-1]), float(drive.yaw[-1]))
+    # reference points 4 m apart, 3 m to the left of the end pose's heading line
+    c, s = math.cos(end[2]), math.sin(end[2])
+    left = (-s, c)
+    ref1 = (end[0] + 3 * left[0] - 2 * c, end[1] + 3 * left[1] - 2 * s)
+    ref2 = (end[0] + 3 * left[0] + 2 * c, end[1] + 3 * left[1] + 2 * s)
+    marks = marks_for_pose(
+        end, ref1=ref1, ref2=ref2, side=1, front_m=FRONT_M, rear_m=REAR_M, accuracy_m=ACCURACY_M
+    )
+    (args.out / f"{drive.name}.marks.toml").write_text(marks_toml(marks))
+    print(f"wrote {args.out}/{drive.name}.csv, {drive.name}.marks.toml and geometry.toml")
+    return 0

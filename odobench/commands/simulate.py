@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""Simulate maneuvers in MuJoCo and write their Drive files (NAME.npz) into --out.
+
+    python scripts/simulate.py straight circle --out runs/sim [--json]
+        [--sensors W5-S2-G4 --reps 8 --seed 0]
+    python scripts/simulate.py --maneuver-file examples/spin-reverse-crab.toml --out runs/sim
+
+With no names and no --maneuver-file, all reference maneuvers run. --maneuver-file (repeatable)
+simulates the maneuver a TOML file describes (see sim/maneuver_file.py); its Drive is
+NAME.npz after the file's ``name``. With --sensors, each Drive's ideal signals are
+also corrupted into --reps Monte-Carlo measurement sets, written as NAME.<CFG>.meas.npz.
+Every maneuver is simulated before anything is written, so bad input leaves no partial output.
+"""
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from tqdm import tqdm
+
+from odobench.commands.common import ArgumentParser, check_noise_args
+from odobench.sim.drive import simulate
+from odobench.sim.errors import OdobenchError
+from odobench.sim.files import claim_directory
+from odobench.sim.library import REFERENCE, maneuver_by_name
+from odobench.sim.maneuver_file import load_maneuver_file
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.sensors.corrupt import corrupt
+from odobench.sim.sensors.measurements import measurement_path, save_measurements
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument(
+        "names",
+        nargs="*",
+        metavar="NAME",
+        help=f"maneuvers to run (default: all of {', '.join(REFERENCE)})",
+    )
+    p.add_argument(
+        "--maneuver-file",
+        action="append",
+        default=[],
+        type=Path,
+        metavar="FILE.toml",
+        help="simulate the maneuver this TOML file describes (repeatable)",
+    )
+    p.add_argument("--out", required=True, type=Path, help="directory for the Drive files")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--sensors", metavar="CFG", help="also write measurements, e.g. W5-S2-G4")
+    p.add_argument("--reps", type=int, default=1, help="Monte-Carlo repetitions (--sensors)")
+    p.add_argument("--seed", type=int, default=0, help="experiment seed (--sensors)")
+    return p.parse_args(argv)
+
+
+def summary_row(result) -> dict:
+    d = result.drive
+    return {
+        "maneuver": d.name,
+        "distance_m": round(d.distance, 4),
+        "duration_s": round(d.duration, 4),
+        "end_x": round(float(d.x[-1]), 4),
+        "end_y": round(float(d.y[-1]), 4),
+        "end_yaw": round(float(d.yaw[-1]), 5),
+        "realtime_factor": round(result.realtime_factor, 1),
+    }
+
+
+def print_table(rows: list[dict]) -> None:
+    w = max(12, *(len(r["maneuver"]) + 2 for r in rows))
+    print(
+        f"{'maneuver':<{w}}{'dist m':>9}{'time s':>9}{'end x m':>10}{'end y m':>10}"
+        f"{'end yaw °':>11}{'× real time':>13}"
+    )
+    for r in rows:
+        print(
+            f"{r['maneuver']:<{w}}{r['distance_m']:>9.3f}{r['duration_s']:>9.2f}{r['end_x']:>10.3f}"
+            f"{r['end_y']:>10.3f}{math.degrees(r['end_yaw']):>11.2f}{r['realtime_factor']:>13.0f}"
+        )
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    if args.sensors is not None and not args.sensors.strip():
+        raise OdobenchError("--sensors: empty; give a sensor config such as W5-S2-G4")
+    config = SensorConfig.parse(args.sensors) if args.sensors else None
+    if config is None and (args.reps != 1 or args.seed != 0):
+        raise OdobenchError("--reps and --seed draw sensor noise: give --sensors too")
+    if config is not None:
+        check_noise_args(args.reps, args.seed)
+    names = args.names or ([] if args.maneuver_file else list(REFERENCE))
+    maneuvers = [maneuver_by_name(n) for n in names]
+    maneuvers += [load_maneuver_file(f) for f in args.maneuver_file]
+    seen = [m.name for m in maneuvers]
+    twice = sorted({n for n in seen if seen.count(n) > 1})
+    if twice:
+        raise OdobenchError(f"maneuver names given twice (one Drive file each): {twice}")
+    claim_directory(args.out)  # writable and ours before any simulating
+    results = [
+        simulate(m)
+        for m in tqdm(maneuvers, desc="simulating", unit="maneuver", disable=args.json or None)
+    ]
+    measurements = [
+        corrupt(r.drive, config, seed=args.seed, reps=args.reps) if config else None
+        for r in results
+    ]
+    for r, meas in zip(results, measurements, strict=True):
+        r.drive.save(args.out / f"{r.drive.name}.npz")
+        if meas is not None:
+            path = measurement_path(args.out, r.drive, config)
+            save_measurements(path, meas, r.drive, config, seed=args.seed)
+    rows = [summary_row(r) for r in results]
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        print_table(rows)
+        print(f"wrote {len(rows)} drive files to {args.out}/")
+    return 0

@@ -1,0 +1,90 @@
+#!/usr/bin/env python3
+"""Write (or show) a rerun recording of a maneuver or a whole dataset: the reference path, the
+vehicle with its wheels turned, the Monte-Carlo estimates before (Table 1) and after tuning,
+ideal and measured signals, errors and the 95th-quantile band.
+
+    python scripts/view.py --maneuver crab-right-2m --sensors real-um7
+        [--sigmas runs/tune/result.json] [--reps 8] (--save view.rrd | --spawn)
+    python scripts/view.py --dataset DSE --sensors real-um7 --save dse.rrd
+"""
+
+import argparse
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from odobench.commands.common import ArgumentParser, check_noise_args
+from odobench.optimize.report.recording import write_recording
+from odobench.optimize.report.views import case_views
+from odobench.optimize.tuning.evaluation import Evaluator
+from odobench.optimize.tuning.tune import load_sigmas
+from odobench.sim.cache import cached_simulate
+from odobench.sim.datasets import Dataset, load_dataset
+from odobench.sim.drive import default_vehicle
+from odobench.sim.errors import OdobenchError
+from odobench.sim.files import check_writable_file
+from odobench.sim.library import REFERENCE, maneuver_by_name
+from odobench.sim.sensors.config import SensorConfig
+
+
+def find_cases(maneuver: str | None, dataset: str | None, cache):
+    if dataset:
+        return load_dataset(Dataset.parse(dataset), cache=cache, progress=True).cases
+    if maneuver in REFERENCE:
+        return [cached_simulate(maneuver_by_name(maneuver), directory=cache)[0]]
+    for ds in (Dataset.DSA, Dataset.DSE):
+        for case in load_dataset(ds, cache=cache).cases:
+            if case.name == maneuver:
+                return [case]
+    raise OdobenchError(
+        f"--maneuver: no reference maneuver, DSA maneuver or DSE segment named {maneuver!r}"
+    )
+
+
+def main(argv=None) -> int:
+    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    what = p.add_mutually_exclusive_group(required=True)
+    what.add_argument("--maneuver", help="a reference maneuver, DSA maneuver or DSE segment")
+    what.add_argument("--dataset", help="DSA or DSE: every test case")
+    p.add_argument("--sensors", required=True, metavar="CFG")
+    p.add_argument("--sigmas", help="a tune result.json: also show the tuned estimates")
+    p.add_argument("--reps", type=int, default=8, help="Monte-Carlo repetitions")
+    p.add_argument("--seed", type=int, default=0, help="experiment seed (validation stream)")
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--save", type=Path, metavar="FILE.rrd", help="write a recording")
+    where.add_argument("--spawn", action="store_true", help="open the rerun viewer")
+    p.add_argument("--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or .cache/drives)")
+    args = p.parse_args(argv)
+    config = SensorConfig.parse(args.sensors)
+    check_noise_args(args.reps, args.seed)
+    labelled = {"table1": load_sigmas("table1")[0]}
+    if args.sigmas:
+        labelled["tuned"] = load_sigmas(args.sigmas)[0]
+    if args.save:
+        check_writable_file(args.save, "--save")
+    cases = find_cases(args.maneuver, args.dataset, args.cache)
+    r_xy = default_vehicle().geometry.r_xy
+    evaluator = Evaluator(
+        cases, config, reps=args.reps, seed=args.seed, purpose="validate", r_xy=r_xy
+    )
+    stacked = np.stack(list(labelled.values()))
+    tracks = dict(zip(labelled, evaluator.tracks(stacked), strict=True))
+    crit = evaluator.evaluate_sigmas(stacked).criteria
+    band = {"grid": evaluator.grid, **{k: crit.pos_line[i] for i, k in enumerate(labelled)}}
+    path = args.save or Path(tempfile.mkdtemp(prefix="odobench-view-")) / "view.rrd"
+    write_recording(
+        path,
+        case_views(evaluator, tracks),
+        r_xy,
+        band=band,
+        recording_id=f"view-{args.maneuver or args.dataset}",
+    )
+    if args.spawn:
+        import subprocess
+        import sys
+
+        subprocess.Popen([sys.executable, "-m", "rerun", str(path)])
+    else:
+        print(f"wrote {path}")
+    return 0

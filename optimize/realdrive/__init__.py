@@ -1,0 +1,1 @@
+"""Real drives: the CSV log, geometry and marks files, trilateration (eq. 7), scoring."""

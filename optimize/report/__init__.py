@@ -1,0 +1,1 @@
+"""What a person looks at: figures, the Markdown report, the rerun recording, TUM export."""
