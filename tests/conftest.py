@@ -32,3 +32,32 @@ def datasets(drive_cache):
     from odobench.sim.datasets import load_dataset
 
     return {name: load_dataset(name, cache=drive_cache) for name in ("DSA", "DSE")}
+
+
+class CommandResult:
+    """What a command run in-process left: returncode, stdout, stderr (like CompletedProcess)."""
+
+    def __init__(self, returncode: int, stdout: str, stderr: str):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+@pytest.fixture
+def odobench_cli(capsys):
+    """Run ``odobench COMMAND ARGS…`` in this process (the console command's own code path:
+    parsing, the run directory, errors as one line and exit status 2) -> CommandResult.
+
+    In-process saves an interpreter start and the imports per call; a test that needs a real
+    process (the console script itself, a lock held by another process) uses subprocess."""
+    from odobench.commands.main import main
+
+    def call(command: str, *args) -> CommandResult:
+        capsys.readouterr()  # drop what came before
+        try:
+            main([command, *map(str, args)])
+            code = 0
+        except SystemExit as e:
+            code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+        out, err = capsys.readouterr()
+        return CommandResult(code, out, err)
+
+    return call
