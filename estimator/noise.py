@@ -8,7 +8,8 @@ import math
 from dataclasses import astuple, dataclass, fields
 
 import numpy as np
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 TUNED = (
     "sigma_v",

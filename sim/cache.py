@@ -16,11 +16,12 @@ from pathlib import Path
 
 import mujoco
 from odobench.sim.drive import SAMPLE_TIME, default_vehicle, simulate
-from odobench.sim.errors import OdobenchError
 from odobench.sim.files import atomic_target
 from odobench.sim.maneuver import Maneuver
 from odobench.sim.record import Drive
 from odobench.sim.vehicle import MODELS_DIR, Vehicle
+
+from odobench.errors import OdobenchError
 
 DEFAULT_DIR = MODELS_DIR.parent / ".cache" / "drives"
 _SOURCES = (

@@ -8,10 +8,11 @@ from odobench.sim.cache import cached_simulate
 from odobench.sim.drive import default_vehicle
 from odobench.sim.dsa import dsa_maneuvers
 from odobench.sim.dse import DSEParams, dse_maneuver, split_segments
-from odobench.sim.errors import OdobenchError
 from odobench.sim.feasible import feasible_set_for
 from odobench.sim.record import Drive
 from tqdm import tqdm
+
+from odobench.errors import OdobenchError
 
 
 class Dataset(Enum):

@@ -16,12 +16,13 @@ from importlib import metadata
 import mujoco
 import numpy as np
 from odobench.sim.controller import servo_commands
-from odobench.sim.errors import OdobenchError
 from odobench.sim.kinematics import fold_direction, hold_where_undefined, twist_from_velocity
 from odobench.sim.maneuver import Maneuver
 from odobench.sim.record import Drive, DriveMeta
 from odobench.sim.tyre import tyre_forces
 from odobench.sim.vehicle import Vehicle
+
+from odobench.errors import OdobenchError
 
 SAMPLE_TIME = 0.01  # s, 100 Hz signals
 SETTLE_TIME = 0.5  # s the vehicle rests on its tyres before t = 0

@@ -13,9 +13,10 @@ import math
 from dataclasses import dataclass
 
 from odobench.sim.controller import resteer_time
-from odobench.sim.errors import OdobenchError
 from odobench.sim.maneuver import Hold, Maneuver, Step, Stop
 from odobench.sim.vehicle import Geometry
+
+from odobench.errors import OdobenchError
 
 ACCEL = 1.2  # m/s², peak of the smoothstep ramps (their mean is 2/3 of it)
 YAW_ACCEL = 1.2  # rad/s²

@@ -19,7 +19,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 V_MAX = 7 / 3.6  # m/s
 A_Y_MAX = 0.5  # m/s²

@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from odobench.sim.errors import OdobenchError
+from odobench.errors import OdobenchError
 
 # run directories held: (locked fd, the folders this process created for it, innermost first)
 _held: dict[Path, tuple[int, list[Path]]] = {}

@@ -25,7 +25,8 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 WHEELS = ("fl", "fr", "rl", "rr")
 SCALAR_COLUMNS = ("t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate")

@@ -34,7 +34,8 @@ from dataclasses import asdict, dataclass
 
 import numba
 import numpy as np
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 GRAVITY = 9.81  # m/s², turns a wheel load into the corner mass of the standstill damping
 SLIP_SPEED_FLOOR = 0.01  # m/s, below this wheel speed the recorded slip ratio's denominator is held

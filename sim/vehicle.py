@@ -12,8 +12,9 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from odobench.sim.errors import OdobenchError
 from odobench.sim.tyre import TyreParams
+
+from odobench.errors import OdobenchError
 
 MODELS_DIR = Path(str(files("odobench.models")))  # package data: models/ in the repository
 DEFAULT_SCENE = MODELS_DIR / "scene.xml"

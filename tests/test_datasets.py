@@ -14,9 +14,10 @@ from odobench.sim.coverage import coverage
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.dsa import SCENARIOS, dsa_maneuvers
 from odobench.sim.dse import DSEParams, dse_maneuver, split_segments
-from odobench.sim.errors import OdobenchError
 from odobench.sim.feasible import FeasibleSet, feasible_set_for
 from odobench.sim.maneuver import Hold, planned_path
+
+from odobench.errors import OdobenchError
 
 ROOT = Path(__file__).resolve().parents[1]
 

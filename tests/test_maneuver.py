@@ -4,9 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from odobench.sim.errors import OdobenchError
 from odobench.sim.library import REFERENCE, maneuver_by_name
 from odobench.sim.maneuver import Hold, Maneuver, PieceKind, Stop
+
+from odobench.errors import OdobenchError
 
 
 @pytest.mark.parametrize("name", list(REFERENCE))

@@ -26,8 +26,9 @@ from odobench.optimize.tuning.tune import (
     tune,
     write_json_atomic,
 )
-from odobench.sim.errors import OdobenchError
 from odobench.sim.sensors.config import SensorConfig
+
+from odobench.errors import OdobenchError
 
 ROOT = Path(__file__).resolve().parents[1]
 UM7 = SensorConfig.parse("real-um7")

@@ -19,9 +19,10 @@ from odobench.optimize.realdrive.scoring import (
 from odobench.optimize.realdrive.trilateration import distances, pose_from_marks, trilaterate
 from odobench.optimize.tuning.evaluation import noise_seed
 from odobench.sim.drive import default_vehicle
-from odobench.sim.errors import OdobenchError
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
+
+from odobench.errors import OdobenchError
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples"

@@ -3,7 +3,6 @@
 import math
 
 import pytest
-from odobench.sim.errors import OdobenchError
 from odobench.sim.sensors.config import (
     GYRO_CLASSES,
     STEERING_DATASHEETS,
@@ -15,6 +14,8 @@ from odobench.sim.sensors.config import (
     deg_per_h,
     deg_per_sqrt_h,
 )
+
+from odobench.errors import OdobenchError
 
 
 def test_class_name_round_trip():

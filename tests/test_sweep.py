@@ -13,7 +13,8 @@ import pytest
 from odobench.optimize.report.sweep_report import consistency
 from odobench.optimize.tuning.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
 from odobench.optimize.tuning.sweep_task import run_task
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = dict(particles=2, iterations=1, reps=1, seed=3)

@@ -7,9 +7,10 @@ from odobench.estimator.oracle import filterpy_ukf
 from odobench.estimator.oracle import step as oracle_step
 from odobench.estimator.reference import run_reference
 from odobench.estimator.ukf import run_filters
-from odobench.sim.errors import OdobenchError
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
+
+from odobench.errors import OdobenchError
 
 DT = 0.01
 STEPS = 2000

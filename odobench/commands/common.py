@@ -6,9 +6,9 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+from odobench.errors import OdobenchError
 from odobench.optimize.tuning.evaluation import noise_seed
 from odobench.optimize.tuning.tune import MAX_REPS, TuneSettings
-from odobench.sim.errors import OdobenchError
 from odobench.sim.files import abandon_claims, claim_directory
 
 BUNDLE_CASES = {"DSA": ("crab-right-2m", "opposite-right-5m")}  # the paper's Fig. 16 examples

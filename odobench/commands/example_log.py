@@ -10,12 +10,12 @@ import math
 from pathlib import Path
 
 from odobench.commands.common import ArgumentParser
+from odobench.errors import OdobenchError
 from odobench.optimize.realdrive.reallog import write_geometry, write_log
 from odobench.optimize.realdrive.scoring import marks_for_pose
 from odobench.optimize.tuning.evaluation import noise_seed
 from odobench.sim.datasets import load_dataset
 from odobench.sim.drive import default_vehicle
-from odobench.sim.errors import OdobenchError
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
 

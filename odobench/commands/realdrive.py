@@ -14,10 +14,10 @@ import json
 from pathlib import Path
 
 from odobench.commands.common import ArgumentParser
+from odobench.errors import OdobenchError
 from odobench.optimize.realdrive.reallog import read_geometry, read_log, read_marks
 from odobench.optimize.realdrive.scoring import end_errors, filter_log, measured_end_pose
 from odobench.optimize.tuning.tune import load_sigmas, write_json_atomic
-from odobench.sim.errors import OdobenchError
 from odobench.sim.figures import pyplot
 from odobench.sim.files import claim_directory, save_figure
 

@@ -20,8 +20,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from odobench.commands.common import ArgumentParser, check_noise_args
+from odobench.errors import OdobenchError
 from odobench.sim.drive import simulate
-from odobench.sim.errors import OdobenchError
 from odobench.sim.files import claim_directory
 from odobench.sim.library import REFERENCE, maneuver_by_name
 from odobench.sim.maneuver_file import load_maneuver_file

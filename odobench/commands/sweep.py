@@ -18,9 +18,9 @@ import time
 from pathlib import Path
 
 from odobench.commands.common import ArgumentParser, add_tuning_args
+from odobench.errors import OdobenchError
 from odobench.optimize.report.sweep_report import findings, write_report
 from odobench.optimize.tuning.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
-from odobench.sim.errors import OdobenchError
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from odobench.commands.common import ArgumentParser, check_noise_args
+from odobench.errors import OdobenchError
 from odobench.optimize.report.recording import write_recording
 from odobench.optimize.report.views import case_views
 from odobench.optimize.tuning.evaluation import Evaluator
@@ -22,7 +23,6 @@ from odobench.optimize.tuning.tune import load_sigmas
 from odobench.sim.cache import cached_simulate
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
-from odobench.sim.errors import OdobenchError
 from odobench.sim.files import check_writable_file
 from odobench.sim.library import REFERENCE, maneuver_by_name
 from odobench.sim.sensors.config import SensorConfig

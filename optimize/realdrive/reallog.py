@@ -27,7 +27,8 @@ from pathlib import Path
 
 import numpy as np
 from odobench.estimator.model import MEAS_NAMES
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 SAMPLE_TIME = 0.01
 GAP_LIMIT_S = 0.05

@@ -7,7 +7,8 @@ from odobench.estimator.noise import noise_diagonals
 from odobench.estimator.ukf import run_filters
 from odobench.optimize.realdrive.reallog import SAMPLE_TIME, DriveLog, Marks
 from odobench.optimize.realdrive.trilateration import distances, pose_from_marks
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 
 def filter_log(log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray) -> np.ndarray:

@@ -17,7 +17,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 SPACING_TOLERANCE_M = 0.03  # m: the marks' measured spacing against front_m + rear_m
 

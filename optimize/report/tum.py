@@ -3,7 +3,8 @@
 from pathlib import Path
 
 import numpy as np
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 
 def write_tum(path: str | Path, t, x, y, yaw) -> Path:

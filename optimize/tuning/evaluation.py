@@ -20,10 +20,11 @@ import numpy as np
 from odobench.estimator.noise import noise_diagonals
 from odobench.estimator.ukf import run_filters
 from odobench.optimize.tuning.metrics import Criteria, criteria, distance_grid, grid_samples
-from odobench.sim.errors import OdobenchError
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
+
+from odobench.errors import OdobenchError
 
 PENALTY_M = 100.0
 PENALTY_DEG = 180.0

@@ -12,7 +12,8 @@ last sample.
 from dataclasses import dataclass
 
 import numpy as np
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 GRID_STEP_M = 0.25
 QUANTILE = 95.0

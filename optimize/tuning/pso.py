@@ -14,7 +14,8 @@ from typing import Protocol
 from unittest import mock
 
 import numpy as np
-from odobench.sim.errors import OdobenchError
+
+from odobench.errors import OdobenchError
 
 Cost = Callable[[np.ndarray], np.ndarray]  # (n, d) -> (n,)
 

@@ -33,9 +33,10 @@ from pathlib import Path
 import numpy as np
 from odobench.optimize.tuning.metrics import SCALARS
 from odobench.optimize.tuning.tune import TuneSettings, write_json_atomic
-from odobench.sim.errors import OdobenchError
 from odobench.sim.files import atomic_target, lock_directory
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
+
+from odobench.errors import OdobenchError
 
 TUNINGS = ("none", "DSE", "DSA")
 VALIDATION = ("DSA", "DSE")

@@ -23,10 +23,11 @@ import numpy as np
 from odobench.estimator.noise import TABLE1, TUNED, noise_diagonals
 from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, noise_seed
 from odobench.optimize.tuning.pso import PSO, Bounds
-from odobench.sim.errors import OdobenchError
 from odobench.sim.files import write_text_atomic
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
+
+from odobench.errors import OdobenchError
 
 # Budget limits: far beyond any useful tuning, small enough to refuse a typo before hours of work
 MAX_PARTICLES = 4096

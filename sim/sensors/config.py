@@ -19,7 +19,7 @@ import math
 import re
 from dataclasses import dataclass, field
 
-from odobench.sim.errors import OdobenchError
+from odobench.errors import OdobenchError
 
 WHEEL_PPR = {1: 96, 2: 240, 3: 480, 4: 960, 5: 3840}  # Fig. 8, pulses per revolution
 STEERING_CLASSES = {  # Table 3: accuracy °, resolution °

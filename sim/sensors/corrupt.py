@@ -10,12 +10,13 @@ import zlib
 from collections.abc import Sequence
 
 import numpy as np
-from odobench.sim.errors import OdobenchError
 from odobench.sim.record import WHEELS, Drive
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.gyro import measure_yaw_rate
 from odobench.sim.sensors.steering import measure_steering
 from odobench.sim.sensors.wheel import measure_wheel_speeds
+
+from odobench.errors import OdobenchError
 
 CHANNELS = (
     *(f"wheel_speed_{w}" for w in WHEELS),
