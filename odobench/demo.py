@@ -1,0 +1,195 @@
+"""The end-to-end demo as a library function: simulate DSA and DSE (cached), tune the UKF on
+DSE, validate Table 1 and the tuned σ's on DSA and DSE with held-out noise, and write the report
+with its figures, result.json and demo.rrd into one run directory (``odobench demo``)."""
+
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from odobench.commands.common import bundle_cases
+from odobench.estimator.noise import TABLE1
+from odobench.optimize.report.markdown import write_demo_report
+from odobench.optimize.report.plots import bundle_figure, convergence_figure, error_band_figure
+from odobench.optimize.report.recording import write_recording
+from odobench.optimize.report.views import case_rows, case_views, export_tum
+from odobench.optimize.tuning.evaluation import Evaluator
+from odobench.optimize.tuning.metrics import Criteria
+from odobench.optimize.tuning.tune import TuneSettings, tune, write_json_atomic
+from odobench.sim.coverage import coverage
+from odobench.sim.datasets import load_dataset
+from odobench.sim.drive import default_vehicle
+from odobench.sim.dsa import dsa_maneuvers
+from odobench.sim.feasible import feasible_set_for
+from odobench.sim.figures import dsa_gallery_figure, dse_path_figure, state_coverage_figure
+from odobench.sim.sensors.config import SensorConfig
+
+DEFAULT_SENSORS = "real-um7"
+FULL = TuneSettings(particles=16, iterations=20, reps=8, seed=0)
+QUICK = TuneSettings(particles=6, iterations=3, reps=2, seed=0)
+
+
+@dataclass(frozen=True)
+class DemoOutcome:
+    """summary: what result.json holds; report: the Markdown report's path."""
+
+    summary: dict
+    report: Path
+
+
+def run_demo(
+    out: Path,
+    *,
+    quick: bool = False,
+    sensors: str = DEFAULT_SENSORS,
+    export_tum_dir: Path | None = None,
+    cache: Path | None = None,
+) -> DemoOutcome:
+    """Run the demo into the run directory ``out`` (claimed by the caller); TUM files of DSA
+    into ``export_tum_dir`` if given; Drives from ``cache`` (default: the user's cache)."""
+    start = time.perf_counter()
+    config = SensorConfig.parse(sensors)
+    settings = QUICK if quick else FULL
+    geometry = default_vehicle().geometry
+    print("1/4 datasets")
+    data = {name: load_dataset(name, cache=cache, progress=True) for name in ("DSA", "DSE")}
+    print("2/4 tuning on DSE")
+    outcome = tune(
+        data["DSE"].cases, config, settings, r_xy=geometry.r_xy, dataset="DSE", progress=True
+    )
+    result = outcome.result
+    tuned = np.array(list(result["sigmas"].values()))
+    print("3/4 validating on held-out noise")
+    candidates = np.stack([TABLE1.tuned(), tuned])
+    validated = {
+        on: _validate(data[on].cases, config, settings, candidates, geometry.r_xy) for on in data
+    }
+    print("4/4 figures, report, recording")
+    out.mkdir(parents=True, exist_ok=True)
+    figures = _dataset_figures(data, geometry, out)
+    figures["convergence"] = convergence_figure(
+        result["cost_history"],
+        result["criterion_before"]["e_rp"],
+        out / "convergence.png",
+        f"PSO on DSE, {config.name}",
+    )
+    figures.update(_dsa_views(validated["DSA"], candidates, config, geometry, out, export_tum_dir))
+    summary = {
+        **result,
+        "validation": {on: v.table for on, v in validated.items()},
+        "cases": {on: v.cases for on, v in validated.items()},
+        "table5": _table5(data, feasible_set_for(geometry.r_xy)),
+        "quick": quick,
+        "demo_wall_s": round(time.perf_counter() - start, 1),
+    }
+    write_json_atomic(out / "result.json", summary)
+    return DemoOutcome(summary, write_demo_report(out, summary, figures))
+
+
+@dataclass(frozen=True)
+class _Validated:
+    """One dataset's validation of (Table 1, tuned): the evaluator, its Evaluation, the
+    criteria rows and the per-case rows by label."""
+
+    evaluator: Evaluator
+    evaluation: object
+    table: dict
+    cases: dict
+
+
+LABELS = ("table1", "tuned")
+
+
+def _validate(cases, config, settings, candidates, r_xy) -> _Validated:
+    ev = Evaluator(
+        cases,
+        config,
+        reps=settings.reps,
+        seed=settings.seed,
+        purpose="validate",
+        r_xy=r_xy,
+    )
+    scored = ev.evaluate_sigmas(candidates)
+    table = {label: scored.criteria.row(k) for k, label in enumerate(LABELS)}
+    rows = {label: [asdict(r) for r in case_rows(ev, scored, k)] for k, label in enumerate(LABELS)}
+    return _Validated(ev, scored, table, rows)
+
+
+def _dataset_figures(data, geometry, out: Path) -> dict:
+    """The datasets' figures: state coverage, the DSE path, the DSA gallery."""
+    dsa, dse = data["DSA"], data["DSE"]
+    feasible = feasible_set_for(geometry.r_xy)
+    return {
+        "state_coverage": state_coverage_figure(
+            dsa.cases, dse.cases, feasible, out / "state_coverage.png"
+        ),
+        "dse_path": dse_path_figure(dse.sources[0], dse.cases, out / "dse_path.png"),
+        "dsa_gallery": dsa_gallery_figure(
+            dsa_maneuvers(geometry), dsa.cases, out / "dsa_gallery.png"
+        ),
+    }
+
+
+def _dsa_views(validated: _Validated, candidates, config, geometry, out, export_tum_dir) -> dict:
+    """Error bands and bundles on DSA (figures), the rerun recording and the TUM export."""
+    ev, evaluation = validated.evaluator, validated.evaluation
+    single = {k: _select(evaluation, k) for k in (0, 1)}
+    chosen = bundle_cases("DSA", [d.name for d in ev.cases])
+    figures = {
+        "error_bands_DSA": error_band_figure(
+            ev.grid,
+            single[0],
+            single[1],
+            out / "error_bands_DSA.png",
+            f"Validation on DSA (held-out noise), {config.name}: Table 1 vs DSE-tuned",
+        ),
+        "bundles_DSA": bundle_figure(
+            ev,
+            single[0],
+            single[1],
+            chosen,
+            out / "bundles_DSA.png",
+            f"DSA maneuvers before and after tuning, {config.name}",
+        ),
+    }
+    tracks = dict(zip(LABELS, ev.tracks(candidates), strict=True))
+    band = {"grid": ev.grid, **{lb: evaluation.criteria.pos_line[k] for k, lb in enumerate(LABELS)}}
+    write_recording(
+        out / "demo.rrd",
+        case_views(ev, tracks, chosen),
+        geometry.r_xy,
+        band=band,
+        recording_id="odobench-demo",
+    )
+    if export_tum_dir:
+        export_tum(export_tum_dir, ev, tracks)
+    return figures
+
+
+def _table5(data, feasible) -> dict:
+    """Table 5 of each dataset: test cases, distance (m), duration (s), coverage, CV."""
+    table5 = {}
+    for name, ds in data.items():
+        cov = coverage(ds.cases, feasible)
+        table5[name] = {
+            "test_cases": len(ds.cases),
+            "distance_m": sum(d.distance for d in ds.cases),
+            "duration_s": sum(d.duration for d in ds.cases),
+            "coverage": cov.coverage,
+            "homogeneity_cv": cov.homogeneity_cv,
+        }
+    return table5
+
+
+def _select(evaluation, k: int):
+    """One configuration of an Evaluation, as a one-configuration Evaluation."""
+    crit = evaluation.criteria
+    one = Criteria(**{f: getattr(crit, f)[k : k + 1] for f in crit.__dataclass_fields__})
+    return replace(
+        evaluation,
+        criteria=one,
+        pos_err=evaluation.pos_err[k : k + 1],
+        yaw_err_deg=evaluation.yaw_err_deg[k : k + 1],
+        poses=evaluation.poses[k : k + 1],
+    )
