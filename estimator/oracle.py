@@ -27,6 +27,7 @@ def filterpy_ukf(q_diag, r_diag, r_xy, dt: float, start_pose, first_measurement)
         fx=lambda x, dt, shares: model.process(x, dt, r_xy, shares),
         hx=lambda x: model.observe(x, r_xy),
         x_mean_fn=model.mean_x,
+        residual_z=model.innovation,  # the steering innovation is the model's, not assumed
         state_add=model.add_x,
     )
     ukf.x = model.initial_state(start_pose, first_measurement, r_xy)

@@ -62,6 +62,36 @@ def test_agrees_with_filterpy_and_the_reference_in_every_state(circle_meas, vehi
     assert np.hypot(*oracle[-1, :2]) > 10 and abs(oracle[-1, 2]) > 1
 
 
+@pytest.fixture(scope="module")
+def crab_meas():
+    """(drive, 1 noisy repetition) of crab at β = +90° and then −90°, the steering stop."""
+    from odobench.sim.drive import simulate
+    from odobench.sim.maneuver import Hold, Maneuver, Stop
+
+    half_pi = np.pi / 2
+    steps = (Stop(), Hold(1.0, half_pi, 0.0, 3.0), Stop(2.5), Hold(1.0, -half_pi, 0.0, 3.0))
+    d = simulate(Maneuver("crab-both", steps, 0.5, 0.5)).drive
+    return d, corrupt(d, SensorConfig.parse("real-um7"), seed=5, reps=1)
+
+
+def test_agrees_with_filterpy_and_the_reference_in_crab_at_the_90_degree_stop(crab_meas, vehicle):
+    """The steering innovation near ±90° (readings beyond the stop) goes through the model's
+    own innovation in all three implementations."""
+    d, meas = crab_meas
+    steer = np.degrees(meas[0, :, 5:])
+    assert steer.max() > 90 and steer.min() < -90  # noisy readings past the stop, both ways
+    r_xy = vehicle.geometry.r_xy
+    q, r = TABLE1.q_diag(), TABLE1.r_diag()
+    fast = run(meas, q[None], r[None], r_xy, full_state=True)
+    assert not fast.diverged.any()
+    oracle = filterpy_run(meas[0], q, r, r_xy)
+    np.testing.assert_allclose(fast.poses[0], oracle, atol=1e-8, rtol=0)
+    poses, diverged_at = run_reference(meas[0], q, r, (0, 0, 0), r_xy, DT)
+    assert diverged_at == -1
+    np.testing.assert_allclose(fast.poses[0, :, :3], poses, atol=1e-8, rtol=0)
+    assert abs(oracle[-1, 1]) < 0.1 and np.ptp(oracle[:, 1]) > 2  # out 3 m and back
+
+
 def test_each_filter_of_a_batch_gets_exactly_its_solo_result(circle_meas, vehicle):
     _, meas = circle_meas
     r_xy = vehicle.geometry.r_xy
