@@ -48,28 +48,48 @@ BETA_LO, BETA_HI = model.BETA_GAP
 JIT = dict(cache=True, error_model="numpy", fastmath=FLAGS)
 
 
-def _drop_stale_kernels() -> None:
+def kernel_folder() -> Path:
+    """Where numba keeps this module's compiled kernels: below ``numba.config.CACHE_DIR``
+    (``$NUMBA_CACHE_DIR``; odobench sets it to the user's cache directory), in a folder named
+    after the source folder and the SHA-1 of its path, as numba names it; ``__pycache__``
+    beside the source where no cache directory is set."""
+    here = os.path.dirname(os.path.abspath(__file__))  # as numba's cache locators compute it
+    if not numba.config.CACHE_DIR:
+        return Path(here) / "__pycache__"
+    sub = f"{os.path.basename(here)}_{hashlib.sha1(here.encode()).hexdigest()}"
+    return Path(numba.config.CACHE_DIR) / sub
+
+
+def _drop_stale_kernels(folder: Path | None = None) -> None:
     """numba's on-disk cache checks only this file's timestamp, but the kernels also freeze
     the constants and inlined functions of the modules below: when those change, the cached
-    kernels are deleted so that they compile anew (a stamp names the modules' hash)."""
+    kernels are deleted so that they compile anew (a stamp names the modules' hash). A new
+    cache directory gets the stamp at once: what numba writes there is compiled from these
+    sources."""
+    folder = kernel_folder() if folder is None else folder
     deps = hashlib.sha256()
     for module in (model, fastmath, sigma_points):
         deps.update(Path(module.__file__).read_bytes())
-    stamp_name = f"ukf.deps-{deps.hexdigest()[:16]}.stamp"
-    here = Path(__file__).resolve().parent
-    folders = [here / "__pycache__"]
-    if os.environ.get("NUMBA_CACHE_DIR"):  # numba mirrors the source path below it
-        folders.append(Path(os.environ["NUMBA_CACHE_DIR"]) / str(here).lstrip(os.sep))
-    for folder in folders:
-        if not folder.is_dir() or (folder / stamp_name).exists():
-            continue
+    stamp = folder / f"ukf.deps-{deps.hexdigest()[:16]}.stamp"
+    if stamp.exists():
+        return
+    if not folder.is_dir():
+        if folder.name == "__pycache__":
+            return  # numba creates it with the first kernel; nothing is stale there yet
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            return  # not writable: numba falls back to another folder
+    try:
         for old in (
             *folder.glob("ukf.*.nbi"),
             *folder.glob("ukf.*.nbc"),
             *folder.glob("ukf.deps-*"),
         ):
             old.unlink(missing_ok=True)
-        (folder / stamp_name).touch()
+        stamp.touch()
+    except OSError:
+        pass  # a read-only folder: numba cannot write there either
 
 
 _drop_stale_kernels()

@@ -2,9 +2,9 @@
 
 The key hashes the MJCF files (``Vehicle.model_hash``), the maneuver definition, the sample
 time, the MuJoCo version and the source of the modules that shape a Drive, so any change to
-them simulates anew. The directory is ``ODOBENCH_CACHE`` or ``.cache/drives`` in the
-repository (ignored by git); files are written atomically, and a damaged file is simulated
-anew (with a warning).
+them simulates anew. The directory is ``$ODOBENCH_CACHE`` or ``drives/`` in the user's cache
+directory (``odobench.CACHE_DIR``, e.g. ``~/.cache/odobench/drives``); files are written
+atomically, and a damaged file is simulated anew (with a warning).
 """
 
 import hashlib
@@ -19,11 +19,12 @@ from odobench.sim.drive import SAMPLE_TIME, default_vehicle, simulate
 from odobench.sim.files import atomic_target
 from odobench.sim.maneuver import Maneuver
 from odobench.sim.record import Drive
-from odobench.sim.vehicle import MODELS_DIR, Vehicle
+from odobench.sim.vehicle import Vehicle
 
+from odobench import CACHE_DIR
 from odobench.errors import OdobenchError
 
-DEFAULT_DIR = MODELS_DIR.parent / ".cache" / "drives"
+DEFAULT_DIR = CACHE_DIR / "drives"
 _SOURCES = (
     "drive.py",
     "controller.py",

@@ -30,7 +30,9 @@ def main(argv=None) -> int:
     p.add_argument("--out", required=True, type=Path, help="directory for figures and JSON")
     p.add_argument("--json", action="store_true", help="print the comparison as JSON")
     p.add_argument(
-        "--cache", type=Path, help="Drive cache (default: $ODOBENCH_CACHE or .cache/drives)"
+        "--cache",
+        type=Path,
+        help="Drive cache (default: $ODOBENCH_CACHE or ~/.cache/odobench/drives)",
     )
     args = p.parse_args(argv)
     claim_directory(args.out)
