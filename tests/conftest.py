@@ -1,5 +1,7 @@
 """Shared fixtures: each reference maneuver is simulated once per test session."""
 
+import sys
+
 import pytest
 from odobench.sim.drive import default_vehicle, simulate
 from odobench.sim.library import REFERENCE, maneuver_by_name
@@ -52,11 +54,14 @@ def odobench_cli(capsys):
 
     def call(command: str, *args) -> CommandResult:
         capsys.readouterr()  # drop what came before
+        argv0 = sys.argv[0]  # main() names the command there, for argparse
         try:
             main([command, *map(str, args)])
             code = 0
         except SystemExit as e:
             code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+        finally:
+            sys.argv[0] = argv0
         out, err = capsys.readouterr()
         return CommandResult(code, out, err)
 

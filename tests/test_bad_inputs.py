@@ -179,16 +179,10 @@ def test_marks_spacing_must_match_the_offsets(tmp_path):
         measured_end_pose(read_marks(tmp_path / "m.toml"))
 
 
-def test_realdrive_with_a_bad_sample_writes_nothing(tmp_path):
+def test_realdrive_with_a_bad_sample_writes_nothing(tmp_path, odobench_cli):
     log = edit_log(tmp_path, lambda d: replace_line(d, 8, b"0.05,1e300," + b",".join([b"0.1"] * 8)))
     out = tmp_path / "out"
-    cmd = [sys.executable, str(ROOT / "scripts" / "realdrive.py"), str(log), "--sigmas", "table1"]
-    r = subprocess.run(
-        [*cmd, "--geometry", "model", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = odobench_cli("realdrive", log, "--sigmas", "table1", "--geometry", "model", "--out", out)
     assert r.returncode == 2, r.stderr
     assert "outside ±20 m/s" in r.stderr and "Traceback" not in r.stderr
     assert not out.exists() or not any(out.iterdir())
@@ -238,7 +232,11 @@ def test_bad_drive_columns(drives, column, value, match):
         Drive(meta=d.meta, **cols)
 
 
+SUBCOMMAND = {"make_datasets": "datasets", "compare_datasets": "compare"}  # script -> command
+
+
 def script(name: str, *args, cwd=None) -> subprocess.CompletedProcess:
+    """A script in its own process (where a second process is the point: locks)."""
     cmd = [sys.executable, str(ROOT / "scripts" / f"{name}.py"), *map(str, args)]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=cwd)
 
@@ -345,18 +343,18 @@ CLI_CASES = {
     ),
     "an argparse error is one line": (
         lambda tmp: ("simulate", "spin", "--out", tmp / "o", "--seed", "1.5"),
-        r"^error: simulate.py: argument --seed: invalid int value: '1.5' \(see --help\)\n$",
+        r"^error: odobench simulate: argument --seed: invalid int value: '1.5' \(see --help\)\n$",
     ),
 }  # fmt: skip
 
 
 @pytest.mark.parametrize("case", CLI_CASES, ids=str)
-def test_bad_command_line_fails_fast_and_writes_nothing(tmp_path, case):
+def test_bad_command_line_fails_fast_and_writes_nothing(tmp_path, case, odobench_cli):
     make_args, match = CLI_CASES[case]
     (tmp_path / "file").write_text("not a directory")
-    args = make_args(tmp_path)
+    name, *args = make_args(tmp_path)
     before = sorted(p.name for p in tmp_path.iterdir())
-    r = script(*args)
+    r = odobench_cli(SUBCOMMAND.get(name, name), *args)
     assert r.returncode == 2, (r.stdout, r.stderr)
     assert re.search(match, r.stderr), r.stderr
     assert "Traceback" not in r.stderr

@@ -1,4 +1,5 @@
-"""scripts/simulate.py end to end: files, JSON summary, and errors that write nothing."""
+"""`odobench simulate` end to end: files, JSON summary, and errors that write nothing; the
+script wrapper and the console command as real processes."""
 
 import json
 import subprocess
@@ -11,13 +12,35 @@ import pytest
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "simulate.py"
 
 
-def run(*args):
-    return subprocess.run(
-        [sys.executable, str(SCRIPT), *map(str, args)], capture_output=True, text=True, timeout=300
+@pytest.fixture
+def run(odobench_cli):
+    return lambda *args: odobench_cli("simulate", *args)
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        [sys.executable, str(SCRIPT)],
+        [str(Path(sys.executable).with_name("odobench")), "simulate"],
+    ],
+    ids=["script", "console command"],
+)
+def test_the_script_and_the_console_command_run_in_their_own_process(tmp_path, command):
+    r = subprocess.run(
+        [*command, "spin", "--out", str(tmp_path / "sim"), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)[0]["maneuver"] == "spin"
+    bad = subprocess.run(
+        [*command, "nope", "--out", str(tmp_path / "x")], capture_output=True, text=True
+    )
+    assert bad.returncode == 2 and bad.stderr.startswith("error: ") and "nope" in bad.stderr
 
 
-def test_writes_drives_and_prints_json(tmp_path):
+def test_writes_drives_and_prints_json(tmp_path, run):
     out = tmp_path / "sim"
     r = run("straight", "spin", "--out", out, "--json")
     assert r.returncode == 0, r.stderr
@@ -31,19 +54,19 @@ def test_writes_drives_and_prints_json(tmp_path):
 
 
 @pytest.mark.parametrize("args", [("straight", "nope"), ("--help-me",)])
-def test_bad_names_write_nothing(tmp_path, args):
+def test_bad_names_write_nothing(tmp_path, args, run):
     out = tmp_path / "sim"
     r = run(*args, "--out", out)
     assert r.returncode != 0
     assert not out.exists()
 
 
-def test_unknown_name_is_named_in_the_error(tmp_path):
+def test_unknown_name_is_named_in_the_error(tmp_path, run):
     r = run("nope", "--out", tmp_path / "sim")
     assert "unknown name 'nope'" in r.stderr
 
 
-def test_output_that_is_a_file_is_refused(tmp_path):
+def test_output_that_is_a_file_is_refused(tmp_path, run):
     target = tmp_path / "file"
     target.write_text("keep me")
     r = run("straight", "--out", target)
@@ -52,7 +75,7 @@ def test_output_that_is_a_file_is_refused(tmp_path):
     assert target.read_text() == "keep me"
 
 
-def test_sensors_write_measurements_next_to_the_drive(tmp_path):
+def test_sensors_write_measurements_next_to_the_drive(tmp_path, run):
     out = tmp_path / "sim"
     r = run("spin", "--out", out, "--sensors", "W5-S2-G4", "--reps", "3", "--seed", "4")
     assert r.returncode == 0, r.stderr
@@ -69,7 +92,7 @@ def test_sensors_write_measurements_next_to_the_drive(tmp_path):
         (("--sensors", "W5-S2-G4", "--reps", "0"), "reps"),
     ],
 )
-def test_bad_sensor_options_write_nothing(tmp_path, args, message):
+def test_bad_sensor_options_write_nothing(tmp_path, args, message, run):
     out = tmp_path / "sim"
     r = run("spin", "--out", out, *args)
     assert r.returncode == 2 and message in r.stderr
@@ -79,7 +102,7 @@ def test_bad_sensor_options_write_nothing(tmp_path, args, message):
 EXAMPLE = SCRIPT.parents[1] / "examples" / "spin-reverse-crab.toml"
 
 
-def test_maneuver_file_writes_its_drive(tmp_path):
+def test_maneuver_file_writes_its_drive(tmp_path, run):
     out = tmp_path / "sim"
     r = run("--maneuver-file", EXAMPLE, "straight", "--out", out, "--json")
     assert r.returncode == 0, r.stderr
@@ -90,7 +113,7 @@ def test_maneuver_file_writes_its_drive(tmp_path):
     assert [next(iter(s)) for s in steps] == ["stop", "hold"] * 3 + ["stop"]
 
 
-def test_bad_maneuver_file_names_step_and_field_and_writes_nothing(tmp_path):
+def test_bad_maneuver_file_names_step_and_field_and_writes_nothing(tmp_path, run):
     bad = tmp_path / "bad.toml"
     bad.write_text(EXAMPLE.read_text().replace("beta_deg = 90.0", "beta_deg = 95.0"))
     out = tmp_path / "sim"
@@ -100,7 +123,7 @@ def test_bad_maneuver_file_names_step_and_field_and_writes_nothing(tmp_path):
     assert not out.exists()
 
 
-def test_a_maneuver_file_named_like_a_reference_maneuver_is_refused(tmp_path):
+def test_a_maneuver_file_named_like_a_reference_maneuver_is_refused(tmp_path, run):
     twin = tmp_path / "twin.toml"
     twin.write_text(EXAMPLE.read_text().replace('"spin-reverse-crab"', '"spin"'))
     r = run("spin", "--maneuver-file", twin, "--out", tmp_path / "sim")
