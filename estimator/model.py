@@ -114,20 +114,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from odobench.conventions import MEAS_NAMES, WHEELS
+
 N_STATE = 10
-N_MEAS = 9
-STATE_NAMES = ("x", "y", "theta", "v", "omega", "beta", "eps_fl", "eps_fr", "eps_rl", "eps_rr")
-MEAS_NAMES = (
-    "wheel_speed_fl",
-    "wheel_speed_fr",
-    "wheel_speed_rl",
-    "wheel_speed_rr",
-    "yaw_rate",
-    "steer_fl",
-    "steer_fr",
-    "steer_rl",
-    "steer_rr",
-)
+N_MEAS = len(MEAS_NAMES)  # 9, in the order of odobench.conventions.MEAS_NAMES
+STATE_NAMES = ("x", "y", "theta", "v", "omega", "beta", *(f"eps_{w}" for w in WHEELS))
 V, OMEGA, BETA = 3, 4, 5
 EPS = slice(6, 10)
 HOLD_SPEED = 0.1  # m/s, u₀ of the standstill hold of ε (per sigma point and encoder gate)

@@ -32,6 +32,7 @@ from odobench.estimator import fastmath, model, sigma_points
 from odobench.estimator.fastmath import FLAGS, atan, atan2, sincos
 from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, weights
 
+from odobench import conventions
 from odobench.errors import OdobenchError
 
 # Lanes per chunk, a compile-time constant: every array is flat, indexed (component · C + lane),
@@ -68,7 +69,7 @@ def _drop_stale_kernels(folder: Path | None = None) -> None:
     sources."""
     folder = kernel_folder() if folder is None else folder
     deps = hashlib.sha256()
-    for module in (model, fastmath, sigma_points):
+    for module in (model, fastmath, sigma_points, conventions):
         deps.update(Path(module.__file__).read_bytes())
     stamp = folder / f"ukf.deps-{deps.hexdigest()[:16]}.stamp"
     if stamp.exists():

@@ -15,13 +15,14 @@ import zipfile
 from pathlib import Path
 
 import mujoco
-from odobench.sim.drive import SAMPLE_TIME, default_vehicle, simulate
+from odobench.sim.drive import default_vehicle, simulate
 from odobench.sim.files import atomic_target
 from odobench.sim.maneuver import Maneuver
 from odobench.sim.record import Drive
 from odobench.sim.vehicle import Vehicle
 
-from odobench import CACHE_DIR
+from odobench import CACHE_DIR, conventions
+from odobench.conventions import SAMPLE_TIME
 from odobench.errors import OdobenchError
 
 DEFAULT_DIR = CACHE_DIR / "drives"
@@ -49,6 +50,7 @@ def code_version() -> str:
     h = hashlib.sha256(mujoco.__version__.encode())
     for name in _SOURCES:
         h.update((Path(__file__).parent / name).read_bytes())
+    h.update(Path(conventions.__file__).read_bytes())  # wheel order, sample time
     return h.hexdigest()[:16]
 
 

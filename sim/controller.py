@@ -16,8 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from odobench.sim.kinematics import hold_where_undefined, wheel_commands
 from odobench.sim.maneuver import Maneuver, PieceKind, smoothstep
-from odobench.sim.vehicle import WHEELS, Geometry
+from odobench.sim.vehicle import Geometry
 
+from odobench.conventions import WHEELS
 from odobench.errors import OdobenchError
 
 STEER_RATE_MAX = 2.5  # rad/s, what the steering servos follow closely (see models/README.md)

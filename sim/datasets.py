@@ -3,6 +3,7 @@
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
+from typing import NamedTuple
 
 from odobench.sim.cache import cached_simulate
 from odobench.sim.drive import default_vehicle
@@ -13,6 +14,16 @@ from odobench.sim.record import Drive
 from tqdm import tqdm
 
 from odobench.errors import OdobenchError
+
+
+class PaperSize(NamedTuple):
+    """A dataset's size in the paper's Table 5."""
+
+    distance_m: float
+    duration_s: float
+
+
+PAPER_TABLE5 = {"DSA": PaperSize(515.0, 603.0), "DSE": PaperSize(219.0, 264.0)}
 
 
 class Dataset(Enum):

@@ -11,7 +11,6 @@ import math
 import time
 from dataclasses import dataclass
 from functools import lru_cache
-from importlib import metadata
 
 import mujoco
 import numpy as np
@@ -22,9 +21,10 @@ from odobench.sim.record import Drive, DriveMeta
 from odobench.sim.tyre import tyre_forces
 from odobench.sim.vehicle import Vehicle
 
+from odobench.conventions import SAMPLE_TIME
 from odobench.errors import OdobenchError
+from odobench.versions import versions
 
-SAMPLE_TIME = 0.01  # s, 100 Hz signals
 SETTLE_TIME = 0.5  # s the vehicle rests on its tyres before t = 0
 AT_REST_M_S = 1e-3  # below this speed a direction (β, ε) is undefined and held
 
@@ -44,17 +44,6 @@ class SimulationResult:
     @property
     def realtime_factor(self) -> float:
         return self.drive.duration / self.wall_time
-
-
-@lru_cache(maxsize=1)
-def _versions() -> dict:
-    def version(package: str) -> str:
-        try:
-            return metadata.version(package)
-        except metadata.PackageNotFoundError:
-            return "unknown"
-
-    return {p: version(p) for p in ("odobench", "mujoco", "numpy")}
 
 
 @dataclass
@@ -187,7 +176,7 @@ def _record(vehicle: Vehicle, maneuver: Maneuver, samples: _Samples, sample_time
         physics_step=vehicle.timestep,
         sample_time=sample_time,
         tyre_radius=vehicle.geometry.tyre_radius,
-        versions=dict(_versions()),
+        versions=versions(("odobench", "mujoco", "numpy")),
         maneuver_definition=maneuver.to_dict(),
     )
     return Drive(

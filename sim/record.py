@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
+from odobench.conventions import WHEELS
 from odobench.errors import OdobenchError
 
-WHEELS = ("fl", "fr", "rl", "rr")
 SCALAR_COLUMNS = ("t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate")
 WHEEL_COLUMNS = ("eps", "steer", "wheel_angle", "wheel_speed", "slip_angle", "slip_ratio")
 FORMAT_VERSION = 3  # 2: meta.wheel_angle_before; 3: slip_angle, slip_ratio (the tyre of sim.tyre)

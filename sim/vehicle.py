@@ -14,11 +14,11 @@ import mujoco
 import numpy as np
 from odobench.sim.tyre import TyreParams
 
+from odobench.conventions import WHEELS
 from odobench.errors import OdobenchError
 
 MODELS_DIR = Path(str(files("odobench.models")))  # package data: models/ in the repository
 DEFAULT_SCENE = MODELS_DIR / "scene.xml"
-WHEELS = ("fl", "fr", "rl", "rr")
 _PREFIX = {"fl": "FL", "fr": "FR", "rl": "RL", "rr": "RR"}
 
 
@@ -48,6 +48,17 @@ class Geometry:
     def top_speed(self) -> float:
         """Highest wheel surface speed the drive servos can command (m/s)."""
         return self.max_wheel_rate * self.tyre_radius
+
+
+@dataclass(frozen=True)
+class Shape:
+    """What a picture of the vehicle needs (m): the half sizes of the body box, the height of
+    the chassis origin (the COG) above the ground at rest, the tyres' radius and half width."""
+
+    body_half: tuple[float, float, float]
+    chassis_height: float
+    tyre_radius: float
+    tyre_half_width: float
 
 
 class Vehicle:
@@ -128,6 +139,20 @@ class Vehicle:
             tyre_radius=float(m.geom_size[tyre_geom, 0]),
             steer_limit=float(steer_range[1]),
             max_wheel_rate=float(drive_range[1]),
+        )
+
+    @cached_property
+    def shape(self) -> Shape:
+        m = self.model
+        body = self._id(mujoco.mjtObj.mjOBJ_GEOM, "body")
+        tyre = self._id(
+            mujoco.mjtObj.mjOBJ_GEOM, "FL_tyre_visual"
+        )  # a cylinder: radius, half width
+        return Shape(
+            body_half=tuple(float(h) for h in m.geom_size[body]),
+            chassis_height=float(m.body_pos[self.chassis_body, 2]),
+            tyre_radius=float(m.geom_size[tyre, 0]),
+            tyre_half_width=float(m.geom_size[tyre, 1]),
         )
 
     @cached_property

@@ -1,11 +1,22 @@
-"""The layers: estimator/ imports neither odobench.sim nor odobench.optimize."""
+"""The layers (estimator/ imports neither odobench.sim nor odobench.optimize) and the facts all
+layers share, each with one home (odobench.conventions, odobench.versions, …)."""
 
 import ast
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import odobench.estimator
+from odobench.estimator import model
+from odobench.optimize.realdrive import reallog
+from odobench.optimize.report import recording
+from odobench.sim import datasets as sim_datasets
+from odobench.sim import drive, record, vehicle
+from odobench.sim.sensors import corrupt
+
+from odobench import conventions, versions
 
 ESTIMATOR = Path(odobench.estimator.__file__).parent
 FORBIDDEN = ("odobench.sim", "odobench.optimize")
@@ -45,3 +56,65 @@ def test_importing_the_estimator_loads_neither_sim_nor_optimize():
     code = f"import sys, {modules}\nprint(*(m for m in sys.modules if m.startswith({FORBIDDEN})))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def test_one_measurement_order_for_sensors_filter_and_logs():
+    w = conventions.WHEELS
+    assert w == ("fl", "fr", "rl", "rr")
+    expected = (*(f"wheel_speed_{x}" for x in w), "yaw_rate", *(f"steer_{x}" for x in w))
+    assert corrupt.CHANNELS == model.MEAS_NAMES == reallog.SIGNALS == expected
+    assert model.N_MEAS == len(expected) and model.STATE_NAMES[model.EPS] == tuple(
+        f"eps_{x}" for x in w
+    )
+
+
+def test_one_wheel_order_and_sample_time():
+    for module in (record, vehicle, recording, reallog):
+        assert module.WHEELS is conventions.WHEELS, module.__name__
+    assert list(reallog.QUADRANTS) == list(conventions.WHEELS)
+    assert drive.SAMPLE_TIME is reallog.SAMPLE_TIME is conventions.SAMPLE_TIME == 0.01
+
+
+def test_one_orientation_error_wrapped_into_180_degrees():
+    from odobench.optimize.tuning import evaluation, metrics
+
+    yaw = np.array([0.1, 2 * np.pi + 0.1, -0.1 - 4 * np.pi, np.pi - 0.01, -np.pi + 0.01])
+    err = metrics.orientation_error_deg(yaw, np.zeros(5))
+    np.testing.assert_allclose(err, np.degrees([0.1, 0.1, 0.1, np.pi - 0.01, np.pi - 0.01]))
+    assert err.max() <= 180.0
+    poses = np.c_[np.zeros((5, 2)), yaw]
+    np.testing.assert_array_equal(evaluation.pose_errors(poses, np.zeros((5, 3)))[1], err)
+    assert recording.orientation_error_deg is metrics.orientation_error_deg
+
+
+def test_vehicle_shape_is_read_from_the_mjcf(vehicle):
+    root = ET.parse(vehicle.scene.parent / "vehicle.xml").getroot()
+    body = root.find(".//geom[@name='body']")
+    shape = vehicle.shape
+    assert shape.body_half == tuple(float(v) for v in body.get("size").split())
+    assert shape.tyre_radius == vehicle.geometry.tyre_radius
+    assert shape.chassis_height == float(
+        root.find(".//body[@name='chassis']").get("pos").split()[2]
+    )
+    assert 0 < shape.tyre_half_width < shape.tyre_radius
+
+
+def test_one_versions_function():
+    from odobench.optimize.tuning import tune
+
+    assert tune.versions is versions.versions
+    v = versions.versions()
+    assert list(v) == list(versions.PACKAGES) and v is not versions.versions()
+    assert versions.versions(("no-such-package-odobench",)) == {
+        "no-such-package-odobench": "unknown"
+    }
+
+
+def test_one_table5():
+    from odobench.optimize.report import markdown
+
+    from odobench.commands import datasets as datasets_command
+
+    assert markdown.PAPER_TABLE5 is datasets_command.PAPER_TABLE5 is sim_datasets.PAPER_TABLE5
+    assert sim_datasets.PAPER_TABLE5["DSA"] == (515.0, 603.0)
+    assert sim_datasets.PAPER_TABLE5["DSE"].distance_m == 219.0

@@ -6,7 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 from odobench.sim.drive import Physics
-from odobench.sim.vehicle import MODELS_DIR, WHEELS, Vehicle
+from odobench.sim.vehicle import MODELS_DIR, Vehicle
+
+from odobench.conventions import WHEELS
 
 SCENES = sorted(MODELS_DIR.glob("scene*.xml"))
 

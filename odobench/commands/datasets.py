@@ -15,14 +15,12 @@ from pathlib import Path
 from odobench.commands.common import ArgumentParser
 from odobench.optimize.tuning.tune import write_json_atomic
 from odobench.sim.coverage import coverage
-from odobench.sim.datasets import load_dataset
+from odobench.sim.datasets import PAPER_TABLE5, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.dsa import dsa_maneuvers
 from odobench.sim.feasible import feasible_set_for
 from odobench.sim.figures import dsa_gallery_figure, dse_path_figure, state_coverage_figure
 from odobench.sim.files import claim_directory
-
-PAPER = {"DSA": (515.0, 603.0), "DSE": (219.0, 264.0)}  # Table 5: m, s
 
 
 def main(argv=None) -> int:
@@ -53,8 +51,8 @@ def main(argv=None) -> int:
             "duration_s": round(sum(d.duration for d in ds.cases), 1),
             "coverage": round(cov.coverage, 3),
             "homogeneity_cv": round(cov.homogeneity_cv, 3),
-            "paper_distance_m": PAPER[name][0],
-            "paper_duration_s": PAPER[name][1],
+            "paper_distance_m": PAPER_TABLE5[name].distance_m,
+            "paper_duration_s": PAPER_TABLE5[name].duration_s,
             "cached": ds.cached,
         }
     dsa, dse = data["DSA"], data["DSE"]
@@ -69,7 +67,7 @@ def main(argv=None) -> int:
     header = f"{'':6}{'cases':>7}{'distance m':>12}{'duration s':>12}{'coverage':>10}{'CV':>7}"
     print(header + "   paper (Table 5)")
     for name, row in table.items():
-        paper = f"{PAPER[name][0]:.0f} m, {PAPER[name][1]:.0f} s"
+        paper = f"{PAPER_TABLE5[name].distance_m:.0f} m, {PAPER_TABLE5[name].duration_s:.0f} s"
         print(
             f"{name:6}{row['maneuvers']:>7}{row['distance_m']:>12.1f}{row['duration_s']:>12.1f}"
             f"{row['coverage']:>10.3f}{row['homogeneity_cv']:>7.2f}   {paper}"

@@ -5,9 +5,9 @@ from pathlib import Path
 
 from odobench.optimize.report.views import EXPECTED
 from odobench.optimize.tuning.evaluation import PENALTY_DEG, PENALTY_M
+from odobench.sim.datasets import PAPER_TABLE5
 from odobench.sim.files import write_text_atomic
 
-PAPER_TABLE5 = {"DSA": (515, 603), "DSE": (219, 264)}
 PAPER_REAL_END = (0.11, 0.4)  # m, °: mean end errors of the paper's tuned real vehicle (UM7)
 
 
@@ -61,7 +61,7 @@ def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
         lines.append(
             f"| {name} | {row['test_cases']} | {row['distance_m']:.0f} m | "
             f"{row['duration_s']:.0f} s | {row['coverage']:.2f} | "
-            f"{row['homogeneity_cv']:.2f} | {d} m, {s} s |"
+            f"{row['homogeneity_cv']:.2f} | {d:.0f} m, {s:.0f} s |"
         )
     lines += [
         "",

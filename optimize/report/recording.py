@@ -8,8 +8,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from odobench.optimize.tuning.metrics import orientation_error_deg
+from odobench.sim.vehicle import Shape
 
-WHEELS = ("fl", "fr", "rl", "rr")
+from odobench.conventions import WHEELS
+
 COLOURS = {
     "truth": [20, 20, 20],
     "table1": [214, 39, 40],
@@ -17,8 +20,6 @@ COLOURS = {
     "ideal": [31, 119, 180],
     "measured": [255, 127, 14],
 }
-CHASSIS_HALF = (2.25, 0.9, 0.35)
-WHEEL_HALF = (0.32, 0.1, 0.32)
 
 
 @dataclass(frozen=True)
@@ -76,13 +77,21 @@ def write_recording(
     *,
     band: dict | None = None,
     recording_id: str = "odobench",
+    shape: Shape | None = None,
 ) -> Path:
-    """Write ``cases`` into an .rrd file. band: {"grid": (G,) m, label: (G,) m} optional.
+    """Write ``cases`` into an .rrd file. band: {"grid": (G,) m, label: (G,) m} optional;
+    shape: the vehicle's picture (sizes from the MJCF; the default vehicle's if None).
 
     Cases share one time axis, one after the other; the world view offsets them 25 m apart
     along y where they would overlap (every DSA maneuver starts at the origin)."""
     import rerun as rr
 
+    if shape is None:
+        from odobench.sim.drive import default_vehicle
+
+        shape = default_vehicle().shape
+    wheel_half = [shape.tyre_radius, shape.tyre_half_width, shape.tyre_radius]
+    wheel_z = shape.tyre_radius  # wheel centres above the ground
     path = Path(path)
     rec = rr.RecordingStream("odobench", recording_id=recording_id)
     rec.save(path, default_blueprint=blueprint([c.name for c in cases]))
@@ -102,7 +111,11 @@ def write_recording(
         )
         rec.log(
             f"{base}/vehicle/body",
-            rr.Boxes3D(half_sizes=[CHASSIS_HALF], centers=[[0, 0, 0.55]], colors=[[70, 120, 200]]),
+            rr.Boxes3D(
+                half_sizes=[shape.body_half],
+                centers=[[0, 0, shape.chassis_height]],
+                colors=[[70, 120, 200]],
+            ),
             static=True,
         )
         rec.send_columns(
@@ -116,14 +129,14 @@ def write_recording(
             wheel = f"{base}/vehicle/wheel_{w}"
             rec.log(
                 wheel,
-                rr.Boxes3D(half_sizes=[WHEEL_HALF], centers=[[0, 0, 0]], colors=[[30, 30, 30]]),
+                rr.Boxes3D(half_sizes=[wheel_half], centers=[[0, 0, 0]], colors=[[30, 30, 30]]),
                 static=True,
             )
             rec.send_columns(
                 wheel,
                 indexes=[time],
                 columns=rr.Transform3D.columns(
-                    translation=np.tile([r_xy[i, 0], r_xy[i, 1], 0.32], (len(case.t), 1)),
+                    translation=np.tile([r_xy[i, 0], r_xy[i, 1], wheel_z], (len(case.t), 1)),
                     quaternion=_quat_z(case.steer[:, i]),
                 ),
             )
@@ -140,7 +153,7 @@ def write_recording(
                 static=True,
             )
             err_pos = np.hypot(*(poses[0, :, :2] - case.truth[:, :2]).T)
-            err_yaw = np.degrees(np.abs(poses[0, :, 2] - case.truth[:, 2]))
+            err_yaw = orientation_error_deg(poses[0, :, 2], case.truth[:, 2])
             colour = COLOURS.get(label, [120, 120, 120])
             _series(
                 rec,

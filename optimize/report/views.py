@@ -8,11 +8,12 @@ import numpy as np
 from odobench.optimize.report.recording import CaseView
 from odobench.optimize.report.tum import write_tum
 from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, pose_errors
-from odobench.sim.sensors.corrupt import CHANNELS
+
+from odobench.conventions import MEAS_NAMES
 
 # The χ² expectations the consistency columns are read against: a consistent filter's mean NIS
 # is the measurement dimension, its mean NEES of (v, ω, β) the number of those states.
-EXPECTED = {"nis_mean": float(len(CHANNELS)), "nees_mean": 3.0}
+EXPECTED = {"nis_mean": float(len(MEAS_NAMES)), "nees_mean": 3.0}
 
 
 def case_views(

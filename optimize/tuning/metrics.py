@@ -2,11 +2,11 @@
 their 95th-quantile line over all test cases × repetitions, and its area.
 
 For a test case and repetition, the position error ‖p̂ − p‖ (m) and the orientation error
-|θ̂ − θ| (°) are read on a common distance grid L_0 = 0, L_1, …, L_max (the pose at the first
-sample whose travelled distance reaches L_g). At each L the q-th percentile over the cases and
-repetitions that reach L gives the quantile line; its trapezoid area over [0, L_max] is S_P95;
-e_r,p = S_P95 / L_max² (m/m), and likewise e_r,θ (°/m). End errors are taken at each case's
-last sample.
+|θ̂ − θ| (°, wrapped into ±180°) are read on a common distance grid L_0 = 0, L_1, …, L_max (the
+pose at the first sample whose travelled distance reaches L_g). At each L the q-th percentile
+over the cases and repetitions that reach L gives the quantile line; its trapezoid area over
+[0, L_max] is S_P95; e_r,p = S_P95 / L_max² (m/m), and likewise e_r,θ (°/m). End errors are
+taken at each case's last sample.
 """
 
 from dataclasses import dataclass
@@ -29,6 +29,13 @@ SCALARS = (
     "nis_mean",
     "nees_mean",
 )
+
+
+def orientation_error_deg(yaw: np.ndarray, truth_yaw: np.ndarray) -> np.ndarray:
+    """|θ̂ − θ| (°) of headings (rad, any shape), the difference wrapped into ±180° first: a
+    heading one turn off is no error. The one orientation error of the criterion and the
+    recordings."""
+    return np.degrees(np.abs((yaw - truth_yaw + np.pi) % (2 * np.pi) - np.pi))
 
 
 def distance_grid(l_max: float, step: float = GRID_STEP_M) -> np.ndarray:

@@ -10,19 +10,16 @@ import zlib
 from collections.abc import Sequence
 
 import numpy as np
-from odobench.sim.record import WHEELS, Drive
+from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.gyro import measure_yaw_rate
 from odobench.sim.sensors.steering import measure_steering
 from odobench.sim.sensors.wheel import measure_wheel_speeds
 
+from odobench.conventions import MEAS_NAMES
 from odobench.errors import OdobenchError
 
-CHANNELS = (
-    *(f"wheel_speed_{w}" for w in WHEELS),
-    "yaw_rate",
-    *(f"steer_{w}" for w in WHEELS),
-)
+CHANNELS = MEAS_NAMES  # the observation order of eq. 2, one home: odobench.conventions
 STREAMS = ("wheel", "steering", "gyro_arw", "gyro_bis", "gyro_rrw")
 
 
