@@ -26,11 +26,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from odobench.estimator.model import MEAS_NAMES
 
+from odobench.conventions import MEAS_NAMES, SAMPLE_TIME, WHEELS
 from odobench.errors import OdobenchError
 
-SAMPLE_TIME = 0.01
 GAP_LIMIT_S = 0.05
 SIGNALS = MEAS_NAMES  # the observation order of eq. 2
 UNITS = {
@@ -50,7 +49,7 @@ TYRE_RADIUS_M = (0.1, 1.0)
 MARK_DISTANCE_M = 1000.0
 MARK_OFFSET_M = 10.0
 ACCURACY_M = 1.0
-QUADRANTS = {"fl": (1, 1), "fr": (1, -1), "rl": (-1, 1), "rr": (-1, -1)}
+QUADRANTS = dict(zip(WHEELS, [(1, 1), (1, -1), (-1, 1), (-1, -1)], strict=True))  # x, y signs
 
 
 def _kind(column: str) -> str:
@@ -292,10 +291,7 @@ def write_geometry(path: Path, r_xy: np.ndarray, tyre_radius: float) -> Path:
         "",
         "[wheels]",
     ]
-    lines += [
-        f"{w} = [{float(r_xy[i, 0])!r}, {float(r_xy[i, 1])!r}]"
-        for i, w in enumerate(("fl", "fr", "rl", "rr"))
-    ]
+    lines += [f"{w} = [{float(r_xy[i, 0])!r}, {float(r_xy[i, 1])!r}]" for i, w in enumerate(WHEELS)]
     path.write_text("\n".join(lines) + "\n")
     return path
 

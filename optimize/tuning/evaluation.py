@@ -19,7 +19,13 @@ from dataclasses import dataclass
 import numpy as np
 from odobench.estimator.noise import noise_diagonals
 from odobench.estimator.ukf import run_filters
-from odobench.optimize.tuning.metrics import Criteria, criteria, distance_grid, grid_samples
+from odobench.optimize.tuning.metrics import (
+    Criteria,
+    criteria,
+    distance_grid,
+    grid_samples,
+    orientation_error_deg,
+)
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
@@ -68,8 +74,7 @@ def pose_errors(poses: np.ndarray, truth: np.ndarray):
     finite penalties, and finite errors are clipped at them."""
     dx = poses[..., :2] - truth[..., :2]
     pos = np.hypot(dx[..., 0], dx[..., 1])
-    d_yaw = (poses[..., 2] - truth[..., 2] + np.pi) % (2 * np.pi) - np.pi
-    yaw = np.degrees(np.abs(d_yaw))
+    yaw = orientation_error_deg(poses[..., 2], truth[..., 2])
     lost = np.isnan(pos) | np.isnan(yaw)
     return np.where(lost, PENALTY_M, np.minimum(pos, PENALTY_M)), np.where(lost, PENALTY_DEG, yaw)
 

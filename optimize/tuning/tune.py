@@ -16,7 +16,6 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +27,7 @@ from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 
 from odobench.errors import OdobenchError
+from odobench.versions import versions
 
 # Budget limits: far beyond any useful tuning, small enough to refuse a typo before hours of work
 MAX_PARTICLES = 4096
@@ -72,16 +72,6 @@ class TuneSettings:
 
 def _count(value, most: int) -> bool:
     return isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= most
-
-
-def versions() -> dict:
-    def version(p):
-        try:
-            return metadata.version(p)
-        except metadata.PackageNotFoundError:
-            return "unknown"
-
-    return {p: version(p) for p in ("odobench", "mujoco", "numpy", "numba", "pyswarms")}
 
 
 def choose_reps(
