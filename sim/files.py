@@ -8,6 +8,7 @@ command created and left empty is removed again (``abandon_claims``).
 """
 
 import fcntl
+import json
 import os
 import uuid
 from collections.abc import Iterator
@@ -42,6 +43,18 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
     with atomic_target(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)
+
+
+def write_json_atomic(path: str | Path, payload) -> Path:
+    """``payload`` as indented JSON at ``path``, atomically. NaN or infinity anywhere in it is
+    an error naming the file (it would not be valid JSON); so is an object JSON cannot hold
+    (TypeError), before anything is written."""
+    path = Path(path)
+    try:
+        text = json.dumps(payload, indent=2, allow_nan=False)
+    except ValueError as e:
+        raise OdobenchError(f"{path}: refusing to write a non-finite number ({e})") from None
+    return write_text_atomic(path, text)
 
 
 def save_figure(fig, path: str | Path, dpi: int = 110) -> Path:

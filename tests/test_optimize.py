@@ -3,13 +3,13 @@
 import itertools
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from odobench.estimator.noise import TABLE1, TUNED
+from odobench.optimize.tuning import tune as tune_module
 from odobench.optimize.tuning.evaluation import PENALTY_M, Evaluator, noise_seed, pose_errors
 from odobench.optimize.tuning.metrics import (
     criteria,
@@ -19,7 +19,14 @@ from odobench.optimize.tuning.metrics import (
     relative_criterion,
 )
 from odobench.optimize.tuning.pso import PSO, Bounds
+from odobench.optimize.tuning.results import (
+    FORMAT_VERSION,
+    ComparisonResult,
+    TuneResult,
+    ValidationResult,
+)
 from odobench.optimize.tuning.tune import (
+    REPS_TOL,
     TuneSettings,
     choose_reps,
     load_sigmas,
@@ -159,18 +166,82 @@ def test_pso_finds_a_known_minimum_reproducibly_without_side_effects(tmp_path, m
 def test_tune_is_reproducible_and_never_worse_than_table1(small_cases, vehicle):
     settings = TuneSettings(particles=4, iterations=2, reps=2, seed=5)
     r_xy = vehicle.geometry.r_xy
-    a = tune(small_cases, UM7, settings, r_xy=r_xy, dataset="DSE")
-    b = tune(small_cases, UM7, settings, r_xy=r_xy, dataset="DSE")
-    assert a.result["sigmas"] == b.result["sigmas"]
-    assert a.result["criterion_after"]["e_rp"] <= a.result["criterion_before"]["e_rp"]
-    assert a.result["filter_steps"] > 0 and len(a.result["cost_history"]) == 2
+    a = tune(small_cases, UM7, settings, r_xy=r_xy, dataset="DSE").record
+    b = tune(small_cases, UM7, settings, r_xy=r_xy, dataset="DSE").record
+    np.testing.assert_array_equal(a.sigmas, b.sigmas)
+    assert a.criterion_after["e_rp"] <= a.criterion_before["e_rp"]
+    assert a.filter_steps > 0 and len(a.cost_history) == 2
+    np.testing.assert_array_equal(a.sigmas, 10.0**a.log10_sigmas)
+    # the JSON form: σ's by name in TUNED order, and back the same, whatever the key order
+    record = a.to_json()
+    assert record["format_version"] == FORMAT_VERSION
+    assert list(record["sigmas"]) == list(TUNED)
+    shuffled = {**record, "sigmas": dict(reversed(record["sigmas"].items()))}
+    back = TuneResult.from_json(json.loads(json.dumps(shuffled)))
+    np.testing.assert_array_equal(back.sigmas, a.sigmas)
+    assert back.to_json() == record
 
 
-def test_auto_reps_doubles_until_the_band_settles(small_cases, vehicle):
-    n, trace = choose_reps(small_cases[:2], UM7, seed=0, r_xy=vehicle.geometry.r_xy)
+class BandByReps:
+    """A stand-in for the Evaluator in ``choose_reps``: Table 1's quantile line for n
+    repetitions is ``LINE * peaks[n]`` (a known answer for the 5 % rule)."""
+
+    SHAPE = np.linspace(0.0, 1.0, 11)
+
+    def __init__(self, peaks: dict, calls: list):
+        self.peaks, self.calls = peaks, calls
+
+    def __call__(self, cases, config, *, reps, seed, purpose, r_xy):
+        self.calls.append((reps, seed, purpose))
+        line = self.SHAPE * self.peaks[reps]
+        self.line = line
+        return self
+
+    def evaluate_sigmas(self, sigmas):
+        np.testing.assert_array_equal(sigmas, TABLE1.tuned())  # the band of Table 1
+        return SimpleNamespace(criteria=SimpleNamespace(pos_line=self.line[None]))
+
+
+@pytest.mark.parametrize(
+    ("peaks", "expected", "changes"),
+    [
+        # 4 -> 8 grows the band by 20 % of its peak, 8 -> 16 by 5.3 %, 16 -> 32 by 4.3 %:
+        # the first doubling that moves it by less than 5 % is 16 -> 32, so n = 16
+        ({4: 1.0, 8: 1.25, 16: 1.32, 32: 1.38, 64: 9.0}, 16, [0.2, 0.053, 0.0435]),
+        # exactly 5 % (19 -> 20 of a peak of 20) is not less than 5 %: doubling goes on
+        ({4: 19.0, 8: 20.0, 16: 20.5, 32: 99.0, 64: 99.0}, 8, [REPS_TOL, 0.0244]),
+        # a band that settles at once: the smallest n
+        ({4: 1.0, 8: 1.01, 16: 5.0, 32: 5.0, 64: 5.0}, 4, [0.0099]),
+        # a band that never settles: the most repetitions, every doubling traced
+        ({4: 1.0, 8: 2.0, 16: 4.0, 32: 8.0, 64: 16.0}, 64, [0.5, 0.5, 0.5, 0.5]),
+    ],
+    ids=["settles at 16", "exactly 5 % goes on", "settled at 4", "never settles"],
+)
+def test_choose_reps_doubles_until_the_band_moves_less_than_5_percent(
+    monkeypatch, peaks, expected, changes
+):
+    """The rule (tune.py, after the paper's 'the banded area no longer extends after n
+    repetitions'): double n from 4 while doubling moves Table 1's 95th-quantile position line
+    by 5 % of its peak or more; n is the count whose doubling moved it less than 5 %."""
+    calls = []
+    monkeypatch.setattr(tune_module, "Evaluator", BandByReps(peaks, calls))
+    n, trace = choose_reps(["case"], UM7, seed=7, r_xy=None)
+    assert n == expected
+    assert [t["reps"] for t in trace] == [4 * 2**k for k in range(len(changes))]
+    assert all(t["next"] == 2 * t["reps"] for t in trace)
+    assert [t["line_change"] for t in trace] == pytest.approx(changes, abs=1e-4)
+    evaluated = [reps for reps, _, _ in calls]
+    assert evaluated == [4 * 2**k for k in range(len(changes) + 1)]  # never beyond the stop
+    assert all(seed == 7 and purpose == "tune" for _, seed, purpose in calls)
+
+
+def test_auto_reps_on_a_real_band_is_a_doubling_count(small_cases, vehicle):
+    n, trace = choose_reps(small_cases[:1], UM7, seed=0, r_xy=vehicle.geometry.r_xy)
     assert n in (4, 8, 16, 32, 64)
     assert (trace and trace[-1]["reps"] == n) or n == 64
     assert all(t["next"] == 2 * t["reps"] for t in trace)
+    assert all(t["line_change"] >= REPS_TOL for t in trace[:-1])
+    assert n == 64 or trace[-1]["line_change"] < REPS_TOL
 
 
 @pytest.mark.parametrize(
@@ -199,6 +270,30 @@ def test_load_sigmas(tmp_path):
         load_sigmas(str(bad))
     with pytest.raises(OdobenchError, match="neither"):
         load_sigmas(str(tmp_path / "missing.json"))
+    # σ's by name, whatever the key order
+    named = dict(reversed(list(zip(TUNED, TABLE1.tuned() * 2, strict=True))))
+    (tmp_path / "shuffled.json").write_text(json.dumps({"sigmas": named}))
+    np.testing.assert_array_equal(
+        load_sigmas(str(tmp_path / "shuffled.json"))[0], 2 * TABLE1.tuned()
+    )
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({"format_version": 99, "sigmas": named}))
+    with pytest.raises(OdobenchError, match=r"other\.json.*format_version 99"):
+        load_sigmas(str(other))
+
+
+@pytest.mark.parametrize(
+    ("cls", "payload"),
+    [
+        (TuneResult, {"sigmas": {}}),
+        (TuneResult, {"format_version": 0, "sigmas": {}}),
+        (ValidationResult, {"format_version": "1", "e_rp": 0.1}),
+        (ComparisonResult, {"format_version": FORMAT_VERSION + 1}),
+    ],
+)
+def test_results_of_another_format_version_are_refused(cls, payload):
+    with pytest.raises(OdobenchError, match=r"runs/x\.json: .*format_version"):
+        cls.from_json(payload, "runs/x.json")
 
 
 def test_an_interrupted_write_leaves_no_half_file(tmp_path):
@@ -210,20 +305,13 @@ def test_an_interrupted_write_leaves_no_half_file(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["result.json"]
 
 
-def script(name, *args, cwd=None):
-    return subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / name), *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=900,
-        cwd=cwd,
-    )
-
-
-def test_tune_and_validate_scripts_small_real_run(tmp_path, drive_cache, datasets):
+def test_tune_and_validate_commands_small_real_run(
+    tmp_path, drive_cache, datasets, odobench_cli, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
     out = tmp_path / "tune"
-    r = script(
-        "tune.py",
+    r = odobench_cli(
+        "tune",
         "--sensors",
         "real-um7",
         "--dataset",
@@ -239,12 +327,12 @@ def test_tune_and_validate_scripts_small_real_run(tmp_path, drive_cache, dataset
         "--json",
         "--cache",
         drive_cache,
-        cwd=tmp_path,
     )
     assert r.returncode == 0, r.stderr
     result = json.loads((out / "result.json").read_text())
     assert json.loads(r.stdout) == result
     keys = {
+        "format_version",
         "sigmas",
         "cost_history",
         "criterion_before",
@@ -260,11 +348,12 @@ def test_tune_and_validate_scripts_small_real_run(tmp_path, drive_cache, dataset
     }
     assert keys <= set(result)
     assert tuple(result["sigmas"]) == TUNED
+    assert TuneResult.from_json(result).to_json() == result
     for name in ("convergence.png", "error_bands.png", "bundles.png"):
         assert (out / name).stat().st_size > 10000
     assert not (tmp_path / "report.log").exists()
-    v = script(
-        "validate.py",
+    v = odobench_cli(
+        "validate",
         "--sensors",
         "real-um7",
         "--sigmas",
@@ -285,6 +374,7 @@ def test_tune_and_validate_scripts_small_real_run(tmp_path, drive_cache, dataset
     n_cases = len(datasets["DSE"].cases)
     assert len(list((tmp_path / "tum").glob("DSE-*.estimate.rep00.tum"))) == n_cases
     row = json.loads(v.stdout)
+    assert row.pop("format_version") == FORMAT_VERSION
     assert {
         "e_rp",
         "e_rtheta_deg_per_m",
@@ -300,12 +390,31 @@ def test_tune_and_validate_scripts_small_real_run(tmp_path, drive_cache, dataset
     assert all(np.isfinite(x) for x in row.values())
     assert (row["nis_expected"], row["nees_expected"]) == (9, 3)  # χ²: measurements, (v, ω, β)
     assert 0 <= row["lost_share"] <= 1 and row["nis_mean"] > 0 and row["nees_mean"] > 0
+    stale = tmp_path / "stale.json"
+    stale.write_text(json.dumps({**result, "format_version": FORMAT_VERSION + 1}))
+    r = odobench_cli("validate", "--sensors", "real-um7", "--sigmas", stale, "--dataset", "DSE")
+    assert r.returncode == 2 and "stale.json" in r.stderr and "format_version" in r.stderr
 
 
-def test_compare_datasets_small_real_run(tmp_path, drive_cache, datasets):
+def test_compare_small_real_run_validates_each_dataset_with_its_own_reps(
+    tmp_path, drive_cache, datasets, odobench_cli, monkeypatch
+):
+    """With --reps auto each tuning chooses its repetitions; each dataset is validated with
+    the count chosen on it (not the count of whichever tuning ran last)."""
+    from odobench.commands import compare
+
+    chosen = {len(datasets["DSE"].cases): 1, len(datasets["DSA"].cases): 2}
+    monkeypatch.setattr(tune_module, "choose_reps", lambda cases, *a, **k: (chosen[len(cases)], []))
+    validated = {}
+
+    def spy(cases, *args, reps, **kwargs):
+        validated[len(cases)] = reps
+        return tune_module.validate(cases, *args, reps=reps, **kwargs)
+
+    monkeypatch.setattr(compare, "validate", spy)
     out = tmp_path / "cmp"
-    r = script(
-        "compare_datasets.py",
+    r = odobench_cli(
+        "compare",
         "--sensors",
         "W5-S3-G6",
         "--out",
@@ -315,13 +424,22 @@ def test_compare_datasets_small_real_run(tmp_path, drive_cache, datasets):
         "--iters",
         1,
         "--reps",
-        1,
+        "auto",
         "--json",
         "--cache",
         drive_cache,
     )
     assert r.returncode == 0, r.stderr
+    assert validated == chosen
     report = json.loads(r.stdout)
+    assert report == json.loads((out / "compare.json").read_text())
+    assert ComparisonResult.from_json(report).to_json() == report
+    assert report["settings"]["reps"] == {"DSE": 1, "DSA": 2}
+    for d in ("DSE", "DSA"):
+        assert (
+            json.loads((out / f"tune-{d}" / "result.json").read_text())["reps"]
+            == chosen[len(datasets[d].cases)]
+        )
     assert set(report["tuning"]) == {"DSE", "DSA"}
     assert all({"wall_s", "filter_steps"} <= set(v) for v in report["tuning"].values())
     assert report["tuning"]["DSE"]["filter_steps"] < report["tuning"]["DSA"]["filter_steps"]
@@ -336,30 +454,21 @@ def test_compare_datasets_small_real_run(tmp_path, drive_cache, datasets):
 @pytest.mark.parametrize(
     ("args", "match"),
     [
-        (("tune.py", "--sensors", "W9-S1-G1", "--dataset", "DSE", "--out", "X"), "wheel class"),
-        (("tune.py", "--sensors", "real-um7", "--dataset", "DSX", "--out", "X"), "DSA or DSE"),
+        (("tune", "--sensors", "W9-S1-G1", "--dataset", "DSE", "--out", "X"), "wheel class"),
+        (("tune", "--sensors", "real-um7", "--dataset", "DSX", "--out", "X"), "DSA or DSE"),
         (
-            (
-                "tune.py",
-                "--sensors",
-                "real-um7",
-                "--dataset",
-                "DSE",
-                "--out",
-                "X",
-                "--particles",
-                0,
-            ),
+            ("tune", "--sensors", "real-um7", "--dataset", "DSE", "--out", "X", "--particles", 0),
             "particles",
         ),
         (
-            ("validate.py", "--sensors", "real-um7", "--sigmas", "nope.json", "--dataset", "DSA"),
+            ("validate", "--sensors", "real-um7", "--sigmas", "nope.json", "--dataset", "DSA"),
             "neither",
         ),
     ],
 )
-def test_scripts_refuse_bad_input(tmp_path, args, match):
-    r = script(*args, cwd=tmp_path)
+def test_commands_refuse_bad_input(tmp_path, monkeypatch, odobench_cli, args, match):
+    monkeypatch.chdir(tmp_path)
+    r = odobench_cli(*args)
     assert r.returncode == 2 and match in r.stderr
     assert not (tmp_path / "X").exists()
     assert os.listdir(tmp_path) == []

@@ -2,15 +2,20 @@
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from odobench.estimator.noise import TABLE1
-from odobench.optimize.realdrive.reallog import DriveLog, read_log, write_log
+from odobench.optimize.realdrive.reallog import (
+    DriveLog,
+    read_log,
+    read_marks,
+    write_log,
+    write_marks,
+)
 from odobench.optimize.realdrive.scoring import (
+    RealDriveResult,
     end_errors,
     filter_log,
     marks_for_pose,
@@ -18,6 +23,7 @@ from odobench.optimize.realdrive.scoring import (
 )
 from odobench.optimize.realdrive.trilateration import distances, pose_from_marks, trilaterate
 from odobench.optimize.tuning.evaluation import noise_seed
+from odobench.optimize.tuning.results import FORMAT_VERSION
 from odobench.sim.drive import default_vehicle
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
@@ -74,31 +80,54 @@ def test_marks_round_trip_in_world_coordinates():
     }
 
 
-def test_example_log_reproduces_the_simulated_run(datasets):
+def test_marks_file_round_trip(tmp_path):
+    marks = marks_for_pose(
+        (12.3, -4.5, 0.7), ref1=(14.0, -1.0), ref2=(17.0, 1.5), side=1, front_m=2.25,
+        rear_m=2.0, accuracy_m=0.002,
+    )  # fmt: skip
+    back = read_marks(write_marks(tmp_path / "end.marks.toml", marks))
+    for name in ("ref1", "ref2", "side", "front_m", "rear_m", "front", "rear", "accuracy_m"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(marks, name))
+    assert [p.name for p in tmp_path.iterdir()] == ["end.marks.toml"]  # no temporary left
+
+
+def test_example_log_reproduces_the_simulated_run(datasets, odobench_cli, tmp_path):
     drive = next(d for d in datasets["DSA"].cases if d.name == "garage-right-45")
     meas = corrupt(drive, SensorConfig.parse("real-um7"), seed=noise_seed(0, "validate"))[0]
     sim_log = DriveLog("sim", drive.t, meas, (drive.x[0], drive.y[0], drive.yaw[0]), False)
     end = filter_log(sim_log, TABLE1.tuned(), default_vehicle().geometry.r_xy)[-1]
     truth = {"x": drive.x[-1], "y": drive.y[-1], "yaw": drive.yaw[-1]}
     expected = end_errors(end, truth)
-    cmd = [
-        sys.executable,
-        str(ROOT / "scripts" / "realdrive.py"),
-        str(EXAMPLE / "garage-right-45.csv"),
+    log, marks = EXAMPLE / "garage-right-45.csv", EXAMPLE / "garage-right-45.marks.toml"
+    r = odobench_cli(
+        "realdrive",
+        log,
+        log,
         "--sigmas",
         "table1",
         "--geometry",
-        str(EXAMPLE / "geometry.toml"),
+        EXAMPLE / "geometry.toml",
         "--marks",
-        str(EXAMPLE / "garage-right-45.marks.toml"),
+        marks,
+        "--marks",
+        marks,
+        "--out",
+        tmp_path / "rd",
         "--json",
-    ]
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    )
     assert r.returncode == 0, r.stderr
-    got = json.loads(r.stdout)["drives"][0]
+    summary = json.loads(r.stdout)
+    assert summary == json.loads((tmp_path / "rd" / "realdrive.json").read_text())
+    assert summary["format_version"] == FORMAT_VERSION and summary["sigmas"] == "table1"
+    assert RealDriveResult.from_json(summary).to_json() == summary
+    got = summary["drives"][0]
+    assert got == summary["drives"][1] and got["log"] == str(log)
     assert not got["resampled"]
     assert got["end_pos_error_m"] == pytest.approx(expected["end_pos_error_m"], abs=1e-9)
     assert got["end_yaw_error_deg"] == pytest.approx(expected["end_yaw_error_deg"], abs=1e-9)
+    assert (tmp_path / "rd" / "realdrive_boxplot.png").stat().st_size > 10000
+    with pytest.raises(OdobenchError, match=r"rd\.json: .*format_version 0"):
+        RealDriveResult.from_json({**summary, "format_version": 0}, "rd.json")
 
 
 def write(tmp_path, t, meas, name="log.csv"):

@@ -11,15 +11,15 @@ from pathlib import Path
 
 import pytest
 from odobench.optimize.report.sweep_report import consistency
+from odobench.optimize.tuning.results import FORMAT_VERSION, TaskResult
 from odobench.optimize.tuning.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
-from odobench.optimize.tuning.sweep_task import run_task
 
 from odobench.errors import OdobenchError
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = dict(particles=2, iterations=1, reps=1, seed=3)
 SPEC = SweepSpec(wheel=(1, 5), steer=(2, 5), gyro=(3, 6), **TINY)  # 2 × 2 × 2
-SMALL = SweepSpec(wheel=(5,), steer=(2,), gyro=(3, 6), **TINY)  # for resuming: 4 tasks
+SMALL = SweepSpec(wheel=(5,), steer=(2,), gyro=(3,), **TINY)  # 1 cell: 2 tasks (none, DSE)
 
 
 @pytest.fixture(scope="module")
@@ -30,13 +30,47 @@ def serial(tmp_path_factory, datasets):
     return out
 
 
+def same_results(a: Path, b: Path, spec: SweepSpec) -> None:
+    """The task files of ``spec`` in the two sweep directories hold the same numbers (all but
+    the tuning's wall time)."""
+    for task in spec.tasks():
+        x, y = (json.loads((d / "tasks" / f"{task.name}.json").read_text()) for d in (a, b))
+        for r in (x, y):
+            if r["tuning"] is not None:
+                r["tuning"].pop("wall_s")
+        assert x == y, task.name
+
+
+def replay(directory: Path):
+    """A task function that returns the result a sweep in ``directory`` already computed
+    (for tests of the bookkeeping, not of the numbers); it records the tasks it ran."""
+
+    def task_fn(task):
+        task_fn.ran.append(task.name)
+        path = directory / "tasks" / f"{task.name}.json"
+        return TaskResult.from_json(json.loads(path.read_text()), str(path))
+
+    task_fn.ran = []
+    return task_fn
+
+
 @pytest.fixture(scope="module")
 def small(tmp_path_factory, datasets):
     out = tmp_path_factory.mktemp("small")
-    assert run_sweep(SMALL, out)["ran"] == 4
+    assert run_sweep(SMALL, out) == {"ran": 2, "skipped": 0, "failed": {}}
     return out
 
 
+def test_local_cluster_gives_exactly_the_serial_results_small(small, tmp_path):
+    """A LocalCluster (two worker threads) computes what the serial run did."""
+    with connect(None, workers=2, processes=False) as client:
+        summary = run_sweep(SMALL, tmp_path, client=client)
+    assert summary == {"ran": 2, "skipped": 0, "failed": {}}
+    same_results(tmp_path, small, SMALL)
+    assert (tmp_path / "results.csv").read_text() == (small / "results.csv").read_text()
+
+
+@pytest.mark.slow
 def test_local_cluster_gives_exactly_the_serial_results(serial, tmp_path):
     with connect(None, workers=2, processes=False) as client:
         summary = run_sweep(SPEC, tmp_path, client=client)
@@ -67,26 +101,32 @@ def test_resume_runs_only_what_is_missing(small, tmp_path):
     tasks = sorted((out / "tasks").iterdir())
     tasks[0].unlink()
     kept = {p.name: p.stat().st_mtime_ns for p in tasks[1:]}
-    summary = run_sweep(SMALL, out)
-    assert summary == {"ran": 1, "skipped": 3, "failed": {}}
+    recompute = replay(small)
+    summary = run_sweep(SMALL, out, task_fn=recompute)
+    assert summary == {"ran": 1, "skipped": 1, "failed": {}}
+    assert recompute.ran == [tasks[0].stem]
     assert all((out / "tasks" / n).stat().st_mtime_ns == t for n, t in kept.items())
     assert (out / "results.csv").read_text() == (small / "results.csv").read_text()
 
 
 def test_a_failing_task_is_retried_by_the_next_run(small, tmp_path):
+    done = replay(small)
+
     def flaky(task):
-        if task["name"] == "W5-S2-G6.DSE":
+        if task.name == "W5-S2-G3.DSE":
             raise RuntimeError("worker lost")
-        return run_task(task)
+        return done(task)
 
     first = run_sweep(SMALL, tmp_path, task_fn=flaky)
-    assert list(first["failed"]) == ["W5-S2-G6.DSE"] and first["ran"] == 3
-    second = run_sweep(SMALL, tmp_path)
-    assert second == {"ran": 1, "skipped": 3, "failed": {}}
+    assert list(first["failed"]) == ["W5-S2-G3.DSE"] and first["ran"] == 1
+    assert not (tmp_path / "tasks" / "W5-S2-G3.DSE.json").exists()
+    second = run_sweep(SMALL, tmp_path, task_fn=done)
+    assert second == {"ran": 1, "skipped": 1, "failed": {}}
+    assert done.ran[-1] == "W5-S2-G3.DSE" and len(done.ran) == 2
     assert (tmp_path / "results.csv").read_text() == (small / "results.csv").read_text()
 
 
-def test_real_scheduler_and_worker_processes(tmp_path, drive_cache, datasets):
+def test_real_scheduler_and_worker_processes(tmp_path, drive_cache, small, odobench_cli):
     env = {**os.environ, "ODOBENCH_CACHE": str(drive_cache)}
     dask = str(Path(sys.executable).parent / "dask")
     scheduler_file = tmp_path / "scheduler.json"
@@ -123,33 +163,34 @@ def test_real_scheduler_and_worker_processes(tmp_path, drive_cache, datasets):
             )
         )
         out = tmp_path / "sweep"
-        cmd = [
-            sys.executable,
-            str(ROOT / "scripts" / "sweep.py"),
+        r = odobench_cli(
+            "sweep",
             "--out",
-            str(out),
+            out,
             "--wheel",
             "5",
             "--steer",
-            "3",
+            "2",
             "--gyro",
-            "6",
+            "3",
             "--particles",
             "2",
             "--iters",
             "1",
             "--reps",
             "1",
+            "--seed",
+            "3",
             "--scheduler",
             address,
             "--json",
-        ]
-        r = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
+        )
         assert r.returncode == 0, r.stderr
         summary = json.loads(r.stdout)
         assert summary["ran"] == 2 and not summary["failed"]
         assert (out / "results.csv").read_text().count("\n") == 1 + 4
         assert (out / "report.md").exists() and (out / "sweep_DSA.png").exists()
+        same_results(out, small, SMALL)  # the worker process computed what the serial run did
     finally:
         for p in procs[::-1]:
             p.terminate()
@@ -157,6 +198,14 @@ def test_real_scheduler_and_worker_processes(tmp_path, drive_cache, datasets):
 
 
 def test_unreachable_scheduler_fails_fast():
+    start = time.perf_counter()
+    with pytest.raises(OdobenchError, match="not reachable"):
+        connect("tcp://127.0.0.1:9", timeout="1s")
+    assert time.perf_counter() - start < 5
+
+
+@pytest.mark.slow
+def test_unreachable_scheduler_fails_within_the_default_timeout():
     start = time.perf_counter()
     with pytest.raises(OdobenchError, match="not reachable"):
         connect("tcp://127.0.0.1:9")
@@ -173,7 +222,7 @@ def test_bad_class_lists(text, match):
 
 
 def test_a_directory_of_another_sweep_is_refused(small, tmp_path):
-    other = SweepSpec(wheel=(5,), steer=(2,), gyro=(3, 6), **{**TINY, "seed": 4})
+    other = SweepSpec(wheel=(5,), steer=(2,), gyro=(3,), **{**TINY, "seed": 4})
     before = (small / "results.csv").read_text()
     with pytest.raises(OdobenchError, match="another sweep"):
         run_sweep(other, small)
@@ -237,13 +286,29 @@ def _bad_copy(small, tmp_path, edit):
             ),
             "budget",
         ),
+        (
+            lambda t: t[0].write_text(
+                json.dumps({**json.loads(t[0].read_text()), "format_version": FORMAT_VERSION + 1})
+            ),
+            f"format_version {FORMAT_VERSION + 1}",
+        ),
+        (
+            lambda t: t[0].write_text(
+                json.dumps(
+                    {k: v for k, v in json.loads(t[0].read_text()).items() if k != "format_version"}
+                )
+            ),
+            "format_version None",
+        ),
     ],
-    ids=["truncated", "another cell's", "nan e_rp", "another budget"],
+    ids=["truncated", "another cell's", "nan e_rp", "another budget", "newer", "older"],
 )
 def test_a_bad_task_file_is_reported_and_recomputed(small, tmp_path, capsys, edit, problem):
     out = _bad_copy(small, tmp_path, edit)
-    summary = run_sweep(SMALL, out)
-    assert summary["ran"] == 1 and summary["skipped"] == 3 and not summary["failed"]
+    recompute = replay(small)
+    summary = run_sweep(SMALL, out, task_fn=recompute)
+    assert summary["ran"] == 1 and summary["skipped"] == 1 and not summary["failed"]
+    assert recompute.ran == [sorted(t.name for t in SMALL.tasks())[0]]
     assert problem in capsys.readouterr().err
     assert len(list((out / "tasks").glob("*.bad"))) == 1
     assert (out / "results.csv").read_text() == (small / "results.csv").read_text()
@@ -255,7 +320,7 @@ def test_two_sweeps_on_one_directory_are_refused(small, tmp_path):
     shutil.copytree(small, out)
     with SweepDir(out, SMALL).lock(), pytest.raises(OdobenchError, match="in use by another"):
         run_sweep(SMALL, out)
-    assert run_sweep(SMALL, out)["skipped"] == 4  # released
+    assert run_sweep(SMALL, out)["skipped"] == 2  # released
 
 
 @pytest.mark.parametrize(
@@ -267,9 +332,8 @@ def test_two_sweeps_on_one_directory_are_refused(small, tmp_path):
         (["--tune-on", "DSE,DSE"], r"tune_on names a dataset twice"),
     ],
 )
-def test_bad_sweep_arguments_fail_before_any_work(tmp_path, args, match):
-    cmd = [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--out", str(tmp_path / "s")]
-    r = subprocess.run([*cmd, *args], capture_output=True, text=True, timeout=120)
+def test_bad_sweep_arguments_fail_before_any_work(tmp_path, odobench_cli, args, match):
+    r = odobench_cli("sweep", "--out", tmp_path / "s", *args)
     assert r.returncode == 2, r.stderr
     assert re.search(match, r.stderr) and "Traceback" not in r.stderr
     assert not (tmp_path / "s").exists()

@@ -48,6 +48,28 @@ def settings_from_args(args) -> TuneSettings:
     )
 
 
+def add_out_arg(
+    p: argparse.ArgumentParser, *, required: bool = True, default: Path | None = None, help=None
+) -> None:
+    """``--out DIR``, the run directory; claim it with ``output_dir(args.out)`` before any
+    work (created, checked writable, locked)."""
+    p.add_argument(
+        "--out", required=required, default=default, type=Path, help=help or "run directory"
+    )
+
+
+def add_json_arg(p: argparse.ArgumentParser, help=None) -> None:
+    """``--json``: print the command's result as JSON instead of text (and no progress bars)."""
+    p.add_argument("--json", action="store_true", help=help or "print the result as JSON")
+
+
+def add_cache_arg(p: argparse.ArgumentParser) -> None:
+    """``--cache DIR``: the Drive cache (``sim.cache.cache_dir`` resolves a missing one)."""
+    p.add_argument(
+        "--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or the user cache directory)"
+    )
+
+
 def output_dir(path: Path, what: str = "--out") -> Path:
     """The run directory, created, checked writable and locked before any work."""
     return claim_directory(path, what)

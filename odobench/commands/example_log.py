@@ -11,7 +11,7 @@ from pathlib import Path
 
 from odobench.commands.common import ArgumentParser
 from odobench.errors import OdobenchError
-from odobench.optimize.realdrive.reallog import write_geometry, write_log
+from odobench.optimize.realdrive.reallog import write_geometry, write_log, write_marks
 from odobench.optimize.realdrive.scoring import marks_for_pose
 from odobench.optimize.tuning.evaluation import noise_seed
 from odobench.sim.datasets import load_dataset
@@ -21,29 +21,6 @@ from odobench.sim.sensors.corrupt import corrupt
 
 FRONT_M, REAR_M = 2.25, 2.25  # laser pointers at the centres of the front and rear plates
 ACCURACY_M = 0.002  # a laser distance meter, 1σ
-
-
-def marks_toml(marks) -> str:
-    return "\n".join(
-        [
-            "# floor marks of the end pose (paper Fig. 20, eq. 7); distances in m",
-            f"accuracy_m = {marks.accuracy_m!r}",
-            f"side = {marks.side}",
-            "",
-            "[reference]  # world coordinates of the two reference points",
-            f"ref1 = [{float(marks.ref1[0])!r}, {float(marks.ref1[1])!r}]",
-            f"ref2 = [{float(marks.ref2[0])!r}, {float(marks.ref2[1])!r}]",
-            "",
-            "[marks]  # laser marks ahead of and behind the COG, along the vehicle axis",
-            f"front_m = {marks.front_m!r}",
-            f"rear_m = {marks.rear_m!r}",
-            "",
-            "[end]  # measured distances (to ref1, to ref2)",
-            f"front = [{marks.front[0]!r}, {marks.front[1]!r}]",
-            f"rear = [{marks.rear[0]!r}, {marks.rear[1]!r}]",
-            "",
-        ]
-    )
 
 
 def main(argv=None) -> int:
@@ -70,6 +47,6 @@ def main(argv=None) -> int:
     marks = marks_for_pose(
         end, ref1=ref1, ref2=ref2, side=1, front_m=FRONT_M, rear_m=REAR_M, accuracy_m=ACCURACY_M
     )
-    (args.out / f"{drive.name}.marks.toml").write_text(marks_toml(marks))
+    write_marks(args.out / f"{drive.name}.marks.toml", marks)
     print(f"wrote {args.out}/{drive.name}.csv, {drive.name}.marks.toml and geometry.toml")
     return 0

@@ -10,19 +10,23 @@ DIR/bundles.png (Fig. 16).
 
 import argparse
 import json
-from pathlib import Path
 
 from odobench.commands.common import (
     ArgumentParser,
+    add_cache_arg,
+    add_json_arg,
+    add_out_arg,
     add_tuning_args,
     bundle_cases,
     output_dir,
     settings_from_args,
 )
+from odobench.estimator.noise import TUNED
 from odobench.optimize.report.plots import bundle_figure, convergence_figure, error_band_figure
-from odobench.optimize.tuning.tune import tune, write_json_atomic
+from odobench.optimize.tuning.tune import tune
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
+from odobench.sim.files import write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
 
 
@@ -30,9 +34,9 @@ def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sensors", required=True, metavar="CFG", help="e.g. W5-S2-G4 or real-um7")
     p.add_argument("--dataset", required=True, help="DSE or DSA")
-    p.add_argument("--out", required=True, type=Path, help="run directory")
-    p.add_argument("--json", action="store_true", help="print result.json")
-    p.add_argument("--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or .cache/drives)")
+    add_out_arg(p)
+    add_json_arg(p, help="print result.json")
+    add_cache_arg(p)
     add_tuning_args(p)
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
@@ -43,12 +47,11 @@ def main(argv=None) -> int:
     cases = load_dataset(dataset, cache=args.cache, progress=not args.json).cases
     r_xy = default_vehicle().geometry.r_xy
     outcome = tune(cases, config, settings, r_xy=r_xy, dataset=dataset, progress=not args.json)
-    result = outcome.result
-    out.mkdir(parents=True, exist_ok=True)
+    result = outcome.record
     label = f"{config.name} tuned on {dataset}"
     convergence_figure(
-        result["cost_history"],
-        result["criterion_before"]["e_rp"],
+        list(result.cost_history),
+        result.criterion_before["e_rp"],
         out / "convergence.png",
         f"PSO convergence: {label}",
     )
@@ -68,19 +71,20 @@ def main(argv=None) -> int:
         out / "bundles.png",
         f"Before (Table 1) and after tuning: {label}",
     )
-    write_json_atomic(out / "result.json", result)
+    record = result.to_json()
+    write_json_atomic(out / "result.json", record)
     if args.json:
-        print(json.dumps(result, indent=2))
+        print(json.dumps(record, indent=2))
         return 0
-    b, a = result["criterion_before"], result["criterion_after"]
+    b, a = result.criterion_before, result.criterion_after
     print(
-        f"{label}: {result['particles']} particles × {result['iterations']} iterations × "
-        f"{result['reps']} repetitions, {result['wall_s']:.0f} s, "
-        f"{result['filter_steps'] / 1e6:.0f} M filter-steps"
+        f"{label}: {result.particles} particles × {result.iterations} iterations × "
+        f"{result.reps} repetitions, {result.wall_s:.0f} s, "
+        f"{result.filter_steps / 1e6:.0f} M filter-steps"
     )
     print(f"{'':22}{'Table 1':>12}{'tuned':>12}")
     for key in ("e_rp", "e_rtheta_deg_per_m", "end_pos_mean_m", "end_yaw_mean_deg"):
         print(f"{key:22}{b[key]:>12.4g}{a[key]:>12.4g}")
-    print("σ's: " + ", ".join(f"{k} = {v:.3g}" for k, v in result["sigmas"].items()))
+    print("σ's: " + ", ".join(f"{k} = {v:.3g}" for k, v in zip(TUNED, result.sigmas, strict=True)))
     print(f"wrote {out}/result.json and figures")
     return 0

@@ -13,9 +13,16 @@ import argparse
 import json
 from pathlib import Path
 
-from odobench.commands.common import ArgumentParser, check_noise_args, output_dir
+from odobench.commands.common import (
+    ArgumentParser,
+    add_cache_arg,
+    add_json_arg,
+    check_noise_args,
+    output_dir,
+)
 from odobench.optimize.report.views import EXPECTED, export_tum
 from odobench.optimize.tuning.evaluation import Evaluator
+from odobench.optimize.tuning.results import ValidationResult
 from odobench.optimize.tuning.tune import load_sigmas
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
@@ -29,14 +36,14 @@ def main(argv=None) -> int:
     p.add_argument("--dataset", required=True, help="DSA or DSE")
     p.add_argument("--seed", type=int, default=0, help="experiment seed (validation stream)")
     p.add_argument("--reps", type=int, default=8, help="noise repetitions per test case")
-    p.add_argument("--json", action="store_true")
+    add_json_arg(p)
     p.add_argument(
         "--export-tum",
         type=Path,
         metavar="DIR",
         help="write reference and estimated trajectories (TUM) per test case",
     )
-    p.add_argument("--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or .cache/drives)")
+    add_cache_arg(p)
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
     check_noise_args(args.reps, args.seed)
@@ -58,7 +65,7 @@ def main(argv=None) -> int:
         export_tum(args.export_tum, evaluator, {"estimate": evaluator.tracks(sigmas[None])[0]})
     if args.json:
         expected = {f"{key.removesuffix('_mean')}_expected": v for key, v in EXPECTED.items()}
-        print(json.dumps({**row, **expected}, indent=2))
+        print(json.dumps(ValidationResult(row, expected).to_json(), indent=2))
         return 0
     print(
         f"{config.name}, σ's from {label}, validated on {dataset} ({len(cases)} test cases × "

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from odobench.sim.files import atomic_target, write_text_atomic
 
 from odobench.conventions import MEAS_NAMES, SAMPLE_TIME, WHEELS
 from odobench.errors import OdobenchError
@@ -202,7 +203,7 @@ def write_log(path: str | Path, t, measurements, start_pose) -> Path:
     """Write measurements (T, 9) SI at times t (T,) s in the log format (full precision)."""
     path = Path(path)
     x, y, yaw = start_pose
-    with path.open("w", newline="") as f:
+    with atomic_target(path) as tmp, tmp.open("w", newline="") as f:
         f.write(f"# start_pose: {x!r} {y!r} {math.degrees(yaw)!r}\n")
         w = csv.writer(f)
         w.writerow(["t", *SIGNALS])
@@ -292,8 +293,7 @@ def write_geometry(path: Path, r_xy: np.ndarray, tyre_radius: float) -> Path:
         "[wheels]",
     ]
     lines += [f"{w} = [{float(r_xy[i, 0])!r}, {float(r_xy[i, 1])!r}]" for i, w in enumerate(WHEELS)]
-    path.write_text("\n".join(lines) + "\n")
-    return path
+    return write_text_atomic(path, "\n".join(lines) + "\n")
 
 
 @dataclass(frozen=True)
@@ -318,6 +318,29 @@ class Marks:
         baseline = float(np.hypot(*d))
         y_hat = d / baseline
         return baseline, np.array([y_hat[1], -y_hat[0]]), y_hat
+
+
+def write_marks(path: str | Path, marks: Marks) -> Path:
+    """The marks file ``read_marks`` reads (full precision), atomically."""
+    lines = [
+        "# floor marks of the end pose (paper Fig. 20, eq. 7); distances in m",
+        f"accuracy_m = {marks.accuracy_m!r}",
+        f"side = {marks.side}",
+        "",
+        "[reference]  # world coordinates of the two reference points",
+        f"ref1 = [{float(marks.ref1[0])!r}, {float(marks.ref1[1])!r}]",
+        f"ref2 = [{float(marks.ref2[0])!r}, {float(marks.ref2[1])!r}]",
+        "",
+        "[marks]  # laser marks ahead of and behind the COG, along the vehicle axis",
+        f"front_m = {marks.front_m!r}",
+        f"rear_m = {marks.rear_m!r}",
+        "",
+        "[end]  # measured distances (to ref1, to ref2)",
+        f"front = [{marks.front[0]!r}, {marks.front[1]!r}]",
+        f"rear = [{marks.rear[0]!r}, {marks.rear[1]!r}]",
+        "",
+    ]
+    return write_text_atomic(path, "\n".join(lines))
 
 
 def read_marks(path: str | Path) -> Marks:

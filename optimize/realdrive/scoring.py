@@ -1,12 +1,14 @@
 """Run a tuned filter on a logged drive and score its end pose against floor marks."""
 
 import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 from odobench.estimator.noise import noise_diagonals
 from odobench.estimator.ukf import run_filters
 from odobench.optimize.realdrive.reallog import SAMPLE_TIME, DriveLog, Marks
 from odobench.optimize.realdrive.trilateration import distances, pose_from_marks
+from odobench.optimize.tuning.results import FORMAT_VERSION, check_format
 
 from odobench.errors import OdobenchError
 
@@ -91,3 +93,85 @@ def marks_for_pose(
     front = distances(local(cog + front_m * heading), baseline, side)
     rear = distances(local(cog - rear_m * heading), baseline, side)
     return Marks(ref1, ref2, side, front_m, rear_m, front, rear, accuracy_m)
+
+
+@dataclass(frozen=True)
+class DriveScore:
+    """One logged drive's end pose (world frame) and, with marks, the measured end pose and
+    the end errors against it."""
+
+    log: str
+    samples: int
+    resampled: bool
+    end_x: float
+    end_y: float
+    end_yaw_rad: float
+    measured: dict | None = None  # measured_end_pose()
+    end_pos_error_m: float | None = None
+    end_yaw_error_deg: float | None = None
+
+    def to_json(self) -> dict:
+        row = {
+            "log": self.log,
+            "samples": self.samples,
+            "resampled": self.resampled,
+            "end_x": self.end_x,
+            "end_y": self.end_y,
+            "end_yaw_rad": self.end_yaw_rad,
+        }
+        if self.measured is not None:
+            row.update(
+                measured=dict(self.measured),
+                end_pos_error_m=self.end_pos_error_m,
+                end_yaw_error_deg=self.end_yaw_error_deg,
+            )
+        return row
+
+
+@dataclass(frozen=True)
+class RealDriveResult:
+    """What ``odobench realdrive`` found: the σ's used (their label) and one score per log:
+    DIR/realdrive.json."""
+
+    sigmas: str
+    drives: tuple[DriveScore, ...]
+    format_version: int = FORMAT_VERSION
+
+    KIND = "real-drive result"
+
+    def to_json(self) -> dict:
+        return {
+            "format_version": self.format_version,
+            "sigmas": self.sigmas,
+            "drives": [d.to_json() for d in self.drives],
+        }
+
+    @classmethod
+    def from_json(cls, payload, source: str = "real-drive result") -> "RealDriveResult":
+        payload = check_format(payload, cls.KIND, source)
+        try:
+            drives = tuple(DriveScore(**row) for row in payload["drives"])
+            return cls(sigmas=payload["sigmas"], drives=drives)
+        except (KeyError, TypeError) as e:
+            raise OdobenchError(f"{source}: not a {cls.KIND} ({e})") from None
+
+
+def score_log(
+    log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray, *, marks=None, label: str | None = None
+) -> DriveScore:
+    """Filter the log with the σ's (7,) and score its end pose against ``marks`` if given;
+    ``label`` names the log in the result (default: its name)."""
+    end = filter_log(log, sigmas, r_xy)[-1]
+    score = DriveScore(
+        log=log.name if label is None else label,
+        samples=len(log.t),
+        resampled=log.resampled,
+        end_x=float(end[0]),
+        end_y=float(end[1]),
+        end_yaw_rad=float(end[2]),
+    )
+    if marks is None:
+        return score
+    measured = measured_end_pose(marks)
+    errors = end_errors(end, measured)
+    return replace(score, measured=measured, **errors)

@@ -8,10 +8,11 @@ atomically to ``DIR/tasks/<task>.json`` as soon as it returns; running the same 
 skips those. ``DIR/sweep.json`` records the sweep's settings: a directory holding another
 sweep's results is refused. ``DIR/results.csv`` is rebuilt from the task files.
 
-A task file counts only if it is the task's own: readable JSON whose name, cell, tuning
-dataset, seed and budget are the task's, with finite, non-negative criteria for both
-validation datasets and finite σ's > 0. Anything else (truncated, copied from another cell,
-NaN) is reported, moved aside as ``*.bad``, and computed again. One run at a time writes a
+A task file counts only if it is the task's own: readable JSON of this ``format_version``
+(``results.TaskResult``) whose name, cell, tuning dataset, seed and budget are the task's,
+with finite, non-negative criteria for both validation datasets and finite σ's > 0. Anything
+else (truncated, copied from another cell, NaN, another format_version) is reported, moved
+aside as ``*.bad``, and computed again. One run at a time writes a
 directory: its lock (``sim.files``, an OS file lock released when the process ends) is held.
 
 Dask: the LocalCluster listens on 127.0.0.1 only, its dashboard too. A remote scheduler
@@ -32,8 +33,9 @@ from pathlib import Path
 
 import numpy as np
 from odobench.optimize.tuning.metrics import SCALARS
-from odobench.optimize.tuning.tune import TuneSettings, write_json_atomic
-from odobench.sim.files import atomic_target, lock_directory
+from odobench.optimize.tuning.results import FORMAT_VERSION, SweepTask, TaskResult
+from odobench.optimize.tuning.tune import TuneSettings
+from odobench.sim.files import atomic_target, lock_directory, write_json_atomic
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
 from odobench.errors import OdobenchError
@@ -104,17 +106,17 @@ class SweepSpec:
     def cells(self) -> list[tuple[int, int, int]]:
         return [(w, s, g) for w in self.wheel for s in self.steer for g in self.gyro]
 
-    def tasks(self) -> list[dict]:
+    def tasks(self) -> list[SweepTask]:
         return [
-            {
-                "cell": list(cell),
-                "tuned_on": tuned_on,
-                "name": task_name(cell, tuned_on),
-                "seed": cell_seed(self.seed, cell),
-                "particles": self.particles,
-                "iterations": self.iterations,
-                "reps": self.reps,
-            }
+            SweepTask(
+                name=task_name(cell, tuned_on),
+                cell=tuple(cell),
+                tuned_on=tuned_on,
+                seed=cell_seed(self.seed, cell),
+                particles=self.particles,
+                iterations=self.iterations,
+                reps=self.reps,
+            )
             for cell in self.cells
             for tuned_on in ("none", *self.tune_on)
         ]
@@ -125,20 +127,25 @@ class SweepSpec:
         return json.loads(json.dumps(keep))  # as it reads back from sweep.json
 
 
-def task_problem(result, task: dict) -> str | None:
-    """What is wrong with a task file's ``result`` for ``task``, or None if it is its own."""
-    if not isinstance(result, dict):
+def task_problem(payload, task: SweepTask) -> str | None:
+    """What is wrong with a task file's ``payload`` for ``task``, or None if it is its own."""
+    if not isinstance(payload, dict):
         return "is not a JSON object"
+    if payload.get("format_version") != FORMAT_VERSION:
+        return (
+            f"has format_version {payload.get('format_version')!r} (this odobench reads "
+            f"{FORMAT_VERSION})"
+        )
+    try:
+        result = TaskResult.from_json(payload, "it")
+    except (OdobenchError, TypeError, ValueError) as e:
+        return str(e).removeprefix("it: ")
     for key in ("name", "cell", "tuned_on", "seed"):
-        if result.get(key) != task[key]:
-            return f"has {key} {result.get(key)!r}, the task {task[key]!r}"
-    budget = {k: task[k] for k in ("particles", "iterations", "reps")}
-    if result.get("budget") != budget:
-        return f"was run with budget {result.get('budget')}, the sweep's is {budget}"
-    sigmas = result.get("sigmas")
-    if not isinstance(sigmas, dict) or not all(_finite(v) and v > 0 for v in sigmas.values()):
-        return "holds σ's that are not finite numbers > 0"
-    validation = result.get("validation")
+        if getattr(result, key) != getattr(task, key):
+            return f"has {key} {payload.get(key)!r}, the task {getattr(task, key)!r}"
+    if result.budget != task.budget:
+        return f"was run with budget {result.budget}, the sweep's is {task.budget}"
+    validation = result.validation
     for on in VALIDATION:
         row = validation.get(on) if isinstance(validation, dict) else None
         if not isinstance(row, dict):
@@ -196,19 +203,19 @@ class SweepDir:
     def task_path(self, name: str) -> Path:
         return self.path / "tasks" / f"{name}.json"
 
-    def load(self, task: dict) -> dict | None:
+    def load(self, task: SweepTask) -> TaskResult | None:
         """The task's result if its file is there and is the task's own (see the module);
         a bad file is reported on stderr, moved aside and None returned, so it is redone."""
-        path = self.task_path(task["name"])
+        path = self.task_path(task.name)
         if not path.is_file():
             return None
         try:
-            result = json.loads(path.read_text(encoding="utf-8"))
-            problem = task_problem(result, task)
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+            payload = json.loads(path.read_text(encoding="utf-8"))
+            problem = task_problem(payload, task)
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
             problem = f"unreadable ({e})"
         if problem is None:
-            return result
+            return TaskResult.from_json(payload, str(path))
         bad = path.with_name(f"{path.name}.bad")
         os.replace(path, bad)
         print(
@@ -217,11 +224,11 @@ class SweepDir:
         )
         return None
 
-    def done(self, task: dict) -> bool:
+    def done(self, task: SweepTask) -> bool:
         return self.load(task) is not None
 
-    def save(self, result: dict) -> None:
-        write_json_atomic(self.task_path(result["name"]), result)
+    def save(self, result: TaskResult) -> None:
+        write_json_atomic(self.task_path(result.name), result.to_json())
 
     def rows(self) -> list[dict]:
         """One row per valid task × validation dataset; the cell comes from the task, not the
@@ -231,16 +238,16 @@ class SweepDir:
             result = self.load(task)
             if result is None:
                 continue
-            w, s, g = task["cell"]
+            w, s, g = task.cell
             for on in VALIDATION:
                 rows.append(
                     {
                         "wheel": w,
                         "steer": s,
                         "gyro": g,
-                        "tuned_on": task["tuned_on"],
+                        "tuned_on": task.tuned_on,
                         "validated_on": on,
-                        **result["validation"][on],
+                        **result.validation[on],
                     }
                 )
         return rows
@@ -272,7 +279,7 @@ def run_sweep(
     *,
     client=None,
     progress: bool = False,
-    task_fn: Callable[[dict], dict] | None = None,
+    task_fn: Callable[[SweepTask], TaskResult] | None = None,
 ) -> dict:
     """Run the missing tasks of ``spec`` (on ``client`` if given, else serially here).
 
@@ -302,14 +309,14 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
             try:
                 sweep.save(task_fn(task))
             except Exception as e:  # a failed task leaves no result; the next run retries it
-                failed[task["name"]] = f"{type(e).__name__}: {e}"
+                failed[task.name] = f"{type(e).__name__}: {e}"
             if bar is not None:
                 bar.update(1)
     else:
         from distributed import as_completed
 
         futures = {
-            client.submit(task_fn, t, key=f"odobench-{t['name']}", pure=False, retries=2): t["name"]
+            client.submit(task_fn, t, key=f"odobench-{t.name}", pure=False, retries=2): t.name
             for t in todo
         }
         for future in as_completed(futures):
@@ -348,8 +355,14 @@ def check_scheduler(address: str) -> str:
     return address.strip()
 
 
-def connect(scheduler: str | None, workers: int | None = None, *, processes: bool = True):
-    """A Dask client: the scheduler at ``scheduler`` (fails within seconds if unreachable), or
+def connect(
+    scheduler: str | None,
+    workers: int | None = None,
+    *,
+    processes: bool = True,
+    timeout: str = "5s",
+):
+    """A Dask client: the scheduler at ``scheduler`` (fails after ``timeout`` if unreachable), or
     a LocalCluster on 127.0.0.1 with one single-threaded worker per core (or ``workers``)."""
     from distributed import Client, LocalCluster
 
@@ -358,7 +371,7 @@ def connect(scheduler: str | None, workers: int | None = None, *, processes: boo
     if address:
         address = check_scheduler(address)
         try:
-            return Client(address, timeout="5s")
+            return Client(address, timeout=timeout)
         except (OSError, TimeoutError, ValueError) as e:
             raise OdobenchError(f"scheduler {address!r} is not reachable ({e})") from None
     # worker processes talk over TCP on loopback only; threads (processes=False) in-process

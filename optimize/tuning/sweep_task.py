@@ -2,9 +2,9 @@
 
 from functools import lru_cache
 
-import numpy as np
 from odobench.estimator.noise import TABLE1
-from odobench.optimize.tuning.tune import TuneSettings, sigmas_dict, tune, validate
+from odobench.optimize.tuning.results import SweepTask, TaskResult
+from odobench.optimize.tuning.tune import TuneSettings, tune, validate
 
 
 @lru_cache(maxsize=2)
@@ -14,9 +14,9 @@ def _cases(dataset: str):
     return load_dataset(dataset).cases
 
 
-def run_task(task: dict) -> dict:
-    """task: name, cell [w, s, g], tuned_on (none | DSE | DSA), seed, particles, iterations,
-    reps -> the task's result (σ's, tuning cost, validation rows on DSA and DSE)."""
+def run_task(task: SweepTask) -> TaskResult:
+    """Tune the task's cell on its dataset (Table 1 for "none") with its budget and validate
+    the σ's on DSA and DSE."""
     import numba
 
     threads = numba.get_num_threads()
@@ -27,37 +27,39 @@ def run_task(task: dict) -> dict:
         numba.set_num_threads(threads)
 
 
-def _run(task: dict) -> dict:
+def _run(task: SweepTask) -> TaskResult:
     from odobench.sim.drive import default_vehicle
     from odobench.sim.sensors.config import SensorConfig
 
-    config = SensorConfig.from_classes(*task["cell"])
+    config = SensorConfig.from_classes(*task.cell)
     r_xy = default_vehicle().geometry.r_xy
-    result = {k: task[k] for k in ("name", "cell", "tuned_on", "seed")}
-    result["budget"] = {k: task[k] for k in ("particles", "iterations", "reps")}
-    if task["tuned_on"] == "none":
-        sigmas = TABLE1.tuned()
-        result["tuning"] = None
+    if task.tuned_on == "none":
+        sigmas, tuning = TABLE1.tuned(), None
     else:
         settings = TuneSettings(
-            particles=task["particles"],
-            iterations=task["iterations"],
-            reps=task["reps"],
-            seed=task["seed"],
+            particles=task.particles, iterations=task.iterations, reps=task.reps, seed=task.seed
         )
-        outcome = tune(
-            _cases(task["tuned_on"]), config, settings, r_xy=r_xy, dataset=task["tuned_on"]
-        )
-        sigmas = np.array(list(outcome.result["sigmas"].values()))
-        result["tuning"] = {
-            k: outcome.result[k]
-            for k in ("wall_s", "filter_steps", "criterion_after", "cost_history")
+        found = tune(_cases(task.tuned_on), config, settings, r_xy=r_xy, dataset=task.tuned_on)
+        sigmas = found.record.sigmas
+        tuning = {
+            "wall_s": found.record.wall_s,
+            "filter_steps": found.record.filter_steps,
+            "criterion_after": found.record.criterion_after,
+            "cost_history": list(found.record.cost_history),
         }
-    result["sigmas"] = sigmas_dict(sigmas)
-    result["validation"] = {
+    validation = {
         on: validate(
-            _cases(on), config, sigmas, reps=task["reps"], seed=task["seed"], r_xy=r_xy
+            _cases(on), config, sigmas, reps=task.reps, seed=task.seed, r_xy=r_xy
         ).criteria.row()
         for on in ("DSA", "DSE")
     }
-    return result
+    return TaskResult(
+        name=task.name,
+        cell=tuple(task.cell),
+        tuned_on=task.tuned_on,
+        seed=task.seed,
+        budget=task.budget,
+        tuning=tuning,
+        sigmas=sigmas,
+        validation=validation,
+    )

@@ -22,7 +22,8 @@ import numpy as np
 from odobench.estimator.noise import TABLE1, TUNED, noise_diagonals
 from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, noise_seed
 from odobench.optimize.tuning.pso import PSO, Bounds
-from odobench.sim.files import write_text_atomic
+from odobench.optimize.tuning.results import FORMAT_VERSION, TuneResult, sigmas_by_name
+from odobench.sim.files import write_json_atomic  # noqa: F401 (its old home; callers import it)
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 
@@ -98,18 +99,23 @@ def choose_reps(
     return n, trace
 
 
-def sigmas_dict(sigmas: np.ndarray) -> dict:
-    return {name: float(value) for name, value in zip(TUNED, sigmas, strict=True)}
+sigmas_dict = sigmas_by_name  # its old name
 
 
 @dataclass
 class TuneOutcome:
-    """result: the JSON-able record; before, after: Table 1 and tuned on the tuning noise."""
+    """record: what was found (``TuneResult``); before, after: Table 1 and the tuned σ's
+    evaluated on the tuning noise; evaluator: that noise."""
 
-    result: dict
+    record: TuneResult
     before: Evaluation
     after: Evaluation
     evaluator: Evaluator
+
+    @property
+    def result(self) -> dict:
+        """The record as JSON (result.json), for callers that still read it by key."""
+        return self.record.to_json()
 
 
 def tune(
@@ -169,42 +175,31 @@ def tune(
     before = evaluator.evaluate_sigmas(TABLE1.tuned())
     after = evaluator.evaluate_sigmas(tuned_sigmas)
     q, r = noise_diagonals(tuned_sigmas[None])
-    result = {
-        "sensors": config.name,
-        "dataset": dataset,
-        "sigmas": sigmas_dict(tuned_sigmas),
-        "log10_sigmas": found.best_x.tolist(),
-        "q_diag": q[0].tolist(),
-        "r_diag": r[0].tolist(),
-        "cost_history": found.history,
-        "criterion_before": before.criteria.row(),
-        "criterion_after": after.criteria.row(),
-        "wall_s": round(time.perf_counter() - start, 2),
-        "filter_steps": steps,
-        "evaluations": found.evaluations,
-        "particles": settings.particles,
-        "iterations": settings.iterations,
-        "reps": reps,
-        "reps_trace": reps_trace,
-        "seed": settings.seed,
-        "noise_seed": noise_seed(settings.seed, "tune"),
-        "bounds_log10": [lo.tolist(), hi.tolist()],
-        "pso_options": {"w": settings.w, "c1": settings.c1, "c2": settings.c2},
-        "test_cases": len(cases),
-        "versions": versions(),
-    }
-    return TuneOutcome(result, before, after, evaluator)
-
-
-def write_json_atomic(path: Path, payload: dict) -> Path:
-    """Write JSON so that an interrupted run leaves the old file or none, never half a file.
-    NaN or infinity anywhere in ``payload`` is an error (it would not be valid JSON)."""
-    path = Path(path)
-    try:
-        text = json.dumps(payload, indent=2, allow_nan=False)
-    except ValueError as e:
-        raise OdobenchError(f"{path}: refusing to write a non-finite number ({e})") from None
-    return write_text_atomic(path, text)
+    record = TuneResult(
+        sensors=config.name,
+        dataset=dataset,
+        sigmas=tuned_sigmas,
+        log10_sigmas=found.best_x,
+        q_diag=q[0],
+        r_diag=r[0],
+        cost_history=tuple(found.history),
+        criterion_before=before.criteria.row(),
+        criterion_after=after.criteria.row(),
+        wall_s=round(time.perf_counter() - start, 2),
+        filter_steps=steps,
+        evaluations=found.evaluations,
+        particles=settings.particles,
+        iterations=settings.iterations,
+        reps=reps,
+        reps_trace=tuple(reps_trace),
+        seed=settings.seed,
+        noise_seed=noise_seed(settings.seed, "tune"),
+        bounds_log10=(tuple(lo.tolist()), tuple(hi.tolist())),
+        pso_options={"w": settings.w, "c1": settings.c1, "c2": settings.c2},
+        test_cases=len(cases),
+        versions=versions(),
+    )
+    return TuneOutcome(record, before, after, evaluator)
 
 
 def load_sigmas(spec: str) -> tuple[np.ndarray, str]:
@@ -218,6 +213,11 @@ def load_sigmas(spec: str) -> tuple[np.ndarray, str]:
         record = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError, OSError) as e:
         raise OdobenchError(f"--sigmas: '{spec}' is not a tune result.json ({e})") from None
+    if isinstance(record, dict) and record.get("format_version", FORMAT_VERSION) != FORMAT_VERSION:
+        raise OdobenchError(
+            f"--sigmas: '{spec}' is a tune result of format_version "
+            f"{record['format_version']!r}; this odobench reads format_version {FORMAT_VERSION}"
+        )
     sigmas = record.get("sigmas") if isinstance(record, dict) else None
     if not isinstance(sigmas, dict):
         raise OdobenchError(
