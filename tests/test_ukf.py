@@ -77,7 +77,7 @@ def crab_meas():
 def test_agrees_with_filterpy_and_the_reference_in_crab_at_the_90_degree_stop(crab_meas, vehicle):
     """The steering innovation near ±90° (readings beyond the stop) goes through the model's
     own innovation in all three implementations."""
-    d, meas = crab_meas
+    _, meas = crab_meas
     steer = np.degrees(meas[0, :, 5:])
     assert steer.max() > 90 and steer.min() < -90  # noisy readings past the stop, both ways
     r_xy = vehicle.geometry.r_xy
