@@ -15,9 +15,8 @@ import argparse
 import json
 import sys
 import time
-from pathlib import Path
 
-from odobench.commands.common import ArgumentParser, add_tuning_args
+from odobench.commands.common import ArgumentParser, add_json_arg, add_out_arg, add_tuning_args
 from odobench.errors import OdobenchError
 from odobench.optimize.report.sweep_report import findings, write_report
 from odobench.optimize.tuning.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
@@ -26,14 +25,14 @@ from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PP
 
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", required=True, type=Path, help="sweep directory")
+    add_out_arg(p, help="sweep directory")
     p.add_argument("--wheel", help="wheel classes, e.g. 1,5 or 1-5 (default all)")
     p.add_argument("--steer", help="steering classes (default all)")
     p.add_argument("--gyro", help="gyro classes (default all)")
     p.add_argument("--tune-on", default="DSE", help="DSE, DSA or DSE,DSA")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler")
     p.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
-    p.add_argument("--json", action="store_true", help="print the run summary and findings")
+    add_json_arg(p, help="print the run summary and findings")
     add_tuning_args(p)
     args = p.parse_args(argv)
     if args.reps == "auto":
