@@ -3,6 +3,7 @@ square root: the independent implementation the tests and the benchmark compare 
 filterpy is a test dependency, imported when called."""
 
 import numpy as np
+
 from odobench.estimator import model
 from odobench.estimator.sigma_points import ALPHA, BETA, KAPPA, regularized_sqrt, weights
 

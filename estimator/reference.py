@@ -14,6 +14,7 @@ has one row per measurement row, row 0 being the start pose.
 from dataclasses import dataclass
 
 import numpy as np
+
 from odobench.estimator import model
 from odobench.estimator.sigma_points import NotPositiveDefinite, sigma_points, weights
 

@@ -28,12 +28,12 @@ from pathlib import Path
 import numba
 import numpy as np
 from numba import prange
-from odobench.estimator import fastmath, model, sigma_points
-from odobench.estimator.fastmath import FLAGS, atan, atan2, sincos
-from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, weights
 
 from odobench import conventions
 from odobench.errors import OdobenchError
+from odobench.estimator import fastmath, model, sigma_points
+from odobench.estimator.fastmath import FLAGS, atan, atan2, sincos
+from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, weights
 
 # Lanes per chunk, a compile-time constant: every array is flat, indexed (component · C + lane),
 # so LLVM sees constant distances between rows and vectorizes without runtime alias checks.

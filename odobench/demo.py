@@ -16,13 +16,14 @@ from odobench.optimize.report.recording import write_recording
 from odobench.optimize.report.views import case_rows, case_views, export_tum
 from odobench.optimize.tuning.evaluation import Evaluator
 from odobench.optimize.tuning.metrics import Criteria
-from odobench.optimize.tuning.tune import TuneSettings, tune, write_json_atomic
+from odobench.optimize.tuning.tune import TuneSettings, tune
 from odobench.sim.coverage import coverage
 from odobench.sim.datasets import load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.dsa import dsa_maneuvers
 from odobench.sim.feasible import feasible_set_for
 from odobench.sim.figures import dsa_gallery_figure, dse_path_figure, state_coverage_figure
+from odobench.sim.files import write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
 
 DEFAULT_SENSORS = "real-um7"
@@ -59,7 +60,7 @@ def run_demo(
         data["DSE"].cases, config, settings, r_xy=geometry.r_xy, dataset="DSE", progress=True
     )
     result = outcome.result
-    tuned = np.array(list(result["sigmas"].values()))
+    tuned = outcome.record.sigmas  # (7,) in TUNED order
     print("3/4 validating on held-out noise")
     candidates = np.stack([TABLE1.tuned(), tuned])
     validated = {

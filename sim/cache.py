@@ -15,15 +15,15 @@ import zipfile
 from pathlib import Path
 
 import mujoco
+
+from odobench import CACHE_DIR, conventions
+from odobench.conventions import SAMPLE_TIME
+from odobench.errors import OdobenchError
 from odobench.sim.drive import default_vehicle, simulate
 from odobench.sim.files import atomic_target
 from odobench.sim.maneuver import Maneuver
 from odobench.sim.record import Drive
 from odobench.sim.vehicle import Vehicle
-
-from odobench import CACHE_DIR, conventions
-from odobench.conventions import SAMPLE_TIME
-from odobench.errors import OdobenchError
 
 DEFAULT_DIR = CACHE_DIR / "drives"
 _SOURCES = (

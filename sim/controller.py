@@ -14,12 +14,12 @@ move) and settle before the vehicle moves off.
 from dataclasses import dataclass
 
 import numpy as np
-from odobench.sim.kinematics import hold_where_undefined, wheel_commands
-from odobench.sim.maneuver import Maneuver, PieceKind, smoothstep
-from odobench.sim.vehicle import Geometry
 
 from odobench.conventions import WHEELS
 from odobench.errors import OdobenchError
+from odobench.sim.kinematics import hold_where_undefined, wheel_commands
+from odobench.sim.maneuver import Maneuver, PieceKind, smoothstep
+from odobench.sim.vehicle import Geometry
 
 STEER_RATE_MAX = 2.5  # rad/s, what the steering servos follow closely (see models/README.md)
 SETTLE_S = 0.4  # s of each stop left for the steering servos to settle

@@ -11,10 +11,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from odobench.sim.feasible import FeasibleSet
-from odobench.sim.record import Drive
 
 from odobench.errors import OdobenchError
+from odobench.sim.feasible import FeasibleSet
+from odobench.sim.record import Drive
 
 MOVING_M_S = 0.05
 

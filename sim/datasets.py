@@ -5,15 +5,15 @@ from enum import Enum
 from pathlib import Path
 from typing import NamedTuple
 
+from tqdm import tqdm
+
+from odobench.errors import OdobenchError
 from odobench.sim.cache import cached_simulate
 from odobench.sim.drive import default_vehicle
 from odobench.sim.dsa import dsa_maneuvers
 from odobench.sim.dse import DSEParams, dse_maneuver, split_segments
 from odobench.sim.feasible import feasible_set_for
 from odobench.sim.record import Drive
-from tqdm import tqdm
-
-from odobench.errors import OdobenchError
 
 
 class PaperSize(NamedTuple):

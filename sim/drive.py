@@ -14,15 +14,15 @@ from functools import lru_cache
 
 import mujoco
 import numpy as np
+
+from odobench.conventions import SAMPLE_TIME
+from odobench.errors import OdobenchError
 from odobench.sim.controller import servo_commands
 from odobench.sim.kinematics import fold_direction, hold_where_undefined, twist_from_velocity
 from odobench.sim.maneuver import Maneuver
 from odobench.sim.record import Drive, DriveMeta
 from odobench.sim.tyre import tyre_forces
 from odobench.sim.vehicle import Vehicle
-
-from odobench.conventions import SAMPLE_TIME
-from odobench.errors import OdobenchError
 from odobench.versions import versions
 
 SETTLE_TIME = 0.5  # s the vehicle rests on its tyres before t = 0

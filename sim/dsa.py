@@ -12,11 +12,10 @@ pose the target profile ends in (``sim.maneuver.planned_path``).
 import math
 from dataclasses import dataclass
 
+from odobench.errors import OdobenchError
 from odobench.sim.controller import resteer_time
 from odobench.sim.maneuver import Hold, Maneuver, Step, Stop
 from odobench.sim.vehicle import Geometry
-
-from odobench.errors import OdobenchError
 
 ACCEL = 1.2  # m/s², peak of the smoothstep ramps (their mean is 2/3 of it)
 YAW_ACCEL = 1.2  # rad/s²

@@ -14,14 +14,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from odobench.errors import OdobenchError
 from odobench.sim.controller import STEER_RATE_MAX, resteer_time
 from odobench.sim.feasible import FeasibleSet
 from odobench.sim.kinematics import velocity_from_twist, wheel_commands
 from odobench.sim.maneuver import Hold, Maneuver, Step, Stop
 from odobench.sim.record import Drive
 from odobench.sim.vehicle import Geometry
-
-from odobench.errors import OdobenchError
 
 
 @dataclass(frozen=True)

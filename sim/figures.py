@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+
 from odobench.sim.coverage import state_samples
 from odobench.sim.feasible import FeasibleSet
 from odobench.sim.files import save_figure

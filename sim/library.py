@@ -7,9 +7,8 @@ stated distance or yaw angle; the physics decides how closely the vehicle follow
 import math
 from collections.abc import Callable
 
-from odobench.sim.maneuver import Hold, Maneuver, Stop
-
 from odobench.errors import OdobenchError
+from odobench.sim.maneuver import Hold, Maneuver, Stop
 
 ACCEL = 0.5  # m/s², gentle parking acceleration
 YAW_ACCEL = 0.5  # rad/s²

@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
-from odobench.sim.kinematics import HALF_PI, velocity_from_twist
 
 from odobench.errors import OdobenchError
+from odobench.sim.kinematics import HALF_PI, velocity_from_twist
 
 # Peak slope of the smoothstep 3τ² − 2τ³ is 1.5: a ramp of Δ over T peaks at 1.5 Δ / T.
 _SMOOTHSTEP_PEAK = 1.5

@@ -32,14 +32,14 @@ from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
+
+from odobench.conventions import WHEELS
+from odobench.errors import OdobenchError
 from odobench.sim.controller import resteer_time, servo_commands
 from odobench.sim.drive import default_vehicle
 from odobench.sim.kinematics import velocity_from_twist, wheel_commands
 from odobench.sim.maneuver import Hold, Maneuver, Step, Stop
 from odobench.sim.vehicle import Vehicle
-
-from odobench.conventions import WHEELS
-from odobench.errors import OdobenchError
 
 MAX_DURATION_S = 3600.0  # s per step: an hour is 360 000 samples, far past any test case
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")

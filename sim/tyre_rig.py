@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+
 from odobench.sim.tyre import TyreParams, tyre_forces
 from odobench.sim.vehicle import MODELS_DIR
 

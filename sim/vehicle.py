@@ -12,10 +12,10 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from odobench.sim.tyre import TyreParams
 
 from odobench.conventions import WHEELS
 from odobench.errors import OdobenchError
+from odobench.sim.tyre import TyreParams
 
 MODELS_DIR = Path(str(files("odobench.models")))  # package data: models/ in the repository
 DEFAULT_SCENE = MODELS_DIR / "scene.xml"

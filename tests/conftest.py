@@ -3,6 +3,7 @@
 import sys
 
 import pytest
+
 from odobench.sim.drive import default_vehicle, simulate
 from odobench.sim.library import REFERENCE, maneuver_by_name
 

@@ -9,11 +9,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from odobench.optimize.realdrive.reallog import read_geometry, read_log, read_marks, write_log
-from odobench.optimize.tuning.tune import write_json_atomic
-from odobench.sim.record import Drive
 
 from odobench.errors import OdobenchError
+from odobench.optimize.realdrive.reallog import read_geometry, read_log, read_marks, write_log
+from odobench.sim.files import write_json_atomic
+from odobench.sim.record import Drive
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples"

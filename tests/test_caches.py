@@ -6,10 +6,10 @@ import sys
 from pathlib import Path
 
 import numba
-from odobench.estimator import ukf
-from odobench.sim import cache
 
 import odobench
+from odobench.estimator import ukf
+from odobench.sim import cache
 
 SOURCE_TREE = Path(odobench.__file__).resolve().parent.parent
 

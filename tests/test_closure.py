@@ -4,6 +4,7 @@ path of every reference maneuver, DSA maneuver and DSE segment."""
 
 import numpy as np
 import pytest
+
 from odobench.sim.kinematics import contact_velocity
 from odobench.sim.record import Drive
 

@@ -4,11 +4,11 @@ import dataclasses
 
 import numpy as np
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import CHANNELS, corrupt, repetition_seeds
 from odobench.sim.sensors.measurements import load_measurements, save_measurements
-
-from odobench.errors import OdobenchError
 
 CFG = SensorConfig.parse("W3-S3-G3")
 

@@ -10,14 +10,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.sim.coverage import coverage
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.dsa import SCENARIOS, dsa_maneuvers
 from odobench.sim.dse import DSEParams, dse_maneuver, split_segments
 from odobench.sim.feasible import FeasibleSet, feasible_set_for
 from odobench.sim.maneuver import Hold, planned_path
-
-from odobench.errors import OdobenchError
 
 ROOT = Path(__file__).resolve().parents[1]
 

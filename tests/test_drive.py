@@ -4,12 +4,12 @@ import math
 
 import numpy as np
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.sim.drive import simulate
 from odobench.sim.kinematics import fold_direction, wheel_speeds, wheel_velocity_angles
 from odobench.sim.library import maneuver_by_name
 from odobench.sim.maneuver import Hold, Maneuver, PieceKind, Stop
-
-from odobench.errors import OdobenchError
 
 
 def cruising(maneuver, drive, settle_s=1.0):

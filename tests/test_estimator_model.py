@@ -2,14 +2,14 @@
 
 import numpy as np
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.estimator import model
 from odobench.estimator.fastmath import atan2 as fast_atan2
 from odobench.estimator.fastmath import sincos
 from odobench.estimator.noise import TABLE1, TUNED, NoiseParams, noise_diagonals
 from odobench.estimator.sigma_points import regularized_sqrt, sigma_points, weights
 from odobench.sim.kinematics import contact_velocity, velocity_from_twist, wheel_velocity_angles
-
-from odobench.errors import OdobenchError
 
 R_XY = np.array([[1.25, 0.8], [1.25, -0.8], [-1.45, 0.8], [-1.45, -0.8]])
 

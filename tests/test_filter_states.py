@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+
 from odobench.estimator.noise import TABLE1
 from odobench.estimator.ukf import run_filters
 from odobench.sim.drive import simulate
@@ -165,13 +166,46 @@ def _cases(drives, datasets):
 YAW_BOUND = {"reference": 0.1, "DSA": 0.1, "DSE": 0.35}
 
 
+def end_errors_of_cases(cases, vehicle, noise=TABLE1):
+    """End position (m) and heading (°) errors (n,) of Table-1 filters on the cases' ideal
+    signals, all cases in one batched call (padded series with their own lengths)."""
+    n, t_max = len(cases), max(len(d.t) for d in cases)
+    meas = np.zeros((n, t_max, 9))
+    for k, d in enumerate(cases):
+        meas[k, : len(d.t)] = ideal(d)
+    ends = np.array([len(d.t) - 1 for d in cases])
+    res = run_filters(
+        meas,
+        rows=np.arange(n),
+        q_diag=np.tile(noise.q_diag(), (n, 1)),
+        r_diag=np.tile(noise.r_diag(), (n, 1)),
+        start_poses=np.array([[d.x[0], d.y[0], d.yaw[0]] for d in cases]),
+        r_xy=vehicle.geometry.r_xy,
+        dt=cases[0].meta.sample_time,
+        lengths=ends + 1,
+        record_at=ends[:, None],
+    )
+    e = res.poses[:, 0]
+    truth = np.array([[d.x[-1], d.y[-1], d.yaw[-1]] for d in cases])
+    pos = np.hypot(e[:, 0] - truth[:, 0], e[:, 1] - truth[:, 1])
+    yaw = np.degrees(np.abs((e[:, 2] - truth[:, 2] + np.pi) % (2 * np.pi) - np.pi))
+    return pos, yaw
+
+
+def test_batched_end_errors_are_each_filter_alone(datasets, vehicle):
+    cases = datasets["DSE"].cases[:3]
+    pos, yaw = end_errors_of_cases(cases, vehicle)
+    for k, d in enumerate(cases):
+        alone = end_error(d, filter_states(d, ideal(d), vehicle).poses)
+        assert (pos[k], yaw[k]) == (alone[0][0], alone[1][0])
+
+
 def test_noise_free_signals_end_on_the_truth_on_every_case(drives, datasets, vehicle):
     for group, cases in _cases(drives, datasets).items():
-        for d in cases:
-            res = filter_states(d, ideal(d), vehicle)
-            pos, yaw = end_error(d, res.poses)
-            assert pos[0] < 0.02 + 0.005 * d.distance, (group, d.name, pos[0])
-            assert yaw[0] < YAW_BOUND[group], (group, d.name, yaw[0])
+        pos, yaw = end_errors_of_cases(cases, vehicle)
+        for d, p, y in zip(cases, pos, yaw, strict=True):
+            assert p < 0.02 + 0.005 * d.distance, (group, d.name, p)
+            assert y < YAW_BOUND[group], (group, d.name, y)
 
 
 def test_um7_gyro_noise_alone_no_case_exceeds_three_medians_on_dse(datasets, vehicle):

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from odobench.sim.kinematics import (
     contact_velocity,
     fold_direction,

@@ -8,15 +8,15 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+
 import odobench.estimator
+from odobench import conventions, versions
 from odobench.estimator import model
 from odobench.optimize.realdrive import reallog
 from odobench.optimize.report import recording
 from odobench.sim import datasets as sim_datasets
 from odobench.sim import drive, record, vehicle
 from odobench.sim.sensors import corrupt
-
-from odobench import conventions, versions
 
 ESTIMATOR = Path(odobench.estimator.__file__).parent
 FORBIDDEN = ("odobench.sim", "odobench.optimize")
@@ -111,9 +111,8 @@ def test_one_versions_function():
 
 
 def test_one_table5():
-    from odobench.optimize.report import markdown
-
     from odobench.commands import datasets as datasets_command
+    from odobench.optimize.report import markdown
 
     assert markdown.PAPER_TABLE5 is datasets_command.PAPER_TABLE5 is sim_datasets.PAPER_TABLE5
     assert sim_datasets.PAPER_TABLE5["DSA"] == (515.0, 603.0)

@@ -4,10 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from odobench.sim.library import REFERENCE, maneuver_by_name
-from odobench.sim.maneuver import Hold, Maneuver, PieceKind, Stop
 
 from odobench.errors import OdobenchError
+from odobench.sim.library import REFERENCE, maneuver_by_name
+from odobench.sim.maneuver import Hold, Maneuver, PieceKind, Stop
 
 
 @pytest.mark.parametrize("name", list(REFERENCE))

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.sim.controller import resteer_time
 from odobench.sim.drive import simulate
 from odobench.sim.maneuver import Hold, Stop
 from odobench.sim.maneuver_file import load_maneuver_file
-
-from odobench.errors import OdobenchError
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "spin-reverse-crab.toml"
 

@@ -5,10 +5,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
-from odobench.sim.drive import Physics
-from odobench.sim.vehicle import MODELS_DIR, Vehicle
 
 from odobench.conventions import WHEELS
+from odobench.sim.drive import Physics
+from odobench.sim.vehicle import MODELS_DIR, Vehicle
 
 SCENES = sorted(MODELS_DIR.glob("scene*.xml"))
 

@@ -8,6 +8,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1, TUNED
 from odobench.optimize.tuning import tune as tune_module
 from odobench.optimize.tuning.evaluation import PENALTY_M, Evaluator, noise_seed, pose_errors
@@ -31,11 +33,9 @@ from odobench.optimize.tuning.tune import (
     choose_reps,
     load_sigmas,
     tune,
-    write_json_atomic,
 )
+from odobench.sim.files import write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
-
-from odobench.errors import OdobenchError
 
 ROOT = Path(__file__).resolve().parents[1]
 UM7 = SensorConfig.parse("real-um7")

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1
 from odobench.optimize.realdrive.reallog import (
     DriveLog,
@@ -27,8 +29,6 @@ from odobench.optimize.tuning.results import FORMAT_VERSION
 from odobench.sim.drive import default_vehicle
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
-
-from odobench.errors import OdobenchError
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples"

@@ -5,9 +5,9 @@ import json
 
 import numpy as np
 import pytest
-from odobench.sim.record import FORMAT_VERSION, Drive
 
 from odobench.errors import OdobenchError
+from odobench.sim.record import FORMAT_VERSION, Drive
 
 EXPECTED_COLUMNS = {"t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate"} | {
     f"{q}_{w}"

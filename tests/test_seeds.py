@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from odobench.optimize.tuning.seeds import median_interval, paired_ratio
 
 from odobench.errors import OdobenchError
+from odobench.optimize.tuning.seeds import median_interval, paired_ratio
 
 
 def test_the_interval_covers_the_true_median_about_90_percent_of_the_time():

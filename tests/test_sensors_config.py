@@ -3,6 +3,8 @@
 import math
 
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.sim.sensors.config import (
     GYRO_CLASSES,
     STEERING_DATASHEETS,
@@ -14,8 +16,6 @@ from odobench.sim.sensors.config import (
     deg_per_h,
     deg_per_sqrt_h,
 )
-
-from odobench.errors import OdobenchError
 
 
 def test_class_name_round_trip():

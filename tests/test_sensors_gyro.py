@@ -5,9 +5,10 @@ import math
 import allantools
 import numpy as np
 import pytest
+from scipy.signal import welch
+
 from odobench.sim.sensors.config import GyroSpec, deg_per_h, deg_per_sqrt_h
 from odobench.sim.sensors.gyro import measure_yaw_rate
-from scipy.signal import welch
 
 DT = 0.01
 N = int(3600 / DT)  # one hour at 100 Hz, standing still

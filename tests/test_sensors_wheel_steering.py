@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from odobench.sim.sensors.config import WHEEL_PPR, SteeringSpec, WheelSpeedSpec
 from odobench.sim.sensors.steering import measure_steering
 from odobench.sim.sensors.wheel import measure_wheel_speeds

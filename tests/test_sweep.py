@@ -10,11 +10,11 @@ import time
 from pathlib import Path
 
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.optimize.report.sweep_report import consistency
 from odobench.optimize.tuning.results import FORMAT_VERSION, TaskResult
 from odobench.optimize.tuning.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
-
-from odobench.errors import OdobenchError
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = dict(particles=2, iterations=1, reps=1, seed=3)

@@ -5,11 +5,11 @@ import math
 
 import numpy as np
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.sim.tyre import TyreParams
 from odobench.sim.tyre_rig import TyreRig, measure
 from odobench.sim.vehicle import Vehicle
-
-from odobench.errors import OdobenchError
 
 
 @pytest.fixture(scope="module")

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+
+from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1, noise_diagonals
 from odobench.estimator.oracle import filterpy_ukf
 from odobench.estimator.oracle import step as oracle_step
@@ -9,8 +11,6 @@ from odobench.estimator.reference import run_reference
 from odobench.estimator.ukf import run_filters
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
-
-from odobench.errors import OdobenchError
 
 DT = 0.01
 STEPS = 2000

@@ -11,6 +11,7 @@ import numpy as np
 import pyarrow as pa
 import pytest
 import rerun.chunk
+
 from odobench.estimator.noise import TABLE1
 from odobench.optimize.report.plots import bundle_frame, clip_band, clip_tracks
 from odobench.optimize.report.tum import read_tum, write_tum

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Benchmarks of the bench itself; prints JSON. Record the latest numbers in BENCHMARKS.md.
 
-    python scripts/bench.py [PART...] [--json]
+    odobench bench [PART...] [--json]
 
 Parts: sim (MuJoCo real-time factor on one core), tyre (the tyre rig: measured cornering and
 slip stiffness, friction limit and relaxation length against the parameters; with --figures
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from odobench.commands.common import ArgumentParser
+from odobench.commands.common import ArgumentParser, add_json_arg
 
 
 def bench_sim(repeat: int) -> dict:
@@ -245,7 +245,7 @@ PARTS: dict[str, Callable[..., dict]] = {
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("parts", nargs="*", metavar="PART", help=f"any of {list(PARTS)} (default: all)")
-    p.add_argument("--json", action="store_true", help="JSON only (no progress lines)")
+    add_json_arg(p, help="JSON only (no progress lines)")
     p.add_argument("--repeat", type=int, default=5, help="runs per measurement; the best counts")
     p.add_argument("--figures", type=Path, help="folder for the parts' figures (tyre)")
     args = p.parse_args(argv)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Simulate DSA and DSE in MuJoCo (cached), compare them as in Table 5, and plot them.
 
-    python scripts/make_datasets.py --out runs/datasets [--json] [--cache DIR]
+    odobench datasets --out runs/datasets [--json] [--cache DIR]
 
 Writes DIR/state_coverage.png (Fig. 17), DIR/dse_path.png (Fig. 13), DIR/dsa_gallery.png and
 DIR/datasets.json.
@@ -10,30 +10,30 @@ DIR/datasets.json.
 import argparse
 import json
 import time
-from pathlib import Path
 
-from odobench.commands.common import ArgumentParser
-from odobench.optimize.tuning.tune import write_json_atomic
+from odobench.commands.common import (
+    ArgumentParser,
+    add_cache_arg,
+    add_json_arg,
+    add_out_arg,
+    output_dir,
+)
 from odobench.sim.coverage import coverage
 from odobench.sim.datasets import PAPER_TABLE5, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.dsa import dsa_maneuvers
 from odobench.sim.feasible import feasible_set_for
 from odobench.sim.figures import dsa_gallery_figure, dse_path_figure, state_coverage_figure
-from odobench.sim.files import claim_directory
+from odobench.sim.files import write_json_atomic
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", required=True, type=Path, help="directory for figures and JSON")
-    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
-    p.add_argument(
-        "--cache",
-        type=Path,
-        help="Drive cache (default: $ODOBENCH_CACHE or ~/.cache/odobench/drives)",
-    )
+    add_out_arg(p, help="directory for figures and JSON")
+    add_json_arg(p, help="print the comparison as JSON")
+    add_cache_arg(p)
     args = p.parse_args(argv)
-    claim_directory(args.out)
+    output_dir(args.out)
     start = time.perf_counter()
     data = {
         name: load_dataset(name, cache=args.cache, progress=not args.json)

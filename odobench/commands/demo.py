@@ -10,17 +10,17 @@ and DSE with held-out noise, and write a report with figures, result.json and de
 import argparse
 from pathlib import Path
 
-from odobench.commands.common import ArgumentParser, output_dir
+from odobench.commands.common import ArgumentParser, add_cache_arg, add_out_arg, output_dir
 from odobench.demo import DEFAULT_SENSORS, run_demo
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", type=Path, default=Path("runs/demo"), help="run directory")
+    add_out_arg(p, required=False, default=Path("runs/demo"))
     p.add_argument("--quick", action="store_true", help="tiny budget: a fast smoke test")
     p.add_argument("--sensors", default=DEFAULT_SENSORS, metavar="CFG", help="sensor config")
     p.add_argument("--export-tum", type=Path, metavar="DIR", help="TUM trajectories of DSA")
-    p.add_argument("--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or the user cache)")
+    add_cache_arg(p)
     args = p.parse_args(argv)
     out = output_dir(args.out)
     if args.export_tum:

@@ -2,14 +2,14 @@
 """Make the example real-drive files from a simulated DSA maneuver with the real-um7 sensors:
 the log, the vehicle geometry and the floor marks of its true end pose.
 
-    python scripts/make_example_log.py --out examples [--maneuver garage-right-45]
+    odobench example-log --out examples [--maneuver garage-right-45]
 """
 
 import argparse
 import math
 from pathlib import Path
 
-from odobench.commands.common import ArgumentParser
+from odobench.commands.common import ArgumentParser, add_out_arg, output_dir
 from odobench.errors import OdobenchError
 from odobench.optimize.realdrive.reallog import write_geometry, write_log, write_marks
 from odobench.optimize.realdrive.scoring import marks_for_pose
@@ -25,16 +25,16 @@ ACCURACY_M = 0.002  # a laser distance meter, 1σ
 
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", type=Path, default=Path("examples"))
+    add_out_arg(p, required=False, default=Path("examples"), help="folder for the files")
     p.add_argument("--maneuver", default="garage-right-45")
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args(argv)
+    output_dir(args.out)
     drive = next((d for d in load_dataset("DSA").cases if d.name == args.maneuver), None)
     if drive is None:
         raise OdobenchError(f"--maneuver: no DSA maneuver named {args.maneuver!r}")
     meas = corrupt(drive, SensorConfig.parse("real-um7"), seed=noise_seed(args.seed, "validate"))[0]
     g = default_vehicle().geometry
-    args.out.mkdir(parents=True, exist_ok=True)
     start = (float(drive.x[0]), float(drive.y[0]), float(drive.yaw[0]))
     write_log(args.out / f"{drive.name}.csv", drive.t, meas, start)
     write_geometry(args.out / "geometry.toml", g.r_xy, g.tyre_radius)

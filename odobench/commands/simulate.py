@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Simulate maneuvers in MuJoCo and write their Drive files (NAME.npz) into --out.
 
-    python scripts/simulate.py straight circle --out runs/sim [--json]
+    odobench simulate straight circle --out runs/sim [--json]
         [--sensors W5-S2-G4 --reps 8 --seed 0]
-    python scripts/simulate.py --maneuver-file examples/spin-reverse-crab.toml --out runs/sim
+    odobench simulate --maneuver-file examples/spin-reverse-crab.toml --out runs/sim
 
 With no names and no --maneuver-file, all reference maneuvers run. --maneuver-file (repeatable)
 simulates the maneuver a TOML file describes (see sim/maneuver_file.py); its Drive is
@@ -19,10 +19,15 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from odobench.commands.common import ArgumentParser, check_noise_args
+from odobench.commands.common import (
+    ArgumentParser,
+    add_json_arg,
+    add_out_arg,
+    check_noise_args,
+    output_dir,
+)
 from odobench.errors import OdobenchError
 from odobench.sim.drive import simulate
-from odobench.sim.files import claim_directory
 from odobench.sim.library import REFERENCE, maneuver_by_name
 from odobench.sim.maneuver_file import load_maneuver_file
 from odobench.sim.sensors.config import SensorConfig
@@ -46,8 +51,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         metavar="FILE.toml",
         help="simulate the maneuver this TOML file describes (repeatable)",
     )
-    p.add_argument("--out", required=True, type=Path, help="directory for the Drive files")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_out_arg(p, help="directory for the Drive files")
+    add_json_arg(p, help="print the summary as JSON")
     p.add_argument("--sensors", metavar="CFG", help="also write measurements, e.g. W5-S2-G4")
     p.add_argument("--reps", type=int, default=1, help="Monte-Carlo repetitions (--sensors)")
     p.add_argument("--seed", type=int, default=0, help="experiment seed (--sensors)")
@@ -96,7 +101,7 @@ def main(argv=None) -> int:
     twice = sorted({n for n in seen if seen.count(n) > 1})
     if twice:
         raise OdobenchError(f"maneuver names given twice (one Drive file each): {twice}")
-    claim_directory(args.out)  # writable and ours before any simulating
+    output_dir(args.out)  # writable and ours before any simulating
     results = [
         simulate(m)
         for m in tqdm(maneuvers, desc="simulating", unit="maneuver", disable=args.json or None)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from odobench.commands.common import ArgumentParser, check_noise_args
+from odobench.commands.common import ArgumentParser, add_cache_arg, check_noise_args
 from odobench.errors import OdobenchError
 from odobench.optimize.report.recording import write_recording
 from odobench.optimize.report.views import case_views
@@ -54,7 +54,7 @@ def main(argv=None) -> int:
     where = p.add_mutually_exclusive_group(required=True)
     where.add_argument("--save", type=Path, metavar="FILE.rrd", help="write a recording")
     where.add_argument("--spawn", action="store_true", help="open the rerun viewer")
-    p.add_argument("--cache", type=Path, help="Drive cache ($ODOBENCH_CACHE or .cache/drives)")
+    add_cache_arg(p)
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
     check_noise_args(args.reps, args.seed)

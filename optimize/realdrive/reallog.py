@@ -26,10 +26,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from odobench.sim.files import atomic_target, write_text_atomic
 
 from odobench.conventions import MEAS_NAMES, SAMPLE_TIME, WHEELS
 from odobench.errors import OdobenchError
+from odobench.sim.files import atomic_target, write_text_atomic
 
 GAP_LIMIT_S = 0.05
 SIGNALS = MEAS_NAMES  # the observation order of eq. 2

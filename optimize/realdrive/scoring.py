@@ -4,13 +4,13 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+
+from odobench.errors import OdobenchError
 from odobench.estimator.noise import noise_diagonals
 from odobench.estimator.ukf import run_filters
 from odobench.optimize.realdrive.reallog import SAMPLE_TIME, DriveLog, Marks
 from odobench.optimize.realdrive.trilateration import distances, pose_from_marks
 from odobench.optimize.tuning.results import FORMAT_VERSION, check_format
-
-from odobench.errors import OdobenchError
 
 
 def filter_log(log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray) -> np.ndarray:

@@ -11,6 +11,7 @@ its frame) and counted in the legend; so are lost or diverged tracks (■ at the
 from pathlib import Path
 
 import numpy as np
+
 from odobench.optimize.tuning.evaluation import Evaluation, Evaluator
 from odobench.sim.figures import pyplot
 from odobench.sim.files import save_figure

@@ -8,10 +8,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from odobench.optimize.tuning.metrics import orientation_error_deg
-from odobench.sim.vehicle import Shape
 
 from odobench.conventions import WHEELS
+from odobench.optimize.tuning.metrics import orientation_error_deg
+from odobench.sim.vehicle import Shape
 
 COLOURS = {
     "truth": [20, 20, 20],

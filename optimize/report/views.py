@@ -5,11 +5,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from odobench.conventions import MEAS_NAMES
 from odobench.optimize.report.recording import CaseView
 from odobench.optimize.report.tum import write_tum
 from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, pose_errors
-
-from odobench.conventions import MEAS_NAMES
 
 # The χ² expectations the consistency columns are read against: a consistent filter's mean NIS
 # is the measurement dimension, its mean NEES of (v, ω, β) the number of those states.

@@ -17,6 +17,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from odobench.errors import OdobenchError
 from odobench.estimator.noise import noise_diagonals
 from odobench.estimator.ukf import run_filters
 from odobench.optimize.tuning.metrics import (
@@ -29,8 +31,6 @@ from odobench.optimize.tuning.metrics import (
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
-
-from odobench.errors import OdobenchError
 
 PENALTY_M = 100.0
 PENALTY_DEG = 180.0

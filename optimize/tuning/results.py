@@ -11,9 +11,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from odobench.estimator.noise import TUNED
 
 from odobench.errors import OdobenchError
+from odobench.estimator.noise import TUNED
 
 FORMAT_VERSION = 1  # of every type below; a change of any JSON form raises it
 

@@ -32,13 +32,13 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+
+from odobench.errors import OdobenchError
 from odobench.optimize.tuning.metrics import SCALARS
 from odobench.optimize.tuning.results import FORMAT_VERSION, SweepTask, TaskResult
 from odobench.optimize.tuning.tune import TuneSettings
 from odobench.sim.files import atomic_target, lock_directory, write_json_atomic
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
-
-from odobench.errors import OdobenchError
 
 TUNINGS = ("none", "DSE", "DSA")
 VALIDATION = ("DSA", "DSE")

@@ -19,15 +19,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1, TUNED, noise_diagonals
 from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, noise_seed
 from odobench.optimize.tuning.pso import PSO, Bounds
 from odobench.optimize.tuning.results import FORMAT_VERSION, TuneResult, sigmas_by_name
-from odobench.sim.files import write_json_atomic  # noqa: F401 (its old home; callers import it)
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
-
-from odobench.errors import OdobenchError
 from odobench.versions import versions
 
 # Budget limits: far beyond any useful tuning, small enough to refuse a typo before hours of work

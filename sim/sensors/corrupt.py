@@ -10,14 +10,14 @@ import zlib
 from collections.abc import Sequence
 
 import numpy as np
+
+from odobench.conventions import MEAS_NAMES
+from odobench.errors import OdobenchError
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.gyro import measure_yaw_rate
 from odobench.sim.sensors.steering import measure_steering
 from odobench.sim.sensors.wheel import measure_wheel_speeds
-
-from odobench.conventions import MEAS_NAMES
-from odobench.errors import OdobenchError
 
 CHANNELS = MEAS_NAMES  # the observation order of eq. 2, one home: odobench.conventions
 STREAMS = ("wheel", "steering", "gyro_arw", "gyro_bis", "gyro_rrw")

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import scipy.fft
+
 from odobench.sim.sensors.config import BIS_FLOOR_PER_B, GyroSpec
 from odobench.sim.sensors.draws import normals
 from odobench.sim.sensors.steering import quantize

@@ -11,11 +11,11 @@ from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
+
+from odobench.errors import OdobenchError
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import CHANNELS
-
-from odobench.errors import OdobenchError
 
 
 def measurement_path(directory: Path, drive: Drive, config: SensorConfig) -> Path:

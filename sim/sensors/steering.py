@@ -3,6 +3,7 @@
 from collections.abc import Sequence
 
 import numpy as np
+
 from odobench.sim.sensors.config import SteeringSpec
 from odobench.sim.sensors.draws import normals
 

@@ -13,6 +13,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+
 from odobench.sim.sensors.config import WheelSpeedSpec
 from odobench.sim.sensors.draws import uniforms
 
