@@ -3,7 +3,7 @@
 datasets with held-out noise: the paper's Fig. 18/19 for one sensor configuration, and its
 claim that DSE cuts the tuning effort without losing accuracy.
 
-    python scripts/compare_datasets.py --sensors real-um7 --out runs/compare
+    odobench compare --sensors real-um7 --out runs/compare
         [--particles 16 --iters 20 --reps 8 --seed 0] [--json] [--cache DIR]
 
 Writes DIR/compare.json, DIR/compare.png and each tuning run under DIR/tune-DSE, DIR/tune-DSA.

@@ -3,7 +3,7 @@
 the floor marks (paper VII.B): the end pose, and with --marks the end errors; several logs
 give the box plot of Fig. 22.
 
-    python scripts/realdrive.py LOG.csv [LOG2.csv …] --sigmas (table1 | DIR/result.json)
+    odobench realdrive LOG.csv [LOG2.csv …] --sigmas (table1 | DIR/result.json)
         --geometry (model | FILE.toml) [--marks MARKS.toml …] [--out DIR] [--json]
 
 With several logs, give one --marks per log, in the same order.

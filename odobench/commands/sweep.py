@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The sensitivity analysis: tune and validate every sensor-class combination on Dask.
 
-    python scripts/sweep.py --out runs/sweep [--wheel 1,5 --steer 1-5 --gyro 3-8]
+    odobench sweep --out runs/sweep [--wheel 1,5 --steer 1-5 --gyro 3-8]
         [--tune-on DSE|DSA|DSE,DSA] [--particles 16 --iters 20 --reps 8 --seed 0]
         [--scheduler tcp://HOST:PORT | --workers N] [--json]
 

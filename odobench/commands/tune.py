@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Tune the UKF's 7 noise σ's with PSO on a dataset (paper section VI).
 
-    python scripts/tune.py --sensors real-um7 --dataset DSE --out runs/tune
+    odobench tune --sensors real-um7 --dataset DSE --out runs/tune
         [--particles 16 --iters 20 --reps 8|auto --seed 0] [--json] [--cache DIR]
 
 Writes DIR/result.json (atomically), DIR/convergence.png, DIR/error_bands.png (Fig. 5) and

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Validate noise σ's on a dataset with held-out noise (never the tuning seeds).
 
-python scripts/validate.py --sensors real-um7 --sigmas (table1 | DIR/result.json)
+odobench validate --sensors real-um7 --sigmas (table1 | DIR/result.json)
     --dataset DSA --seed 0 [--reps 8] [--json] [--cache DIR]
 
 Prints the criteria, the shares of diverged and lost filters, and the filter's consistency:

@@ -3,9 +3,9 @@
 vehicle with its wheels turned, the Monte-Carlo estimates before (Table 1) and after tuning,
 ideal and measured signals, errors and the 95th-quantile band.
 
-    python scripts/view.py --maneuver crab-right-2m --sensors real-um7
+    odobench view --maneuver crab-right-2m --sensors real-um7
         [--sigmas runs/tune/result.json] [--reps 8] (--save view.rrd | --spawn)
-    python scripts/view.py --dataset DSE --sensors real-um7 --save dse.rrd
+    odobench view --dataset DSE --sensors real-um7 --save dse.rrd
 """
 
 import argparse

@@ -1,5 +1,5 @@
 """Score noise parameters on a dataset: many filter configurations × test cases × repetitions
-in one batched UKF call, reduced to the criteria of ``optimize.metrics`` on the fly.
+in one batched UKF call, reduced to the criteria of ``optimize.tuning.metrics`` on the fly.
 
 All configurations are scored on the same noise realizations (common random numbers): the
 measurements are drawn once per (test case, repetition) and shared through the filter's row
