@@ -2,6 +2,7 @@
 and how errors end a command (one line, exit status 2)."""
 
 import argparse
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -102,6 +103,9 @@ def run(main: Callable[..., int], argv: list[str] | None = None) -> None:
         abandon_claims()
         print(f"error: an input is too large or too deeply nested ({e})", file=sys.stderr)
         sys.exit(2)
+    except BrokenPipeError:  # `odobench … | head`: the reader left; what was written stays
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        sys.exit(1)
     except BaseException:  # argparse's exit, an interrupt, a bug: leave no empty folders
         abandon_claims()
         raise
