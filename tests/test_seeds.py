@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from odobench.errors import OdobenchError
-from odobench.optimize.tuning.seeds import median_interval, paired_ratio
+from odobench.optimize.tuning.seeds import median_interval, paired_ratio, repetition_intervals
 
 
 def test_the_interval_covers_the_true_median_about_90_percent_of_the_time():
@@ -46,3 +46,20 @@ def test_paired_ratio_known_answer():
         paired_ratio([1.0], [0.0])
     with pytest.raises(OdobenchError, match="2 values against 1"):
         paired_ratio([1.0, 2.0], [1.0])
+
+
+def test_repetition_intervals_resample_repetitions():
+    rng = np.random.default_rng(3)
+    truth = np.exp(0.5)  # the mean of lognormal(0, 1)
+    runs = [repetition_intervals(rng.lognormal(0.0, 1.0, (35, 8))) for _ in range(100)]
+    coverage = np.mean([r["mean"].lo <= truth <= r["mean"].hi for r in runs])
+    assert 0.7 <= coverage <= 0.97
+    x = np.arange(12.0).reshape(3, 4)
+    r = repetition_intervals(x)
+    assert r["mean"].value == 5.5 and r["median"].value == 5.5
+    assert r["p95"].value == pytest.approx(np.percentile(x, 95))
+    assert all(e.lo <= e.value <= e.hi for e in r.values())
+    one = repetition_intervals(x[:, :1])
+    assert one["mean"].to_json() == {"value": 4.0, "lo": 4.0, "hi": 4.0}
+    with pytest.raises(OdobenchError, match="non-finite"):
+        repetition_intervals(np.array([[1.0, np.inf]]))

@@ -80,3 +80,51 @@ def paired_ratio(a, b, tolerance: float = 0.2) -> Paired:
         raise OdobenchError("paired_ratio: the reference values must be > 0")
     r = a / b
     return Paired(median_interval(r), float(np.mean(r <= 1.0 + tolerance)), tuple(r.tolist()))
+
+
+QUANTILE = 95.0  # the p95 of end errors, as in the criteria
+REP_RESAMPLES = 2000
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A statistic's value over all series and its bootstrap interval [lo, hi]."""
+
+    value: float
+    lo: float
+    hi: float
+
+    def to_json(self) -> dict:
+        return {"value": self.value, "lo": self.lo, "hi": self.hi}
+
+
+def repetition_intervals(values) -> dict[str, Estimate]:
+    """Mean, median and p95 of end errors ``values`` (cases, reps) over all series, each with
+    the ``CONFIDENCE`` percentile-bootstrap interval over *repetitions*: the noise draws are
+    the independent units (a repetition is resampled with all its cases), the cases are the
+    fixed test set. One repetition gives zero-width intervals. Nominal 90 %; with 8
+    repetitions of 35 cases the interval of a lognormal mean covers it ~82 % of the time
+    (tests/test_seeds.py): few units make a percentile bootstrap a little narrow."""
+    x = np.asarray(values, dtype=float)
+    if x.ndim != 2 or x.size == 0:
+        raise OdobenchError(f"repetition_intervals: expected (cases, reps) values, got {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise OdobenchError("repetition_intervals: non-finite end error")
+    stats = {
+        "mean": lambda a: a.mean(axis=-1),
+        "median": lambda a: np.median(a, axis=-1),
+        "p95": lambda a: np.percentile(a, QUANTILE, axis=-1),
+    }
+    reps = x.shape[1]
+    draw = np.random.default_rng(BOOT_SEED).integers(0, reps, size=(REP_RESAMPLES, reps))
+    boot = x[:, draw].transpose(1, 0, 2).reshape(REP_RESAMPLES, -1)  # (B, cases · reps)
+    alpha = 100 * (1 - CONFIDENCE) / 2
+    out = {}
+    for name, stat in stats.items():
+        value = float(stat(x.ravel()))
+        if reps == 1:
+            out[name] = Estimate(value, value, value)
+            continue
+        lo, hi = np.percentile(stat(boot), (alpha, 100 - alpha))
+        out[name] = Estimate(value, float(min(lo, value)), float(max(hi, value)))
+    return out
