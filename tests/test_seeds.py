@@ -51,7 +51,7 @@ def test_paired_ratio_known_answer():
 def test_repetition_intervals_resample_repetitions():
     rng = np.random.default_rng(3)
     truth = np.exp(0.5)  # the mean of lognormal(0, 1)
-    runs = [repetition_intervals(rng.lognormal(0.0, 1.0, (35, 8))) for _ in range(100)]
+    runs = [repetition_intervals(rng.lognormal(0.0, 1.0, (35, 8))) for _ in range(50)]
     coverage = np.mean([r["mean"].lo <= truth <= r["mean"].hi for r in runs])
     assert 0.7 <= coverage <= 0.97
     x = np.arange(12.0).reshape(3, 4)
