@@ -14,8 +14,9 @@ from odobench.optimize.report.markdown import write_demo_report
 from odobench.optimize.report.plots import bundle_figure, convergence_figure, error_band_figure
 from odobench.optimize.report.recording import write_recording
 from odobench.optimize.report.views import case_rows, case_views, export_tum
-from odobench.optimize.tuning.evaluation import Evaluator
+from odobench.optimize.tuning.evaluation import Evaluator, pose_errors
 from odobench.optimize.tuning.metrics import Criteria
+from odobench.optimize.tuning.seeds import repetition_intervals
 from odobench.optimize.tuning.tune import TuneSettings, tune
 from odobench.sim.coverage import coverage
 from odobench.sim.datasets import load_dataset
@@ -27,6 +28,7 @@ from odobench.sim.files import write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
 
 DEFAULT_SENSORS = "real-um7"
+FORMAT_VERSION = 1  # of result.json: the tuning (tuning noise) and the validation (held-out noise)
 FULL = TuneSettings(particles=16, iterations=20, reps=8, seed=0)
 QUICK = TuneSettings(particles=6, iterations=3, reps=2, seed=0)
 
@@ -75,13 +77,20 @@ def run_demo(
         out / "convergence.png",
         f"PSO on DSE, {config.name}",
     )
+    figures.update(_error_bands(validated, config, out))
     figures.update(_dsa_views(validated["DSA"], candidates, config, geometry, out, export_tum_dir))
     summary = {
-        **result,
-        "validation": {on: v.table for on, v in validated.items()},
-        "cases": {on: v.cases for on, v in validated.items()},
-        "table5": _table5(data, feasible_set_for(geometry.r_xy)),
+        "format_version": FORMAT_VERSION,
+        "sensors": config.name,
         "quick": quick,
+        "sigmas": result["sigmas"],  # the tuned σ's (what --sigmas FILE reads)
+        "tuning": {"noise": "tuning", **result},
+        "validation": {
+            "noise": "validation",
+            "reps": settings.reps,
+            "datasets": {on: v.to_json() for on, v in validated.items()},
+        },
+        "table5": _table5(data, feasible_set_for(geometry.r_xy)),
         "demo_wall_s": round(time.perf_counter() - start, 1),
     }
     write_json_atomic(out / "result.json", summary)
@@ -90,13 +99,18 @@ def run_demo(
 
 @dataclass(frozen=True)
 class _Validated:
-    """One dataset's validation of (Table 1, tuned): the evaluator, its Evaluation, the
-    criteria rows and the per-case rows by label."""
+    """One dataset's validation of (Table 1, tuned): the evaluator, its Evaluation, and by
+    label the criteria rows, the end errors' mean / median / p95 with intervals over
+    repetitions, and the per-case rows."""
 
     evaluator: Evaluator
     evaluation: object
     table: dict
+    end_errors: dict
     cases: dict
+
+    def to_json(self) -> dict:
+        return {"criteria": self.table, "end_errors": self.end_errors, "cases": self.cases}
 
 
 LABELS = ("table1", "tuned")
@@ -114,7 +128,19 @@ def _validate(cases, config, settings, candidates, r_xy) -> _Validated:
     scored = ev.evaluate_sigmas(candidates)
     table = {label: scored.criteria.row(k) for k, label in enumerate(LABELS)}
     rows = {label: [asdict(r) for r in case_rows(ev, scored, k)] for k, label in enumerate(LABELS)}
-    return _Validated(ev, scored, table, rows)
+    ends = {label: _end_errors(ev, scored, k) for k, label in enumerate(LABELS)}
+    return _Validated(ev, scored, table, ends, rows)
+
+
+def _end_errors(ev: Evaluator, scored, k: int) -> dict:
+    """End position (m) and orientation (°) errors of configuration k: mean, median, p95 over
+    all case × repetition series, with intervals over repetitions."""
+    pos, yaw = pose_errors(scored.poses[k][:, -1], ev.truth[:, -1])
+    n_cases = len(ev.cases)
+    return {
+        name: {s: e.to_json() for s, e in repetition_intervals(v.reshape(n_cases, -1)).items()}
+        for name, v in (("pos_m", pos), ("yaw_deg", yaw))
+    }
 
 
 def _dataset_figures(data, geometry, out: Path) -> dict:
@@ -138,13 +164,6 @@ def _dsa_views(validated: _Validated, candidates, config, geometry, out, export_
     single = {k: _select(evaluation, k) for k in (0, 1)}
     chosen = bundle_cases("DSA", [d.name for d in ev.cases])
     figures = {
-        "error_bands_DSA": error_band_figure(
-            ev.grid,
-            single[0],
-            single[1],
-            out / "error_bands_DSA.png",
-            f"Validation on DSA (held-out noise), {config.name}: Table 1 vs DSE-tuned",
-        ),
         "bundles_DSA": bundle_figure(
             ev,
             single[0],
@@ -165,6 +184,20 @@ def _dsa_views(validated: _Validated, candidates, config, geometry, out, export_
     )
     if export_tum_dir:
         export_tum(export_tum_dir, ev, tracks)
+    return figures
+
+
+def _error_bands(validated: dict, config, out: Path) -> dict:
+    """Fig. 5 on both datasets (held-out noise): Table 1 against DSE-tuned."""
+    figures = {}
+    for on, v in validated.items():
+        figures[f"error_bands_{on}"] = error_band_figure(
+            v.evaluator.grid,
+            _select(v.evaluation, 0),
+            _select(v.evaluation, 1),
+            out / f"error_bands_{on}.png",
+            f"Validation on {on} (held-out noise), {config.name}: Table 1 vs DSE-tuned",
+        )
     return figures
 
 

@@ -92,10 +92,10 @@ def test_view_recording_reads_back(tmp_path, drive_cache, datasets):
     assert len(data[f"{base}/estimates/table1"]["LineStrips3D:strips"][0]) == 3  # one per rep
 
 
-def test_demo_quick_end_to_end(tmp_path, drive_cache, datasets):
+def test_demo_quick_end_to_end(tmp_path, drive_cache, datasets, odobench_cli):
     out = tmp_path / "demo"
-    r = script(
-        "demo.py", "--out", out, "--quick", "--export-tum", tmp_path / "tum", "--cache", drive_cache
+    r = odobench_cli(
+        "demo", "--out", out, "--quick", "--export-tum", tmp_path / "tum", "--cache", drive_cache
     )
     assert r.returncode == 0, r.stderr
     report = (out / "report.md").read_text()
@@ -104,22 +104,35 @@ def test_demo_quick_end_to_end(tmp_path, drive_cache, datasets):
     for name in linked:
         assert (out / name).stat().st_size > 10000, name
     result = json.loads((out / "result.json").read_text())
+    assert result["format_version"] == 1
+    # every number says which noise it was computed on
+    assert result["tuning"]["noise"] == "tuning" and result["validation"]["noise"] == "validation"
+    validated = result["validation"]["datasets"]
     for on in ("DSA", "DSE"):
         for label in ("table1", "tuned"):
-            assert np.isfinite(result["validation"][on][label]["e_rp"])
-    assert result["criterion_after"]["e_rp"] <= result["criterion_before"]["e_rp"]
+            assert np.isfinite(validated[on]["criteria"][label]["e_rp"])
+            for name in ("pos_m", "yaw_deg"):
+                for stat in ("mean", "median", "p95"):
+                    e = validated[on]["end_errors"][label][name][stat]
+                    assert 0 <= e["lo"] <= e["value"] <= e["hi"]
+            # the end errors' mean is the criteria's (the same series)
+            mean = validated[on]["end_errors"][label]["pos_m"]["mean"]["value"]
+            assert mean == pytest.approx(validated[on]["criteria"][label]["end_pos_mean_m"])
+    tuning = result["tuning"]
+    assert tuning["criterion_after"]["e_rp"] <= tuning["criterion_before"]["e_rp"]
+    assert result["sigmas"] == tuning["sigmas"]
     assert (out / "demo.rrd").stat().st_size > 100000
     assert len(list((tmp_path / "tum").glob("*.reference.tum"))) == 35
     # lost filters and consistency next to their χ² expectations
     for on in ("DSA", "DSE"):
         for label in ("table1", "tuned"):
-            row = result["validation"][on][label]
+            row = validated[on]["criteria"][label]
             assert 0 <= row["lost_share"] <= 1 and row["nis_mean"] > 0 and row["nees_mean"] > 0
     assert "| lost | NIS (χ²: 9) | NEES of v, ω, β (χ²: 3) |" in report
     # the per-case tables name every test case, worst (tuned mean end error) first
     for on, n in (("DSA", 35), ("DSE", len(datasets["DSE"].cases))):
-        rows = result["cases"][on]["tuned"]
-        assert len(rows) == n == len(result["cases"][on]["table1"])
+        rows = validated[on]["cases"]["tuned"]
+        assert len(rows) == n == len(validated[on]["cases"]["table1"])
         worst = max(rows, key=lambda r: r["end_pos_mean_m"])
         section = report.split(f"## Per test case on {on}")[1]
         first_row = next(

@@ -32,10 +32,10 @@ def main(argv=None) -> int:
         export_tum_dir=args.export_tum,
         cache=args.cache,
     )
-    validation = outcome.summary["validation"]
+    validation = outcome.summary["validation"]["datasets"]
     print(f"done in {outcome.summary['demo_wall_s']:.0f} s: {outcome.report}")
     for on in ("DSA", "DSE"):
-        b, a = validation[on]["table1"], validation[on]["tuned"]
+        b, a = validation[on]["criteria"]["table1"], validation[on]["criteria"]["tuned"]
         print(
             f"  validated on {on}: e_r,p {b['e_rp']:.4g} -> {a['e_rp']:.4g} m/m, end errors "
             f"{a['end_pos_mean_m'] * 100:.1f} cm, {a['end_yaw_mean_deg']:.2f}° (mean)"

@@ -40,15 +40,46 @@ def case_table(cases: dict) -> list[str]:
     return lines
 
 
+def _interval(e: dict, scale: float = 1.0, digits: int = 3) -> str:
+    """'value [lo, hi]' of an Estimate's JSON, times scale."""
+    v, lo, hi = (scale * e[k] for k in ("value", "lo", "hi"))
+    return f"{v:.{digits}g} [{lo:.{digits}g}, {hi:.{digits}g}]"
+
+
+def end_error_table(validation: dict) -> list[str]:
+    """Markdown lines: mean, median and p95 of the end errors on each dataset, with their 90 %
+    intervals over repetitions."""
+    lines = [
+        "| validated on | σ's | end position (cm): mean | median | p95 "
+        "| end orientation (°): mean | median | p95 |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for on, v in validation["datasets"].items():
+        for label, e in v["end_errors"].items():
+            pos = " | ".join(_interval(e["pos_m"][s], 100) for s in ("mean", "median", "p95"))
+            yaw = " | ".join(_interval(e["yaw_deg"][s]) for s in ("mean", "median", "p95"))
+            lines.append(f"| {on} | {LABEL[label]} | {pos} | {yaw} |")
+    return lines
+
+
+LABEL = {"table1": "Table 1", "tuned": "DSE-tuned"}
+
+
 def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
     t5 = summary["table5"]
+    tuning, validation = summary["tuning"], summary["validation"]
+    datasets = validation["datasets"]
     lines = [
         f"# odobench demo: {summary['sensors']}",
         "",
-        f"Tuned on DSE with PSO ({summary['particles']} particles × {summary['iterations']} "
-        f"iterations × {summary['reps']} noise repetitions, seed {summary['seed']}) in "
-        f"{summary['wall_s']:.0f} s and {summary['filter_steps'] / 1e6:.0f} M filter-steps; "
-        f"validated on held-out noise. The whole demo took {summary['demo_wall_s']:.0f} s"
+        f"Tuned on DSE with PSO ({tuning['particles']} particles × {tuning['iterations']} "
+        f"iterations × {tuning['reps']} noise repetitions of the tuning noise, seed "
+        f"{tuning['seed']}) in {tuning['wall_s']:.0f} s and "
+        f"{tuning['filter_steps'] / 1e6:.0f} M filter-steps (criterion on the tuning noise: "
+        f"e_r,p {_fmt(tuning['criterion_before']['e_rp'])} with Table 1 -> "
+        f"{_fmt(tuning['criterion_after']['e_rp'])} tuned); every table below is on held-out "
+        f"validation noise ({validation['reps']} repetitions per test case). The whole demo "
+        f"took {summary['demo_wall_s']:.0f} s"
         + (" (--quick: a smoke-test budget, not a tuning)." if summary["quick"] else "."),
         "",
         "## The datasets (Table 5)",
@@ -76,8 +107,8 @@ def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
         f"| NEES of v, ω, β (χ²: {EXPECTED['nees_mean']:g}) |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for on, rows in summary["validation"].items():
-        for label, r in rows.items():
+    for on, v in datasets.items():
+        for label, r in v["criteria"].items():
             lines.append(
                 f"| {on} | {'Table 1' if label == 'table1' else 'DSE-tuned'} | "
                 f"{_fmt(r['e_rp'])} | {_fmt(r['e_rtheta_deg_per_m'])} | "
@@ -86,8 +117,14 @@ def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
                 f"{100 * r['diverged_share']:.0f} % | {100 * r['lost_share']:.0f} % | "
                 f"{_fmt(r['nis_mean'])} | {_fmt(r['nees_mean'])} |"
             )
-    a = summary["validation"]["DSA"]["tuned"]
+    a = datasets["DSA"]["end_errors"]["tuned"]
     lines += [
+        "",
+        f"End errors over all test case × repetition series, with 90 % bootstrap intervals "
+        f"over the {validation['reps']} repetitions (a repetition resampled with all its "
+        "cases):",
+        "",
+        *end_error_table(validation),
         "",
         "Lost: the filter stayed finite but left its track (`estimator.ukf`); like a diverged "
         f"one it scores {PENALTY_M:g} m / {PENALTY_DEG:g}° from that step on. NIS and NEES are "
@@ -96,17 +133,19 @@ def write_demo_report(out: Path, summary: dict, figures: dict) -> Path:
         "",
         f"The paper's tuned real vehicle ended its DSA maneuvers {PAPER_REAL_END[0] * 100:.0f} cm "
         f"and {PAPER_REAL_END[1]}° off on average (Fig. 22); here, in simulation, the DSE-tuned "
-        f"filter ends them {a['end_pos_mean_m'] * 100:.1f} cm and "
-        f"{a['end_yaw_mean_deg']:.2f}° off.",
+        f"filter ends them {_interval(a['pos_m']['mean'], 100)} cm and "
+        f"{_interval(a['yaw_deg']['mean'])}° off (mean, interval over repetitions; one tuning "
+        "seed — `odobench compare --seeds` gives the spread over seeds).",
         "",
         "Tuned σ's: " + ", ".join(f"{k} = {v:.3g}" for k, v in summary["sigmas"].items()),
         "",
         f"![convergence]({figures['convergence'].name})",
         f"![error bands on DSA]({figures['error_bands_DSA'].name})",
+        f"![error bands on DSE]({figures['error_bands_DSE'].name})",
         f"![trajectory bundles]({figures['bundles_DSA'].name})",
         "",
     ]
-    for on, cases in summary["cases"].items():
+    for on, cases in ((on, v["cases"]) for on, v in datasets.items()):
         lines += [
             f"## Per test case on {on}, worst first",
             "",

@@ -53,8 +53,30 @@ def clip_band(ax, grid: np.ndarray, curves: np.ndarray, top: float) -> None:
         )
 
 
+def shade_quantiles(ax, grid: np.ndarray, curves: np.ndarray, top: float) -> None:
+    """Shade the band between the 50th and 95th percentiles of the curves (n, G) reached at
+    each distance (NaN where not), clipped at ``top``, and draw the median."""
+    counts = np.sum(np.isfinite(curves), axis=0)
+    keep = counts > 0
+    if not keep.any():
+        return
+    with np.errstate(all="ignore"):
+        p50, p95 = np.nanpercentile(curves[:, keep], (50, 95), axis=0)
+    ax.fill_between(
+        grid[keep],
+        np.minimum(p50, top),
+        np.minimum(p95, top),
+        color="tab:blue",
+        alpha=0.25,
+        lw=0,
+        label="50–95 % of the curves",
+    )
+    ax.plot(grid[keep], np.minimum(p50, top), color="tab:blue", lw=1.2, label="median")
+
+
 def error_band_figure(grid, before: Evaluation, after: Evaluation, path: Path, title: str) -> Path:
-    """Fig. 5: every case × repetition error curve and the 95th-quantile line, before/after."""
+    """Fig. 5: every case × repetition error curve, the 50–95 % band of them shaded, and the
+    criterion's 95th-quantile line, before/after."""
     plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     for col, (ev, label) in enumerate(((before, "Table 1"), (after, "tuned"))):
@@ -68,6 +90,7 @@ def error_band_figure(grid, before: Evaluation, after: Evaluation, path: Path, t
             curves = np.where(ev.reached, err, np.nan)
             top = max(np.nanpercentile(curves, 99.5) * 1.1, line.max() * 1.05)
             clip_band(ax, grid, curves, top)
+            shade_quantiles(ax, grid, curves, top)
             ax.plot(grid, line, color="tab:red", lw=2, label="95th-quantile line")
             crit = ev.criteria.e_rp[0] if row == 0 else ev.criteria.e_rtheta_deg_per_m[0]
             ax.set_title(
