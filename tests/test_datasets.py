@@ -3,8 +3,6 @@
 import itertools
 import json
 import math
-import subprocess
-import sys
 from collections import Counter
 from pathlib import Path
 
@@ -142,11 +140,9 @@ def test_bad_segment_length(datasets):
         split_segments(datasets["DSE"].sources[0], 0.0)
 
 
-def test_make_datasets_cli(tmp_path, drive_cache, datasets):
+def test_make_datasets_cli(tmp_path, drive_cache, datasets, odobench_cli):
     out = tmp_path / "ds"
-    script = ROOT / "scripts" / "make_datasets.py"
-    cmd = [sys.executable, str(script), "--out", str(out), "--json", "--cache", str(drive_cache)]
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    r = odobench_cli("datasets", "--out", out, "--json", "--cache", drive_cache)
     assert r.returncode == 0, r.stderr
     table = json.loads(r.stdout)
     assert table["DSA"]["maneuvers"] == 35 and table["DSE"]["maneuvers"] == len(

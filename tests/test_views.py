@@ -3,8 +3,6 @@ table, figures that mark what they clip, TUM export."""
 
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -23,15 +21,6 @@ from odobench.sim.sensors.config import SensorConfig
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def script(name, *args):
-    return subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / name), *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=900,
-    )
-
-
 def read_columns(path: Path) -> dict:
     """entity path -> {column name: values} over all chunks of the recording."""
     out: dict = {}
@@ -45,10 +34,10 @@ def read_columns(path: Path) -> dict:
     return out
 
 
-def test_view_recording_reads_back(tmp_path, drive_cache, datasets):
+def test_view_recording_reads_back(tmp_path, drive_cache, datasets, odobench_cli):
     rrd = tmp_path / "crab.rrd"
-    r = script(
-        "view.py",
+    r = odobench_cli(
+        "view",
         "--maneuver",
         "crab-right-2m",
         "--sensors",
@@ -165,8 +154,8 @@ def test_tum_drops_the_nan_tail_of_a_diverged_filter(tmp_path):
 
 
 @pytest.mark.parametrize("args", [("--maneuver", "nope"), ("--dataset", "DSX")])
-def test_view_refuses_unknown_cases(tmp_path, args):
-    r = script("view.py", *args, "--sensors", "real-um7", "--save", tmp_path / "x.rrd")
+def test_view_refuses_unknown_cases(tmp_path, args, odobench_cli):
+    r = odobench_cli("view", *args, "--sensors", "real-um7", "--save", tmp_path / "x.rrd")
     assert r.returncode == 2 and "error:" in r.stderr
     assert not (tmp_path / "x.rrd").exists()
 
