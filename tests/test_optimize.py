@@ -288,7 +288,7 @@ def test_load_sigmas(tmp_path):
         (TuneResult, {"sigmas": {}}),
         (TuneResult, {"format_version": 0, "sigmas": {}}),
         (ValidationResult, {"format_version": "1", "e_rp": 0.1}),
-        (ComparisonResult, {"format_version": FORMAT_VERSION + 1}),
+        (ComparisonResult, {"format_version": 1}),  # before seeds and intervals
     ],
 )
 def test_results_of_another_format_version_are_refused(cls, payload):
@@ -396,59 +396,166 @@ def test_tune_and_validate_commands_small_real_run(
     assert r.returncode == 2 and "stale.json" in r.stderr and "format_version" in r.stderr
 
 
-def test_compare_small_real_run_validates_each_dataset_with_its_own_reps(
+def few_cases(monkeypatch, module, datasets, n={"DSE": 2, "DSA": 3}):  # noqa: B006
+    """The command in ``module`` loads the first few cases of each dataset (fast runs)."""
+    few = {d: SimpleNamespace(cases=datasets[d].cases[:k]) for d, k in n.items()}
+    monkeypatch.setattr(module, "load_dataset", lambda name, **kw: few[name.value])
+    return few
+
+
+def test_compare_over_seeds_is_paired_and_summarized(
     tmp_path, drive_cache, datasets, odobench_cli, monkeypatch
 ):
-    """With --reps auto each tuning chooses its repetitions; each dataset is validated with
-    the count chosen on it (not the count of whichever tuning ran last)."""
+    """compare --seeds 2 (few cases): the JSON's shape as specified; per seed the
+    three candidates are validated in one call on that seed's validation noise, each dataset
+    with the repetitions its tuning chose (--reps auto); seeds differ; intervals bracket the
+    medians; the typed result reads its own JSON back."""
     from odobench.commands import compare
+    from odobench.optimize.tuning.results import COMPARISON_FORMAT_VERSION
 
+    datasets = few_cases(monkeypatch, compare, datasets)
     chosen = {len(datasets["DSE"].cases): 1, len(datasets["DSA"].cases): 2}
     monkeypatch.setattr(tune_module, "choose_reps", lambda cases, *a, **k: (chosen[len(cases)], []))
-    validated = {}
+    calls = []
 
-    def spy(cases, *args, reps, **kwargs):
-        validated[len(cases)] = reps
-        return tune_module.validate(cases, *args, reps=reps, **kwargs)
+    def spy(cases, config, sigmas, *, reps, seed, **kwargs):
+        calls.append((config.name, len(cases), reps, seed, sigmas.shape))
+        return tune_module.validate(cases, config, sigmas, reps=reps, seed=seed, **kwargs)
 
     monkeypatch.setattr(compare, "validate", spy)
     out = tmp_path / "cmp"
+    cfgs = ("W5-S3-G6",)  # --sensors repeated: test_commands_refuse_bad_input, and the study
     r = odobench_cli(
         "compare",
-        "--sensors",
-        "W5-S3-G6",
-        "--out",
-        out,
-        "--particles",
-        3,
-        "--iters",
-        1,
-        "--reps",
-        "auto",
-        "--json",
-        "--cache",
-        drive_cache,
+        *("--sensors", cfgs[0]),
+        *("--seeds", 2, "--seed", 7, "--out", out, "--particles", 3, "--iters", 1),
+        *("--reps", "auto", "--json", "--cache", drive_cache),
     )
     assert r.returncode == 0, r.stderr
-    assert validated == chosen
     report = json.loads(r.stdout)
     assert report == json.loads((out / "compare.json").read_text())
     assert ComparisonResult.from_json(report).to_json() == report
-    assert report["settings"]["reps"] == {"DSE": 1, "DSA": 2}
-    for d in ("DSE", "DSA"):
-        assert (
-            json.loads((out / f"tune-{d}" / "result.json").read_text())["reps"]
-            == chosen[len(datasets[d].cases)]
-        )
-    assert set(report["tuning"]) == {"DSE", "DSA"}
-    assert all({"wall_s", "filter_steps"} <= set(v) for v in report["tuning"].values())
-    assert report["tuning"]["DSE"]["filter_steps"] < report["tuning"]["DSA"]["filter_steps"]
-    for on in ("DSA", "DSE"):
-        assert set(report["validation"][on]) == {"table1", "DSE-tuned", "DSA-tuned"}
-        for row in report["validation"][on].values():
-            assert 0 <= row["lost_share"] <= 1 and row["nis_mean"] > 0 and row["nees_mean"] > 0
+    assert report["format_version"] == COMPARISON_FORMAT_VERSION
+    assert report["seeds"] == 2
+    assert {"particles": 3, "iterations": 1, "reps": "auto"}.items() <= report["budget"].items()
+    assert set(report["sensors"]) == set(cfgs)
+    metrics = {
+        "e_rp",
+        "e_rtheta_deg_per_m",
+        "end_pos_mean_m",
+        "end_pos_median_m",
+        "end_pos_p95_m",
+        "end_yaw_mean_deg",
+        "lost_share",
+    }
+    # one call per configuration, seed and validation set, with all three candidates
+    n_dsa, n_dse = len(datasets["DSA"].cases), len(datasets["DSE"].cases)
+    assert sorted(calls) == sorted(
+        (cfg, n, chosen[n], seed, (3, 7)) for cfg in cfgs for seed in (7, 8) for n in (n_dsa, n_dse)
+    )
+    for cfg, entry in report["sensors"].items():
+        assert {"validation", "paired", "tuning"} <= set(entry)
+        assert set(entry["validation"]) == {"DSA", "DSE"}
+        for on, table in entry["validation"].items():
+            assert set(table) == {"table1", "DSE-tuned", "DSA-tuned"}
+            for cand in table.values():
+                assert set(cand) == metrics
+                for v in cand.values():
+                    assert v["lo"] <= v["median"] <= v["hi"] and len(v["per_seed"]) == 2
+            pr = entry["paired"][on]
+            assert pr["ratio"]["lo"] <= pr["ratio"]["median"] <= pr["ratio"]["hi"]
+            assert 0 <= pr["within_20pct_share"] <= 1
+            dse = [s["validation"][on]["DSE-tuned"]["e_rp"] for s in entry["per_seed"]]
+            dsa = [s["validation"][on]["DSA-tuned"]["e_rp"] for s in entry["per_seed"]]
+            assert pr["ratios"] == pytest.approx([a / b for a, b in zip(dse, dsa, strict=True)])
+            # seeds differ: Table 1 (the same σ's) scores differently on each seed's noise
+            t1 = table["table1"]["e_rp"]["per_seed"]
+            assert t1[0] != t1[1]
+        assert set(entry["tuning"]) == {"DSE", "DSA"}
+        for t in entry["tuning"].values():
+            assert t["filter_steps"] > 0 and t["wall_s"] >= 0
+            assert len(t["filter_steps_per_seed"]) == 2
+        assert entry["tuning"]["DSE"]["filter_steps"] < entry["tuning"]["DSA"]["filter_steps"]
+        for seed in (7, 8):
+            for d in ("DSE", "DSA"):
+                rec = json.loads(
+                    (out / cfg / f"seed-{seed}" / f"tune-{d}" / "result.json").read_text()
+                )
+                assert (rec["seed"], rec["noise_seed"]) == (seed, noise_seed(seed, "tune"))
+                assert rec["reps"] == chosen[len(datasets[d].cases)]
+        assert (out / f"compare-{cfg}.png").exists()
     assert report["chi2_expectations"] == {"nis_mean": 9, "nees_mean": 3}
-    assert (out / "compare.png").exists() and (out / "tune-DSA" / "result.json").exists()
+
+
+def test_a_longer_pso_run_passes_through_the_shorter_one(datasets):
+    """Same seed: the best σ's after 2 of 4 iterations are a 2-iteration run's result."""
+    cases = datasets["DSE"].cases[:2]
+    config = SensorConfig.parse("real-um7")
+    from odobench.sim.drive import default_vehicle
+
+    r_xy = default_vehicle().geometry.r_xy
+    runs = {
+        n: tune(
+            cases,
+            config,
+            TuneSettings(particles=3, iterations=n, reps=1, seed=3),
+            r_xy=r_xy,
+            dataset="DSE",
+        ).record
+        for n in (2, 4)
+    }
+    long, short = runs[4], runs[2]
+    assert len(long.trajectory) == 4 and len(short.trajectory) == 2
+    np.testing.assert_array_equal(long.sigmas_at(2), short.sigmas)
+    np.testing.assert_array_equal(short.sigmas_at(2), short.sigmas)
+    np.testing.assert_array_equal(long.sigmas_at(4), long.sigmas)
+    same = ("iteration", "best_cost", "filter_steps", "sigmas")  # all but the wall time
+    for a, b in zip(long.trajectory[:2], short.trajectory, strict=True):
+        assert {k: a[k] for k in same} == {k: b[k] for k in same}
+    assert [t["best_cost"] for t in long.trajectory] == list(long.cost_history)
+    assert TuneResult.from_json(long.to_json()).to_json() == long.to_json()
+
+
+def test_budget_study_small_real_run(tmp_path, drive_cache, datasets, odobench_cli, monkeypatch):
+    from odobench.commands import budget
+    from odobench.optimize.tuning.results import BUDGETS, BudgetStudyResult
+
+    few_cases(monkeypatch, budget, datasets)
+
+    out = tmp_path / "budget"
+    r = odobench_cli(
+        "budget",
+        *("--sensors", "W5-S3-G6", "--seeds", 2, "--out", out, "--particles", 2),
+        *("--iters", 2, "--reps", 2, "--json", "--cache", drive_cache),
+    )
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    assert report == json.loads((out / "budget.json").read_text())
+    assert BudgetStudyResult.from_json(report).to_json() == report
+    assert report["seeds"] == 2 and list(report["budgets"]) == list(BUDGETS)
+    shape = {n: (b["iterations"], b["reps"]) for n, b in report["budgets"].items()}
+    assert shape == {
+        "iters/2": (1, 2),
+        "default": (2, 2),
+        "iters*2": (4, 2),
+        "reps/2": (2, 1),
+        "reps*2": (2, 4),
+    }
+    for name, b in report["budgets"].items():
+        for on in ("DSA", "DSE"):
+            v = b["validation"][on]["e_rp"]
+            assert v["lo"] <= v["median"] <= v["hi"]
+            ratio = b["paired_to_default"][on]["ratio"]
+            if name == "default":
+                assert ratio["median"] == 1.0
+        assert b["filter_steps"]["median"] > 0
+    steps = {n: b["filter_steps"]["median"] for n, b in report["budgets"].items()}
+    assert steps["iters/2"] < steps["default"] < steps["iters*2"]
+    assert steps["reps/2"] < steps["default"] < steps["reps*2"]
+    for seed in (0, 1):
+        for run in ("tune-iters-x2", "tune-reps-half", "tune-reps-x2"):
+            assert (out / f"seed-{seed}" / run / "result.json").exists()
+    assert (out / "convergence.png").exists() and (out / "budget.png").exists()
 
 
 @pytest.mark.parametrize(
@@ -464,6 +571,13 @@ def test_compare_small_real_run_validates_each_dataset_with_its_own_reps(
             ("validate", "--sensors", "real-um7", "--sigmas", "nope.json", "--dataset", "DSA"),
             "neither",
         ),
+        (("compare", "--out", "X", "--seeds", 0), "--seeds must be an integer in 1..100"),
+        (("compare", "--out", "X", "--seeds", 101), "--seeds must be an integer in 1..100"),
+        (("compare", "--out", "X", "--sensors", "real-um7", "--sensors", "W9-S1-G1"), "wheel"),
+        (("compare", "--out", "X", "--seed", 2**32 - 1, "--seeds", 2), "seed must be"),
+        (("budget", "--out", "X", "--seeds", 0), "--seeds must be"),
+        (("budget", "--out", "X", "--reps", "auto"), "--reps: the budget study needs a count"),
+        (("budget", "--out", "X", "--sensors", "nope"), "sensor"),
     ],
 )
 def test_commands_refuse_bad_input(tmp_path, monkeypatch, odobench_cli, args, match):

@@ -29,6 +29,8 @@ SCALARS = (
     "nis_mean",
     "nees_mean",
 )
+# in every criteria row too, but not among the sweep's columns (its task files predate them)
+MORE_SCALARS = ("end_pos_median_m",)
 
 
 def orientation_error_deg(yaw: np.ndarray, truth_yaw: np.ndarray) -> np.ndarray:
@@ -73,12 +75,12 @@ def relative_criterion(line: np.ndarray, grid: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class Criteria:
     """Per filter configuration (shape (P,) each): e_rp (m/m), e_rtheta_deg_per_m (°/m), end
-    position error mean / 95th percentile (m), end orientation error mean / p95 (°), the shares
-    of diverged and of lost filters (``estimator.ukf``: finite but out of physical bounds) among
-    all; nis_mean: the mean NIS per step (χ² expectation 9, the measurement dimension; far above
-    means the covariance is overconfident, far below too cautious); nees_mean: the mean NEES of
-    (v, ω, β) against the Drives' truth (χ² expectation 3; NaN without truth); position and
-    orientation quantile lines (P, G)."""
+    position error mean / 95th percentile / median (m), end orientation error mean / p95 (°),
+    the shares of diverged and of lost filters (``estimator.ukf``: finite but out of physical
+    bounds) among all; nis_mean: the mean NIS per step (χ² expectation 9, the measurement
+    dimension; far above means the covariance is overconfident, far below too cautious);
+    nees_mean: the mean NEES of (v, ω, β) against the Drives' truth (χ² expectation 3; NaN
+    without truth); position and orientation quantile lines (P, G)."""
 
     e_rp: np.ndarray
     e_rtheta_deg_per_m: np.ndarray
@@ -92,12 +94,15 @@ class Criteria:
     lost_share: np.ndarray | None = None
     nis_mean: np.ndarray | None = None
     nees_mean: np.ndarray | None = None
+    end_pos_median_m: np.ndarray | None = None
 
     def row(self, k: int = 0) -> dict:
         """The scalar criteria of configuration k as a plain dict (those computed: the
         consistency ones need the filter's NIS/NEES and are absent without them)."""
         return {
-            key: float(value[k]) for key in SCALARS if (value := getattr(self, key)) is not None
+            key: float(value[k])
+            for key in SCALARS + MORE_SCALARS
+            if (value := getattr(self, key)) is not None
         }
 
 
@@ -123,6 +128,7 @@ def criteria(
         e_rtheta_deg_per_m=relative_criterion(yaw_line, grid),
         end_pos_mean_m=end_pos.mean(axis=1),
         end_pos_p95_m=np.percentile(end_pos, QUANTILE, axis=1),
+        end_pos_median_m=np.median(end_pos, axis=1),
         end_yaw_mean_deg=end_yaw_deg.mean(axis=1),
         end_yaw_p95_deg=np.percentile(end_yaw_deg, QUANTILE, axis=1),
         diverged_share=diverged.mean(axis=1),

@@ -45,12 +45,16 @@ class Bounds:
 
 @dataclass(frozen=True)
 class OptimizeResult:
-    """best_x (d,), best_cost; history: best cost after each iteration (I,); evaluations."""
+    """best_x (d,), best_cost; history: best cost after each iteration (I,); evaluations;
+    best_x_history (I, d): the global best position after each iteration (the best point
+    evaluated so far; a run of 2I iterations with the same seed passes through the run of I,
+    so its row I − 1 is that run's best_x)."""
 
     best_x: np.ndarray
     best_cost: float
     history: list[float]
     evaluations: int
+    best_x_history: np.ndarray | None = None
 
 
 class Optimizer(Protocol):
@@ -104,6 +108,7 @@ class PSO:
         if not isinstance(iterations, int) or iterations < 1:
             raise OdobenchError(f"PSO: iterations must be an integer >= 1, got {iterations!r}")
         history: list[float] = []
+        best_xs: list[np.ndarray] = []
         evaluations = 0
 
         def objective(x: np.ndarray) -> np.ndarray:
@@ -112,7 +117,13 @@ class PSO:
             if c.shape != (len(x),) or not np.all(np.isfinite(c)):
                 raise OdobenchError(f"PSO: the cost must be finite with shape ({len(x)},)")
             evaluations += len(x)
-            history.append(float(min(c.min(), history[-1] if history else np.inf)))
+            k = int(np.argmin(c))  # pyswarms keeps the first of equal personal bests, too
+            if not history or c[k] < history[-1]:
+                history.append(float(c[k]))
+                best_xs.append(np.array(x[k], dtype=float))
+            else:
+                history.append(history[-1])
+                best_xs.append(best_xs[-1])
             if callback is not None:
                 callback(len(history), history[-1])
             return c
@@ -136,4 +147,6 @@ class PSO:
             best_cost, best_x = opt.optimize(objective, iters=iterations, verbose=False)
         finally:
             np.random.set_state(state)  # noqa: NPY002
-        return OptimizeResult(np.asarray(best_x, float), float(best_cost), history, evaluations)
+        return OptimizeResult(
+            np.asarray(best_x, float), float(best_cost), history, evaluations, np.stack(best_xs)
+        )

@@ -15,18 +15,18 @@ import numpy as np
 from odobench.errors import OdobenchError
 from odobench.estimator.noise import TUNED
 
-FORMAT_VERSION = 1  # of every type below; a change of any JSON form raises it
+FORMAT_VERSION = 1  # of every type below but the comparison (COMPARISON_FORMAT_VERSION)
 
 
-def check_format(payload, kind: str, source: str) -> dict:
-    """``payload`` as a dict of this ``format_version``, or an error naming ``source``."""
+def check_format(payload, kind: str, source: str, version: int = FORMAT_VERSION) -> dict:
+    """``payload`` as a dict of format_version ``version``, or an error naming ``source``."""
     if not isinstance(payload, dict):
         raise OdobenchError(f"{source}: not a {kind} (not a JSON object)")
     found = payload.get("format_version")
-    if found != FORMAT_VERSION:
+    if found != version:
         raise OdobenchError(
             f"{source}: a {kind} of format_version {found!r}; this odobench reads "
-            f"format_version {FORMAT_VERSION} (rerun the command that wrote it)"
+            f"format_version {version} (rerun the command that wrote it)"
         )
     return payload
 
@@ -78,9 +78,21 @@ class TuneResult:
     pso_options: dict
     test_cases: int
     versions: dict
+    # after each PSO iteration: iteration, best_cost (the tuning criterion), filter_steps and
+    # wall_s spent so far, and the global best σ's (what a run of that many iterations finds)
+    trajectory: tuple[dict, ...] = ()
     format_version: int = field(default=FORMAT_VERSION)
 
     KIND = "tune result"
+
+    def sigmas_at(self, iteration: int) -> np.ndarray:
+        """The best σ's after ``iteration`` (1-based) PSO iterations, (7,) in TUNED order."""
+        if not 1 <= iteration <= len(self.trajectory):
+            raise OdobenchError(
+                f"{self.KIND}: no snapshot at iteration {iteration} "
+                f"(it holds 1..{len(self.trajectory)})"
+            )
+        return sigmas_from_names(self.trajectory[iteration - 1]["sigmas"], self.KIND)
 
     def to_json(self) -> dict:
         return {
@@ -107,6 +119,7 @@ class TuneResult:
             "pso_options": dict(self.pso_options),
             "test_cases": self.test_cases,
             "versions": dict(self.versions),
+            "trajectory": [dict(t) for t in self.trajectory],
         }
 
     @classmethod
@@ -140,6 +153,7 @@ class TuneResult:
             pso_options=dict(get("pso_options")),
             test_cases=get("test_cases"),
             versions=dict(get("versions")),
+            trajectory=tuple(payload.get("trajectory", ())),  # absent in older results
         )
 
 
@@ -165,46 +179,208 @@ class ValidationResult:
         return cls(criteria=rest, expected=expected)
 
 
+# compare.json changed form (seeds, intervals, pairing) at 2; the other types are at 1
+COMPARISON_FORMAT_VERSION = 2
+COMPARISON_METRICS = (
+    "e_rp",
+    "e_rtheta_deg_per_m",
+    "end_pos_mean_m",
+    "end_pos_median_m",
+    "end_pos_p95_m",
+    "end_yaw_mean_deg",
+    "lost_share",
+)
+CANDIDATES = ("table1", "DSE-tuned", "DSA-tuned")
+VALIDATED_ON = ("DSA", "DSE")
+TUNED_ON = ("DSE", "DSA")
+WITHIN = 0.2  # "DSE-tuned within 20 % of DSA-tuned": e_rp ratio ≤ 1.2
+
+
+@dataclass(frozen=True)
+class SeedComparison:
+    """One seed of ``odobench compare``: ``validation[on][candidate]`` a criteria row (all
+    three candidates on that seed's validation noise of ``on``); ``tuning[dataset]``:
+    wall_s, filter_steps, reps."""
+
+    seed: int
+    validation: dict
+    tuning: dict
+
+    def to_json(self) -> dict:
+        return {"seed": self.seed, "validation": self.validation, "tuning": self.tuning}
+
+    @classmethod
+    def from_json(cls, payload, source: str) -> "SeedComparison":
+        if not isinstance(payload, dict):
+            raise OdobenchError(f"{source}: a seed's comparison must be an object")
+        keys = ("seed", "validation", "tuning")
+        return cls(**{k: _get(payload, k, "seed comparison", source) for k in keys})
+
+
+def over_seeds(values) -> dict:
+    """median, lo, hi over seeds and the per-seed values."""
+    from odobench.optimize.tuning.seeds import median_interval
+
+    return {**median_interval(values).to_json(), "per_seed": [float(v) for v in values]}
+
+
 @dataclass(frozen=True)
 class ComparisonResult:
-    """Tuned on DSE vs on DSA, both and Table 1 validated on both: DIR/compare.json.
-    ``validation[on][candidate]`` is a criteria row (candidates: table1, DSE-tuned,
-    DSA-tuned); ``tuning[dataset]`` holds wall_s and filter_steps."""
+    """Tuned on DSE vs on DSA over seeds, both and Table 1 validated on both: DIR/compare.json.
 
-    sensors: str
-    tuning: dict
-    validation: dict
+    ``runs[cfg]``: one ``SeedComparison`` per seed. The JSON adds, per cfg, the median and
+    90 % bootstrap interval over seeds of each ``COMPARISON_METRICS`` per validation set and
+    candidate, the paired ratio e_rp(DSE-tuned) / e_rp(DSA-tuned) per validation set (same
+    validation noise per seed) and the tuning cost per dataset; ``from_json`` reads the runs
+    back and recomputes them."""
+
+    budget: dict  # particles, iterations, reps (as given)
+    runs: dict  # cfg -> tuple[SeedComparison, ...]
     chi2_expectations: dict
-    settings: dict  # particles, iterations, reps (each tuning's and the validation's), seed
-    format_version: int = FORMAT_VERSION
+    format_version: int = COMPARISON_FORMAT_VERSION
 
     KIND = "comparison"
 
-    @property
-    def effort_ratio(self) -> dict:
-        """DSE's tuning effort over DSA's."""
-        dse, dsa = self.tuning["DSE"], self.tuning["DSA"]
-        return {
-            "wall_s": round(dse["wall_s"] / dsa["wall_s"], 3),
-            "filter_steps": round(dse["filter_steps"] / dsa["filter_steps"], 3),
+    def summary(self, cfg: str) -> dict:
+        from odobench.optimize.tuning.seeds import paired_ratio
+
+        runs = self.runs[cfg]
+        validation = {
+            on: {
+                c: {
+                    m: over_seeds([r.validation[on][c][m] for r in runs])
+                    for m in COMPARISON_METRICS
+                }
+                for c in CANDIDATES
+            }
+            for on in VALIDATED_ON
         }
+        paired = {
+            on: paired_ratio(
+                [r.validation[on]["DSE-tuned"]["e_rp"] for r in runs],
+                [r.validation[on]["DSA-tuned"]["e_rp"] for r in runs],
+                WITHIN,
+            ).to_json()
+            for on in VALIDATED_ON
+        }
+        tuning = {}
+        for d in TUNED_ON:
+            tuning[d] = {}
+            for key in ("filter_steps", "wall_s"):
+                values = [r.tuning[d][key] for r in runs]
+                tuning[d][key] = float(np.median(values))
+                tuning[d][f"{key}_per_seed"] = values
+            tuning[d]["reps_per_seed"] = [r.tuning[d]["reps"] for r in runs]
+        effort = {
+            key: paired_ratio(
+                [r.tuning["DSE"][key] for r in runs], [r.tuning["DSA"][key] for r in runs]
+            ).ratio.to_json()
+            for key in ("filter_steps", "wall_s")
+        }
+        return {
+            "validation": validation,
+            "paired": paired,
+            "tuning": tuning,
+            "effort_ratio_DSE_to_DSA": effort,
+            "per_seed": [r.to_json() for r in runs],
+        }
+
+    def to_json(self) -> dict:
+        seeds = {len(v) for v in self.runs.values()}
+        return {
+            "format_version": self.format_version,
+            "seeds": seeds.pop() if len(seeds) == 1 else sorted(seeds),
+            "budget": dict(self.budget),
+            "chi2_expectations": dict(self.chi2_expectations),
+            "sensors": {cfg: self.summary(cfg) for cfg in self.runs},
+        }
+
+    @classmethod
+    def from_json(cls, payload, source: str = "comparison") -> "ComparisonResult":
+        payload = check_format(payload, cls.KIND, source, COMPARISON_FORMAT_VERSION)
+        sensors = _get(payload, "sensors", cls.KIND, source)
+        if not isinstance(sensors, dict):
+            raise OdobenchError(f'{source}: "sensors" must be an object')
+        runs = {
+            cfg: tuple(
+                SeedComparison.from_json(r, source)
+                for r in _get(entry, "per_seed", cls.KIND, source)
+            )
+            for cfg, entry in sensors.items()
+        }
+        return cls(
+            budget=_get(payload, "budget", cls.KIND, source),
+            runs=runs,
+            chi2_expectations=_get(payload, "chi2_expectations", cls.KIND, source),
+        )
+
+
+BUDGETS = ("iters/2", "default", "iters*2", "reps/2", "reps*2")
+
+
+@dataclass(frozen=True)
+class BudgetStudyResult:
+    """``odobench budget``: DIR/budget.json. Per seed (``runs``, a list of dicts): ``budgets``
+    {name: {particles, iterations, reps, filter_steps, wall_s, validation {on: criteria
+    row}}} for ``BUDGETS`` (the iteration budgets are snapshots of one run at twice the
+    default iterations; all validated on the seed's same validation noise) and
+    ``convergence`` {run: [{iteration, best_cost, filter_steps, wall_s}]}. The JSON adds per
+    budget the median and interval over seeds of the validated e_rp, filter-steps and wall
+    time, and the paired ratio of e_rp to the default budget's."""
+
+    sensors: str
+    budget: dict  # the default budget: particles, iterations, reps
+    runs: tuple[dict, ...]
+    format_version: int = COMPARISON_FORMAT_VERSION
+
+    KIND = "budget study"
+
+    def summary(self) -> dict:
+        from odobench.optimize.tuning.seeds import paired_ratio
+
+        out = {}
+        for name in BUDGETS:
+            per = [r["budgets"][name] for r in self.runs]
+            ref = [r["budgets"]["default"] for r in self.runs]
+            out[name] = {
+                "particles": per[0]["particles"],
+                "iterations": per[0]["iterations"],
+                "reps": per[0]["reps"],
+                "validation": {
+                    on: {"e_rp": over_seeds([b["validation"][on]["e_rp"] for b in per])}
+                    for on in VALIDATED_ON
+                },
+                "paired_to_default": {
+                    on: paired_ratio(
+                        [b["validation"][on]["e_rp"] for b in per],
+                        [b["validation"][on]["e_rp"] for b in ref],
+                        WITHIN,
+                    ).to_json()
+                    for on in VALIDATED_ON
+                },
+                "filter_steps": over_seeds([b["filter_steps"] for b in per]),
+                "wall_s": over_seeds([b["wall_s"] for b in per]),
+            }
+        return out
 
     def to_json(self) -> dict:
         return {
             "format_version": self.format_version,
             "sensors": self.sensors,
-            "tuning": self.tuning,
-            "validation": self.validation,
-            "chi2_expectations": self.chi2_expectations,
-            "effort_ratio_DSE_to_DSA": self.effort_ratio,
-            "settings": self.settings,
+            "seeds": len(self.runs),
+            "budget": dict(self.budget),
+            "budgets": self.summary(),
+            "per_seed": [dict(r) for r in self.runs],
         }
 
     @classmethod
-    def from_json(cls, payload, source: str = "comparison") -> "ComparisonResult":
-        payload = check_format(payload, cls.KIND, source)
-        keys = ("sensors", "tuning", "validation", "chi2_expectations", "settings")
-        return cls(**{k: _get(payload, k, cls.KIND, source) for k in keys})
+    def from_json(cls, payload, source: str = "budget study") -> "BudgetStudyResult":
+        payload = check_format(payload, cls.KIND, source, COMPARISON_FORMAT_VERSION)
+        return cls(
+            sensors=_get(payload, "sensors", cls.KIND, source),
+            budget=_get(payload, "budget", cls.KIND, source),
+            runs=tuple(_get(payload, "per_seed", cls.KIND, source)),
+        )
 
 
 @dataclass(frozen=True)

@@ -152,7 +152,10 @@ def tune(
 
         bar = tqdm(total=settings.iterations, desc=f"tuning on {dataset}", unit="iter")
 
+    progress_at = []  # (filter-steps, wall s) after each iteration
+
     def report(iteration: int, best: float) -> None:
+        progress_at.append((steps, time.perf_counter() - start))
         if bar is not None:
             bar.update(1)
             bar.set_postfix(e_rp=f"{best:.4f}")
@@ -171,6 +174,16 @@ def tune(
         if bar is not None:
             bar.close()
     tuned_sigmas = 10.0**found.best_x
+    trajectory = tuple(
+        {
+            "iteration": i + 1,
+            "best_cost": found.history[i],
+            "filter_steps": int(progress_at[i][0]),
+            "wall_s": round(progress_at[i][1], 3),
+            "sigmas": sigmas_by_name(10.0 ** found.best_x_history[i]),
+        }
+        for i in range(len(found.history))
+    )
     before = evaluator.evaluate_sigmas(TABLE1.tuned())
     after = evaluator.evaluate_sigmas(tuned_sigmas)
     q, r = noise_diagonals(tuned_sigmas[None])
@@ -197,6 +210,7 @@ def tune(
         pso_options={"w": settings.w, "c1": settings.c1, "c2": settings.c2},
         test_cases=len(cases),
         versions=versions(),
+        trajectory=trajectory,
     )
     return TuneOutcome(record, before, after, evaluator)
 
