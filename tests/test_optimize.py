@@ -411,6 +411,7 @@ def test_compare_over_seeds_is_paired_and_summarized(
     with the repetitions its tuning chose (--reps auto); seeds differ; intervals bracket the
     medians; the typed result reads its own JSON back."""
     from odobench.commands import compare
+    from odobench.optimize.tuning import studies
     from odobench.optimize.tuning.results import COMPARISON_FORMAT_VERSION
 
     datasets = few_cases(monkeypatch, compare, datasets)
@@ -422,7 +423,7 @@ def test_compare_over_seeds_is_paired_and_summarized(
         calls.append((config.name, len(cases), reps, seed, sigmas.shape))
         return tune_module.validate(cases, config, sigmas, reps=reps, seed=seed, **kwargs)
 
-    monkeypatch.setattr(compare, "validate", spy)
+    monkeypatch.setattr(studies, "validate", spy)
     out = tmp_path / "cmp"
     cfgs = ("W5-S3-G6",)  # --sensors repeated: test_commands_refuse_bad_input, and the study
     r = odobench_cli(

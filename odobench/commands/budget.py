@@ -23,73 +23,27 @@ import argparse
 import json
 from dataclasses import replace
 
-import numpy as np
-
 from odobench.commands.common import (
     ArgumentParser,
     add_cache_arg,
     add_json_arg,
     add_out_arg,
+    add_seeds_arg,
     add_tuning_args,
+    format_interval,
     output_dir,
+    seed_list,
     settings_from_args,
 )
-from odobench.commands.compare import add_seeds_arg, seed_list
 from odobench.errors import OdobenchError
 from odobench.optimize.report.compare_figures import budget_figure, convergence_figure
-from odobench.optimize.tuning.results import BUDGETS, VALIDATED_ON, BudgetStudyResult
-from odobench.optimize.tuning.tune import MAX_ITERATIONS, MAX_REPS, tune, validate
+from odobench.optimize.tuning.results import VALIDATED_ON, BudgetStudyResult
+from odobench.optimize.tuning.studies import study_seed
+from odobench.optimize.tuning.tune import MAX_ITERATIONS, MAX_REPS
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.files import write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
-
-RUNS = {"iters*2": "tune-iters-x2", "reps/2": "tune-reps-half", "reps*2": "tune-reps-x2"}
-
-
-def study_seed(cases, config, settings, *, r_xy, out, progress) -> dict:
-    """One seed: the three tunings on DSE, the five budgets validated together."""
-    i, r = settings.iterations, settings.reps
-    runs = {
-        "iters*2": replace(settings, iterations=2 * i),
-        "reps/2": replace(settings, reps=max(1, r // 2)),
-        "reps*2": replace(settings, reps=2 * r),
-    }
-    records = {}
-    for name, s in runs.items():
-        outcome = tune(cases["DSE"], config, s, r_xy=r_xy, dataset="DSE", progress=progress)
-        (out / RUNS[name]).mkdir(parents=True, exist_ok=True)
-        write_json_atomic(out / RUNS[name] / "result.json", outcome.record.to_json())
-        records[name] = outcome.record
-    long = records["iters*2"]
-    at = {"iters*2": (long, 2 * i), "default": (long, i), "iters/2": (long, max(1, i // 2))}
-    at |= {name: (records[name], i) for name in ("reps/2", "reps*2")}
-    budgets = {}
-    for name in BUDGETS:
-        record, iteration = at[name]
-        step = record.trajectory[iteration - 1]
-        budgets[name] = {
-            "particles": record.particles,
-            "iterations": iteration,
-            "reps": record.reps,
-            "filter_steps": step["filter_steps"],
-            "wall_s": step["wall_s"],
-            "tuning_criterion": step["best_cost"],
-            "sigmas": step["sigmas"],
-        }
-    sigmas = np.stack([at[name][0].sigmas_at(at[name][1]) for name in BUDGETS])
-    for on in VALIDATED_ON:
-        ev = validate(cases[on], config, sigmas, reps=r, seed=settings.seed, r_xy=r_xy)
-        for k, name in enumerate(BUDGETS):
-            budgets[name].setdefault("validation", {})[on] = ev.criteria.row(k)
-    convergence = {
-        name: [
-            {k: t[k] for k in ("iteration", "best_cost", "filter_steps", "wall_s")}
-            for t in records[name].trajectory
-        ]
-        for name in RUNS
-    }
-    return {"seed": settings.seed, "budgets": budgets, "convergence": convergence}
 
 
 def main(argv=None) -> int:
@@ -159,8 +113,8 @@ def main(argv=None) -> int:
     print(f"== {config.name}: {len(seeds)} seeds, median [90 % interval] over seeds")
     for name, b in report["budgets"].items():
         cells = "  ".join(
-            f"e_rp on {on} {_iv(b['validation'][on]['e_rp'])} "
-            f"(× {_iv(b['paired_to_default'][on]['ratio'])} of default)"
+            f"e_rp on {on} {format_interval(b['validation'][on]['e_rp'])} "
+            f"(× {format_interval(b['paired_to_default'][on]['ratio'])} of default)"
             for on in VALIDATED_ON
         )
         print(
@@ -169,7 +123,3 @@ def main(argv=None) -> int:
             + cells
         )
     return 0
-
-
-def _iv(v: dict) -> str:
-    return f"{v['median']:.3g} [{v['lo']:.3g}, {v['hi']:.3g}]"

@@ -5,6 +5,7 @@ import argparse
 import os
 import sys
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 from odobench.errors import OdobenchError
@@ -12,6 +13,8 @@ from odobench.optimize.tuning.evaluation import noise_seed
 from odobench.optimize.tuning.tune import MAX_REPS, TuneSettings
 from odobench.sim.files import abandon_claims, claim_directory
 
+DEFAULT_SEEDS = 5
+MAX_SEEDS = 100
 BUNDLE_CASES = {"DSA": ("crab-right-2m", "opposite-right-5m")}  # the paper's Fig. 16 examples
 
 
@@ -112,3 +115,28 @@ def run(main: Callable[..., int], argv: list[str] | None = None) -> None:
     if code:
         abandon_claims()
     sys.exit(code)
+
+
+def add_seeds_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--seeds",
+        type=int,
+        default=DEFAULT_SEEDS,
+        help=f"number of seeds (--seed, --seed + 1, …; 1..{MAX_SEEDS})",
+    )
+
+
+def seed_list(args) -> list[int]:
+    """--seed … --seed + --seeds − 1, checked (each a valid tuning seed) before any work."""
+    if isinstance(args.seeds, bool) or not 1 <= args.seeds <= MAX_SEEDS:
+        raise OdobenchError(f"--seeds must be an integer in 1..{MAX_SEEDS}, got {args.seeds!r}")
+    seeds = [args.seed + k for k in range(args.seeds)]
+    settings = settings_from_args(args)
+    for s in (seeds[0], seeds[-1]):
+        replace(settings, seed=s)  # raises naming the seed's range
+    return seeds
+
+
+def format_interval(v: dict) -> str:
+    """'median [lo, hi]' of an interval's JSON."""
+    return f"{v['median']:.3g} [{v['lo']:.3g}, {v['hi']:.3g}]"

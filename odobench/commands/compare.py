@@ -22,19 +22,18 @@ import argparse
 import json
 from dataclasses import replace
 
-import numpy as np
-
 from odobench.commands.common import (
     ArgumentParser,
     add_cache_arg,
     add_json_arg,
     add_out_arg,
+    add_seeds_arg,
     add_tuning_args,
+    format_interval,
     output_dir,
+    seed_list,
     settings_from_args,
 )
-from odobench.errors import OdobenchError
-from odobench.estimator.noise import TABLE1
 from odobench.optimize.report.compare_figures import comparison_figure
 from odobench.optimize.report.views import EXPECTED
 from odobench.optimize.tuning.results import (
@@ -42,67 +41,14 @@ from odobench.optimize.tuning.results import (
     COMPARISON_METRICS,
     VALIDATED_ON,
     ComparisonResult,
-    SeedComparison,
 )
-from odobench.optimize.tuning.tune import tune, validate
+from odobench.optimize.tuning.studies import DATASETS, compare_seed
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.files import write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
 
-DATASETS = ("DSE", "DSA")
 DEFAULT_SENSORS = ("real-um7", "real-bno055")
-DEFAULT_SEEDS = 5
-MAX_SEEDS = 100
-
-
-def add_seeds_arg(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--seeds",
-        type=int,
-        default=DEFAULT_SEEDS,
-        help=f"number of seeds (--seed, --seed + 1, …; 1..{MAX_SEEDS})",
-    )
-
-
-def seed_list(args) -> list[int]:
-    """--seed … --seed + --seeds − 1, checked (each a valid tuning seed) before any work."""
-    if isinstance(args.seeds, bool) or not 1 <= args.seeds <= MAX_SEEDS:
-        raise OdobenchError(f"--seeds must be an integer in 1..{MAX_SEEDS}, got {args.seeds!r}")
-    seeds = [args.seed + k for k in range(args.seeds)]
-    settings = settings_from_args(args)
-    for s in (seeds[0], seeds[-1]):
-        replace(settings, seed=s)  # raises naming the seed's range
-    return seeds
-
-
-def compare_seed(cases, config, settings, *, r_xy, out, progress) -> SeedComparison:
-    """One seed: tune on DSE and DSA, validate the three candidates together on each."""
-    tuned, tuning = {}, {}
-    for d in DATASETS:
-        outcome = tune(cases[d], config, settings, r_xy=r_xy, dataset=d, progress=progress)
-        run_dir = out / f"tune-{d}"
-        run_dir.mkdir(parents=True, exist_ok=True)
-        write_json_atomic(run_dir / "result.json", outcome.record.to_json())
-        tuned[d] = outcome.record.sigmas
-        tuning[d] = {
-            "wall_s": outcome.record.wall_s,
-            "filter_steps": outcome.record.filter_steps,
-            "reps": outcome.record.reps,  # with --reps auto, what that dataset's band needs
-        }
-    sigmas = {"table1": TABLE1.tuned(), "DSE-tuned": tuned["DSE"], "DSA-tuned": tuned["DSA"]}
-    validation = {}
-    for on in VALIDATED_ON:  # each validated with the repetitions chosen on it
-        ev = validate(
-            cases[on],
-            config,
-            np.stack([sigmas[c] for c in CANDIDATES]),
-            reps=tuning[on]["reps"],
-            seed=settings.seed,
-            r_xy=r_xy,
-        )
-        validation[on] = {c: ev.criteria.row(k) for k, c in enumerate(CANDIDATES)}
-    return SeedComparison(seed=settings.seed, validation=validation, tuning=tuning)
 
 
 def main(argv=None) -> int:
@@ -180,16 +126,12 @@ def main(argv=None) -> int:
             print(f"{key:24}" + "".join(f"{c:>28}" for c in CANDIDATES))
             for on in VALIDATED_ON:
                 row = entry["validation"][on]
-                cells = "".join(f" {_iv(row[c][key]):>27}" for c in CANDIDATES)
+                cells = "".join(f" {format_interval(row[c][key]):>27}" for c in CANDIDATES)
                 print(f"  validated on {on:8}{cells}")
         for on in VALIDATED_ON:
             pr = entry["paired"][on]
             print(
-                f"on {on}: e_rp DSE-tuned / DSA-tuned {_iv(pr['ratio'])}, "
+                f"on {on}: e_rp DSE-tuned / DSA-tuned {format_interval(pr['ratio'])}, "
                 f"within 20 % in {pr['within_20pct_share']:.0%} of seeds"
             )
     return 0
-
-
-def _iv(v: dict) -> str:
-    return f"{v['median']:.3g} [{v['lo']:.3g}, {v['hi']:.3g}]"
