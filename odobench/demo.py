@@ -8,12 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
-from odobench.commands.common import bundle_cases
 from odobench.estimator.noise import TABLE1
 from odobench.optimize.report.markdown import write_demo_report
 from odobench.optimize.report.plots import bundle_figure, convergence_figure, error_band_figure
 from odobench.optimize.report.recording import write_recording
-from odobench.optimize.report.views import case_rows, case_views, export_tum
+from odobench.optimize.report.views import bundle_cases, case_rows, case_views, export_tum
 from odobench.optimize.tuning.evaluation import Evaluator, pose_errors
 from odobench.optimize.tuning.metrics import Criteria
 from odobench.optimize.tuning.seeds import repetition_intervals

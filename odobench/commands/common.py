@@ -15,7 +15,6 @@ from odobench.sim.files import abandon_claims, claim_directory
 
 DEFAULT_SEEDS = 5
 MAX_SEEDS = 100
-BUNDLE_CASES = {"DSA": ("crab-right-2m", "opposite-right-5m")}  # the paper's Fig. 16 examples
 
 
 def reps_arg(text: str) -> int | str:
@@ -77,12 +76,6 @@ def add_cache_arg(p: argparse.ArgumentParser) -> None:
 def output_dir(path: Path, what: str = "--out") -> Path:
     """The run directory, created, checked writable and locked before any work."""
     return claim_directory(path, what)
-
-
-def bundle_cases(dataset: str, names: list[str]) -> list[int]:
-    """Indices of the two test cases whose trajectory bundles are drawn."""
-    wanted = [names.index(n) for n in BUNDLE_CASES.get(dataset, ()) if n in names]
-    return wanted or list(range(min(2, len(names))))
 
 
 class ArgumentParser(argparse.ArgumentParser):

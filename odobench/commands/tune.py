@@ -17,12 +17,12 @@ from odobench.commands.common import (
     add_json_arg,
     add_out_arg,
     add_tuning_args,
-    bundle_cases,
     output_dir,
     settings_from_args,
 )
 from odobench.estimator.noise import TUNED
 from odobench.optimize.report.plots import bundle_figure, convergence_figure, error_band_figure
+from odobench.optimize.report.views import bundle_cases
 from odobench.optimize.tuning.tune import tune
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle

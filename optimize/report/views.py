@@ -94,3 +94,12 @@ def case_rows(evaluator: Evaluator, evaluation: Evaluation, k: int = 0) -> list[
             )
         )
     return rows
+
+
+BUNDLE_CASES = {"DSA": ("crab-right-2m", "opposite-right-5m")}  # the paper's Fig. 16 examples
+
+
+def bundle_cases(dataset: str, names: list[str]) -> list[int]:
+    """Indices of the two test cases whose trajectory bundles are drawn."""
+    wanted = [names.index(n) for n in BUNDLE_CASES.get(dataset, ()) if n in names]
+    return wanted or list(range(min(2, len(names))))
