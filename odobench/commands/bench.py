@@ -176,6 +176,105 @@ def bench_ukf(repeat: int) -> dict:
     }
 
 
+def bench_tune(repeat: int) -> dict:
+    """One PSO iteration as ``tune()`` makes it: the default swarm (16 particles) × 8
+    repetitions × the 10 DSE segments in one Evaluator call; its filter-steps/s on one core and
+    on all, the share of its wall time spent in the kernel, and the kernel's N = 1024 rate on
+    one core measured in the same run (the call should reach ≥ 80 % of it per core)."""
+    import numba
+
+    from odobench.estimator.noise import TABLE1
+    from odobench.estimator.ukf import run_filters
+    from odobench.optimize.tuning import evaluation
+    from odobench.optimize.tuning.evaluation import Evaluator
+    from odobench.optimize.tuning.tune import TuneSettings
+    from odobench.sim.datasets import load_dataset
+    from odobench.sim.drive import default_vehicle
+    from odobench.sim.sensors.config import SensorConfig
+    from odobench.sim.sensors.corrupt import corrupt
+
+    settings = TuneSettings()
+    r_xy = default_vehicle().geometry.r_xy
+    config = SensorConfig.parse("real-um7")
+    ev = Evaluator(
+        load_dataset("DSE").cases, config, reps=settings.reps, seed=0, purpose="tune", r_xy=r_xy
+    )
+    rng = np.random.default_rng(0)
+    lo, hi = settings.bounds.lower, settings.bounds.upper
+    swarm = 10.0 ** rng.uniform(lo, hi, (settings.particles, len(lo)))
+    swarm[0] = TABLE1.tuned()  # as PSO's first particle
+
+    kernel_s = [0.0]
+
+    def timed(*args, **kwargs):
+        start = time.perf_counter()
+        out = run_filters(*args, **kwargs)
+        kernel_s[0] += time.perf_counter() - start
+        return out
+
+    # the N = 1024 reference: bench_ukf's call (a 10-minute drive, 1000 samples) on one core
+    drive = ten_minute_drive()
+    meas = corrupt(drive, config, seed=0, reps=16)
+
+    def reference_call():
+        n = 1024
+        return run_filters(
+            meas[:, :1000],
+            rows=np.arange(n) % 16,
+            q_diag=np.tile(TABLE1.q_diag(), (n, 1)),
+            r_diag=np.tile(TABLE1.r_diag(), (n, 1)),
+            start_poses=np.zeros((16, 3)),
+            r_xy=r_xy,
+            dt=drive.meta.sample_time,
+            record_at=np.zeros((16, 1), np.int64),
+        )
+
+    threads = numba.get_num_threads()
+    evaluation.run_filters = timed
+    try:
+        out = {}
+        for n_threads in sorted({1, threads}):
+            numba.set_num_threads(n_threads)
+            ev.evaluate_sigmas(swarm[:2])  # compiled, caches warm
+            best = (float("inf"), 0.0, 0)
+            for _ in range(repeat):
+                kernel_s[0] = 0.0
+                start = time.perf_counter()
+                steps = ev.evaluate_sigmas(swarm).filter_steps
+                wall = time.perf_counter() - start
+                best = min(best, (wall, kernel_s[0], steps))
+            wall, kern, steps = best
+            out[str(n_threads)] = {
+                "wall_s": round(wall, 3),
+                "steps_per_s": round(steps / wall),
+                "kernel_share": round(kern / wall, 3),
+            }
+        numba.set_num_threads(1)
+        reference_call()
+        ref = max(_rate(reference_call) for _ in range(repeat))
+    finally:
+        evaluation.run_filters = run_filters
+        numba.set_num_threads(threads)
+    one = out["1"]["steps_per_s"]
+    result = {
+        "filters": settings.particles * settings.reps * len(ev.cases),
+        "filter_steps": steps,
+        "threads": out,
+        "kernel_1024_steps_per_s_one_core": round(ref),
+        "share_of_1024_rate_one_core": round(one / ref, 3),
+    }
+    if threads > 1:
+        result["speedup_all_cores"] = round(out[str(threads)]["steps_per_s"] / one, 2)
+    return {"tune_iteration": result}
+
+
+def _rate(call) -> float:
+    """Filter-steps per second of one call."""
+    start = time.perf_counter()
+    steps = call().filter_steps
+    return steps / (time.perf_counter() - start)
+
+
 def bench_datasets(repeat: int) -> dict:
     """Wall time to simulate DSA and DSE from a cold (empty) cache, one core."""
     import tempfile
@@ -237,6 +336,7 @@ PARTS: dict[str, Callable[..., dict]] = {
     "tyre": bench_tyre,
     "sensors": bench_sensors,
     "ukf": bench_ukf,
+    "tune": bench_tune,
     "datasets": bench_datasets,
     "sweep": bench_sweep,
 }
