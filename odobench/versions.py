@@ -3,7 +3,7 @@
 from functools import lru_cache
 from importlib import metadata
 
-PACKAGES = ("odobench", "mujoco", "numpy", "numba", "pyswarms")
+PACKAGES = ("odobench", "mujoco", "numpy", "numba", "pyswarms", "cmaes")
 
 
 @lru_cache

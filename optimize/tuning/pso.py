@@ -1,10 +1,11 @@
 """Particle swarm optimization in log10 space behind a small interface.
 
 ``Optimizer`` is what tuning needs: minimize a vectorized cost over a box. ``PSO`` implements
-it with pyswarms' GlobalBestPSO. pyswarms draws from numpy's global RNG and, when an optimizer
-is imported or made, configures logging to write ``report.log`` into the working directory;
-here the global RNG is seeded and restored around every call and that logging set-up is
-skipped, so runs are reproducible and leave no files behind.
+it with pyswarms' GlobalBestPSO (CMA-ES and random search: ``optimizers``); ``GlobalBest``
+keeps the best after each iteration for all of them. pyswarms draws from numpy's global RNG
+and, when an optimizer is imported or made, configures logging to write ``report.log`` into
+the working directory; here the global RNG is seeded and restored around every call and that
+logging set-up is skipped, so runs are reproducible and leave no files behind.
 """
 
 import math
@@ -73,6 +74,43 @@ class Optimizer(Protocol):
         ...
 
 
+class GlobalBest:
+    """Wraps a cost: checks each batch, counts evaluations and keeps the global best after
+    each call (one call is one iteration), reporting ``callback(iteration, best)``. The first
+    of equal costs stays the best, as pyswarms keeps it."""
+
+    def __init__(self, cost: Cost, name: str, callback: Callable[[int, float], None] | None):
+        self.cost, self.name, self.callback = cost, name, callback
+        self.history: list[float] = []
+        self.best_xs: list[np.ndarray] = []
+        self.evaluations = 0
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        c = np.asarray(self.cost(x), dtype=float)
+        if c.shape != (len(x),) or not np.all(np.isfinite(c)):
+            raise OdobenchError(f"{self.name}: the cost must be finite with shape ({len(x)},)")
+        self.evaluations += len(x)
+        k = int(np.argmin(c))
+        if not self.history or c[k] < self.history[-1]:
+            self.history.append(float(c[k]))
+            self.best_xs.append(np.array(x[k], dtype=float))
+        else:
+            self.history.append(self.history[-1])
+            self.best_xs.append(self.best_xs[-1])
+        if self.callback is not None:
+            self.callback(len(self.history), self.history[-1])
+        return c
+
+    def result(self) -> OptimizeResult:
+        return OptimizeResult(
+            self.best_xs[-1].copy(),
+            self.history[-1],
+            list(self.history),
+            self.evaluations,
+            np.stack(self.best_xs),
+        )
+
+
 @dataclass(frozen=True)
 class PSO:
     """Global-best PSO: ``particles`` per swarm; w inertia, c1 cognitive, c2 social."""
@@ -107,27 +145,7 @@ class PSO:
         """Run ``iterations`` swarm updates; ``init_pos`` (particles, d) may seed the swarm."""
         if not isinstance(iterations, int) or iterations < 1:
             raise OdobenchError(f"PSO: iterations must be an integer >= 1, got {iterations!r}")
-        history: list[float] = []
-        best_xs: list[np.ndarray] = []
-        evaluations = 0
-
-        def objective(x: np.ndarray) -> np.ndarray:
-            nonlocal evaluations
-            c = np.asarray(cost(x), dtype=float)
-            if c.shape != (len(x),) or not np.all(np.isfinite(c)):
-                raise OdobenchError(f"PSO: the cost must be finite with shape ({len(x)},)")
-            evaluations += len(x)
-            k = int(np.argmin(c))  # pyswarms keeps the first of equal personal bests, too
-            if not history or c[k] < history[-1]:
-                history.append(float(c[k]))
-                best_xs.append(np.array(x[k], dtype=float))
-            else:
-                history.append(history[-1])
-                best_xs.append(best_xs[-1])
-            if callback is not None:
-                callback(len(history), history[-1])
-            return c
-
+        track = GlobalBest(cost, "PSO", callback)
         # pyswarms draws from numpy's global RNG: seed it here and restore it afterwards
         state = np.random.get_state()  # noqa: NPY002
         np.random.seed(seed)  # noqa: NPY002
@@ -144,9 +162,14 @@ class PSO:
                     bounds=(bounds.lower, bounds.upper),
                     init_pos=init_pos,
                 )
-            best_cost, best_x = opt.optimize(objective, iters=iterations, verbose=False)
+            best_cost, best_x = opt.optimize(track, iters=iterations, verbose=False)
         finally:
             np.random.set_state(state)  # noqa: NPY002
+        result = track.result()
         return OptimizeResult(
-            np.asarray(best_x, float), float(best_cost), history, evaluations, np.stack(best_xs)
+            np.asarray(best_x, float),
+            float(best_cost),
+            result.history,
+            result.evaluations,
+            result.best_x_history,
         )
