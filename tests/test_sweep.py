@@ -345,3 +345,45 @@ def test_the_local_cluster_listens_on_loopback_only():
         assert client.dashboard_link.startswith("http://127.0.0.1:")
         worker_addresses = list(client.scheduler_info()["workers"])
         assert worker_addresses and all(a.startswith("tcp://127.0.0.1:") for a in worker_addresses)
+
+
+def test_the_optimizer_is_part_of_a_sweeps_and_a_tasks_identity(tmp_path):
+    """A sweep with another optimizer reuses neither the directory nor a task file; a
+    directory and task files written before the optimizer was recorded are PSO's."""
+    import numpy as np
+
+    from odobench.estimator.noise import TABLE1
+    from odobench.optimize.tuning.metrics import SCALARS
+    from odobench.optimize.tuning.sweep import task_problem
+
+    cma = SweepSpec(wheel=(5,), steer=(2,), gyro=(3,), **TINY, optimizer="cmaes")
+    assert cma.identity()["optimizer"] == "cmaes" and SMALL.identity()["optimizer"] == "pso"
+    task = next(t for t in SMALL.tasks() if t.tuned_on == "DSE")
+    assert task.optimizer == "pso"
+    assert {t.optimizer for t in cma.tasks()} == {"cmaes"}
+    row = {key: 0.5 for key in SCALARS}
+    result = TaskResult(
+        name=task.name,
+        cell=task.cell,
+        tuned_on=task.tuned_on,
+        seed=task.seed,
+        budget=task.budget,
+        tuning=None,
+        sigmas=np.asarray(TABLE1.tuned()),
+        validation={"DSA": row, "DSE": row},
+    ).to_json()
+    assert task_problem(result, task) is None
+    cma_task = next(t for t in cma.tasks() if t.name == task.name)
+    assert "has optimizer 'pso', the task 'cmaes'" in task_problem(result, cma_task)
+    older = {k: v for k, v in result.items() if k != "optimizer"}
+    assert task_problem(older, task) is None
+    # sweep.json: one written before the optimizer was recorded holds a PSO sweep
+    out = tmp_path / "old"
+    out.mkdir()
+    identity = {k: v for k, v in SMALL.identity().items() if k != "optimizer"}
+    (out / "sweep.json").write_text(json.dumps({"identity": identity}))
+    SweepDir(out, SMALL)  # accepted
+    with pytest.raises(OdobenchError, match="another sweep"):
+        SweepDir(out, cma)
+    with pytest.raises(OdobenchError, match="optimizer must be one of"):
+        SweepSpec(wheel=(5,), steer=(2,), gyro=(3,), optimizer="nope")

@@ -3,13 +3,15 @@
 the default PSO iterations or noise repetitions give on held-out noise.
 
     odobench budget --out runs/budget [--sensors real-um7] [--seeds 5]
-        [--particles 16 --iters 20 --reps 8 --seed 0] [--json] [--cache DIR]
+        [--particles 16 --iters 20 --reps 8 --seed 0 --optimizer pso|cmaes|random]
+        [--json] [--cache DIR]
 
 --iters and --reps are the default budget. Per seed k (a tuning seed and its noise streams):
-tune on DSE with twice the iterations (PSO with one seed passes through the shorter runs, so
-its best σ's after half, default and twice the iterations are those runs' results), and tune
-with half and twice the repetitions at the default iterations; validate all five budgets'
-σ's together on the seed's validation noise of DSA and DSE (--reps repetitions, paired).
+tune on DSE with twice the iterations (each optimizer with one seed passes through the
+shorter runs, so its best σ's after half, default and twice the iterations are those runs'
+results), and tune with half and twice the repetitions at the default iterations; validate
+all five budgets' σ's together on the seed's validation noise of DSA and DSE (--reps
+repetitions, paired).
 Reported per budget: the median and 90 % interval over seeds of the validated e_rp, the
 filter-steps and wall time the tuning took (up to that iteration), and the paired ratio of
 e_rp to the default budget's.
@@ -91,6 +93,7 @@ def main(argv=None) -> int:
             "iterations": settings.iterations,
             "reps": settings.reps,
             "seed": settings.seed,
+            "optimizer": settings.optimizer,
         },
         runs=tuple(runs),
     )
@@ -100,7 +103,8 @@ def main(argv=None) -> int:
     convergence_figure(
         [r["convergence"]["iters*2"] for r in runs],
         out / "convergence.png",
-        f"{config.name}: tuning on DSE, {settings.particles} particles × {settings.reps} reps, "
+        f"{config.name}: tuning on DSE ({settings.optimizer}), {settings.particles} particles × "
+        f"{settings.reps} reps, "
         f"{len(seeds)} seeds",
         marks=sorted({max(1, i // 2), i, 2 * i}),
     )

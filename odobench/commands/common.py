@@ -10,6 +10,7 @@ from pathlib import Path
 
 from odobench.errors import OdobenchError
 from odobench.optimize.tuning.evaluation import noise_seed
+from odobench.optimize.tuning.optimizers import OPTIMIZERS
 from odobench.optimize.tuning.tune import MAX_REPS, TuneSettings
 from odobench.sim.files import abandon_claims, claim_directory
 
@@ -27,8 +28,21 @@ def reps_arg(text: str) -> int | str:
 
 
 def add_tuning_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--particles", type=int, default=TuneSettings.particles, help="swarm size")
-    p.add_argument("--iters", type=int, default=TuneSettings.iterations, help="PSO iterations")
+    p.add_argument(
+        "--particles",
+        type=int,
+        default=TuneSettings.particles,
+        help="points per iteration (PSO's swarm, CMA-ES' population, random search's batch)",
+    )
+    p.add_argument(
+        "--iters", type=int, default=TuneSettings.iterations, help="optimizer iterations"
+    )
+    p.add_argument(
+        "--optimizer",
+        choices=list(OPTIMIZERS),
+        default=TuneSettings.optimizer,
+        help=f"tuning optimizer (default {TuneSettings.optimizer}, the paper's PSO)",
+    )
     p.add_argument(
         "--reps",
         type=reps_arg,
@@ -47,7 +61,11 @@ def check_noise_args(reps: int, seed: int) -> None:
 
 def settings_from_args(args) -> TuneSettings:
     return TuneSettings(
-        particles=args.particles, iterations=args.iters, reps=args.reps, seed=args.seed
+        particles=args.particles,
+        iterations=args.iters,
+        reps=args.reps,
+        seed=args.seed,
+        optimizer=args.optimizer,
     )
 
 

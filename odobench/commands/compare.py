@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""Tune on DSE and on DSA with the same PSO budget, validate both (and Table 1) on both
-datasets with held-out noise, over several seeds: the paper's Fig. 18/19 per sensor
-configuration, and its claim that DSE cuts the tuning effort without losing accuracy.
+"""Tune on DSE and on DSA with the same budget (PSO, or --optimizer), validate both (and
+Table 1) on both datasets with held-out noise, over several seeds: the paper's Fig. 18/19 per
+sensor configuration, and its claim that DSE cuts the tuning effort without losing accuracy.
 
     odobench compare --out runs/compare [--sensors real-um7 --sensors real-bno055]
-        [--seeds 5] [--particles 16 --iters 20 --reps 8 --seed 0] [--json] [--cache DIR]
+        [--seeds 5] [--particles 16 --iters 20 --reps 8 --seed 0 --optimizer pso|cmaes|random]
+        [--json] [--cache DIR]
 
 Seed k (--seed, --seed + 1, …) is a tuning seed and its noise streams (tuning and
 validation). Per configuration and seed: tune on DSE and on DSA, then validate Table 1 and
@@ -100,6 +101,7 @@ def main(argv=None) -> int:
             "iterations": settings.iterations,
             "reps": settings.reps,
             "seed": settings.seed,
+            "optimizer": settings.optimizer,
         },
         runs={k: tuple(v) for k, v in runs.items()},
         chi2_expectations=EXPECTED,

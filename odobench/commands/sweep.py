@@ -3,6 +3,7 @@
 
     odobench sweep --out runs/sweep [--wheel 1,5 --steer 1-5 --gyro 3-8]
         [--tune-on DSE|DSA|DSE,DSA] [--particles 16 --iters 20 --reps 8 --seed 0]
+        [--optimizer pso|cmaes|random]
         [--scheduler tcp://HOST:PORT | --workers N] [--json]
 
 By default a LocalCluster with one single-threaded worker per core runs the tasks; with
@@ -46,6 +47,7 @@ def main(argv=None) -> int:
         iterations=args.iters,
         reps=args.reps,
         seed=args.seed,
+        optimizer=args.optimizer,
     )
     SweepDir(args.out, spec)  # refuses another sweep's directory before anything starts
     start = time.perf_counter()
@@ -57,8 +59,9 @@ def main(argv=None) -> int:
     rows = SweepDir(args.out, spec).rows()
     spec_text = (
         f"{len(spec.cells)} cells (wheel {list(spec.wheel)}, steering {list(spec.steer)}, "
-        f"gyro {list(spec.gyro)}), tuned on {', '.join(spec.tune_on)}; PSO {spec.particles} "
-        f"particles × {spec.iterations} iterations, {spec.reps} repetitions, seed {spec.seed}."
+        f"gyro {list(spec.gyro)}), tuned on {', '.join(spec.tune_on)}; {spec.optimizer} "
+        f"{spec.particles} particles × {spec.iterations} iterations, {spec.reps} repetitions, "
+        f"seed {spec.seed}."
     )
     report = write_report(rows, args.out, spec_text) if rows else None
     summary["findings"] = findings(rows) if rows else []

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Tune the UKF's 7 noise σ's with PSO on a dataset (paper section VI).
+"""Tune the UKF's 7 noise σ's with PSO (or CMA-ES, random search) on a dataset (paper VI).
 
     odobench tune --sensors real-um7 --dataset DSE --out runs/tune
-        [--particles 16 --iters 20 --reps 8|auto --seed 0] [--json] [--cache DIR]
+        [--particles 16 --iters 20 --reps 8|auto --seed 0 --optimizer pso|cmaes|random]
+        [--json] [--cache DIR]
 
 Writes DIR/result.json (atomically), DIR/convergence.png, DIR/error_bands.png (Fig. 5) and
 DIR/bundles.png (Fig. 16).
@@ -53,7 +54,7 @@ def main(argv=None) -> int:
         list(result.cost_history),
         result.criterion_before["e_rp"],
         out / "convergence.png",
-        f"PSO convergence: {label}",
+        f"{result.optimizer} convergence: {label}",
     )
     error_band_figure(
         outcome.evaluator.grid,
@@ -78,8 +79,8 @@ def main(argv=None) -> int:
         return 0
     b, a = result.criterion_before, result.criterion_after
     print(
-        f"{label}: {result.particles} particles × {result.iterations} iterations × "
-        f"{result.reps} repetitions, {result.wall_s:.0f} s, "
+        f"{label}: {result.optimizer}, {result.particles} particles × {result.iterations} "
+        f"iterations × {result.reps} repetitions, {result.wall_s:.0f} s, "
         f"{result.filter_steps / 1e6:.0f} M filter-steps"
     )
     print(f"{'':22}{'Table 1':>12}{'tuned':>12}")

@@ -81,6 +81,9 @@ class TuneResult:
     # after each PSO iteration: iteration, best_cost (the tuning criterion), filter_steps and
     # wall_s spent so far, and the global best σ's (what a run of that many iterations finds)
     trajectory: tuple[dict, ...] = ()
+    # which optimizer ran (optimizers.OPTIMIZERS); results written before it was recorded
+    # were all PSO's; pso_options are the settings' w, c1, c2 whichever ran
+    optimizer: str = "pso"
     format_version: int = field(default=FORMAT_VERSION)
 
     KIND = "tune result"
@@ -117,6 +120,7 @@ class TuneResult:
             "noise_seed": self.noise_seed,
             "bounds_log10": [list(self.bounds_log10[0]), list(self.bounds_log10[1])],
             "pso_options": dict(self.pso_options),
+            "optimizer": self.optimizer,
             "test_cases": self.test_cases,
             "versions": dict(self.versions),
             "trajectory": [dict(t) for t in self.trajectory],
@@ -154,6 +158,7 @@ class TuneResult:
             test_cases=get("test_cases"),
             versions=dict(get("versions")),
             trajectory=tuple(payload.get("trajectory", ())),  # absent in older results
+            optimizer=payload.get("optimizer", "pso"),  # absent in older results: PSO's
         )
 
 
@@ -395,6 +400,7 @@ class SweepTask:
     particles: int
     iterations: int
     reps: int
+    optimizer: str = "pso"  # optimizers.OPTIMIZERS
 
     @property
     def budget(self) -> dict:
@@ -404,7 +410,8 @@ class SweepTask:
 @dataclass(frozen=True, eq=False)
 class TaskResult:
     """A sweep task's result: DIR/tasks/<name>.json. ``tuning`` (None for "none"): wall_s,
-    filter_steps, criterion_after, cost_history; ``validation[on]``: a criteria row."""
+    filter_steps, criterion_after, cost_history; ``validation[on]``: a criteria row;
+    ``optimizer``: the task's (files written before it was recorded were all PSO's)."""
 
     name: str
     cell: tuple[int, int, int]
@@ -414,6 +421,7 @@ class TaskResult:
     tuning: dict | None
     sigmas: np.ndarray  # (7,) in TUNED order
     validation: dict
+    optimizer: str = "pso"
     format_version: int = FORMAT_VERSION
 
     KIND = "sweep task file"
@@ -426,6 +434,7 @@ class TaskResult:
             "tuned_on": self.tuned_on,
             "seed": self.seed,
             "budget": dict(self.budget),
+            "optimizer": self.optimizer,
             "tuning": self.tuning,
             "sigmas": sigmas_by_name(self.sigmas),
             "validation": self.validation,
@@ -450,4 +459,5 @@ class TaskResult:
             tuning=get("tuning"),
             sigmas=sigmas,
             validation=get("validation"),
+            optimizer=payload.get("optimizer", "pso"),  # absent in older files: PSO's
         )

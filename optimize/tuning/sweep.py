@@ -9,11 +9,11 @@ skips those. ``DIR/sweep.json`` records the sweep's settings: a directory holdin
 sweep's results is refused. ``DIR/results.csv`` is rebuilt from the task files.
 
 A task file counts only if it is the task's own: readable JSON of this ``format_version``
-(``results.TaskResult``) whose name, cell, tuning dataset, seed and budget are the task's,
-with finite, non-negative criteria for both validation datasets and finite σ's > 0. Anything
-else (truncated, copied from another cell, NaN, another format_version) is reported, moved
-aside as ``*.bad``, and computed again. One run at a time writes a
-directory: its lock (``sim.files``, an OS file lock released when the process ends) is held.
+(``results.TaskResult``) whose name, cell, tuning dataset, seed, optimizer and budget are the
+task's, with finite, non-negative criteria for both validation datasets and finite σ's > 0.
+Anything else (truncated, copied from another cell, NaN, another format_version) is reported,
+moved aside as ``*.bad``, and computed again. One run at a time writes a directory: its lock
+(``sim.files``, an OS file lock released when the process ends) is held.
 
 Dask: the LocalCluster listens on 127.0.0.1 only, its dashboard too. A remote scheduler
 (``--scheduler``) is trusted fully: Dask sends tasks and results to it as pickles, which can
@@ -83,6 +83,7 @@ class SweepSpec:
     iterations: int = 20
     reps: int = 8
     seed: int = 0
+    optimizer: str = "pso"  # optimizers.OPTIMIZERS
 
     def __post_init__(self):
         for kind, values, table in (
@@ -99,7 +100,11 @@ class SweepSpec:
         if len(set(self.tune_on)) != len(self.tune_on):
             raise OdobenchError(f"sweep: tune_on names a dataset twice: {list(self.tune_on)}")
         TuneSettings(
-            particles=self.particles, iterations=self.iterations, reps=self.reps, seed=self.seed
+            particles=self.particles,
+            iterations=self.iterations,
+            reps=self.reps,
+            seed=self.seed,
+            optimizer=self.optimizer,
         )
 
     @property
@@ -116,6 +121,7 @@ class SweepSpec:
                 particles=self.particles,
                 iterations=self.iterations,
                 reps=self.reps,
+                optimizer=self.optimizer,
             )
             for cell in self.cells
             for tuned_on in ("none", *self.tune_on)
@@ -140,7 +146,7 @@ def task_problem(payload, task: SweepTask) -> str | None:
         result = TaskResult.from_json(payload, "it")
     except (OdobenchError, TypeError, ValueError) as e:
         return str(e).removeprefix("it: ")
-    for key in ("name", "cell", "tuned_on", "seed"):
+    for key in ("name", "cell", "tuned_on", "seed", "optimizer"):
         if getattr(result, key) != getattr(task, key):
             return f"has {key} {payload.get(key)!r}, the task {getattr(task, key)!r}"
     if result.budget != task.budget:
@@ -182,6 +188,7 @@ class SweepDir:
         if manifest.exists():
             try:
                 found = json.loads(manifest.read_text())["identity"]
+                found = {"optimizer": "pso", **found}  # older sweeps were all PSO's
             except (json.JSONDecodeError, KeyError, TypeError):
                 raise OdobenchError(
                     f"sweep directory '{self.path}': unreadable sweep.json"

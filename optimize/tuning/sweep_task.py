@@ -37,7 +37,11 @@ def _run(task: SweepTask) -> TaskResult:
         sigmas, tuning = TABLE1.tuned(), None
     else:
         settings = TuneSettings(
-            particles=task.particles, iterations=task.iterations, reps=task.reps, seed=task.seed
+            particles=task.particles,
+            iterations=task.iterations,
+            reps=task.reps,
+            seed=task.seed,
+            optimizer=task.optimizer,
         )
         found = tune(_cases(task.tuned_on), config, settings, r_xy=r_xy, dataset=task.tuned_on)
         sigmas = found.record.sigmas
@@ -62,4 +66,5 @@ def _run(task: SweepTask) -> TaskResult:
         tuning=tuning,
         sigmas=sigmas,
         validation=validation,
+        optimizer=task.optimizer,
     )

@@ -1,10 +1,14 @@
 """Tuning and validation: PSO over the 7 log10 σ's against e_r,p on a dataset (paper VI).
 
+``TuneSettings.optimizer`` picks PSO (the paper's, the default), CMA-ES or random search
+(``optimizers``) at the same budget: particles × iterations cost evaluations.
+
 Bounds: log10 σ ∈ [−5, 0] for all seven (σ from 10⁻⁵ to 1 in their SI units), which holds
 Table 1 (10^−2.4 … 10^−0.7) and what tuning finds for every sensor class. The swarm's first
-particle starts at Table 1, the others uniformly in the box, so the result is never worse
-than Table 1 on the tuning noise. Tuning noise and validation noise come from different seed
-streams (``evaluation.noise_seed``).
+particle starts at Table 1, the others uniformly in the box (CMA-ES: its mean starts at
+Table 1, its first point; random search: these are its first batch), so the result is never
+worse than Table 1 on the tuning noise. Tuning noise and validation noise come from different
+seed streams (``evaluation.noise_seed``).
 
 Repetitions: the paper repeats until the error band stops growing. ``choose_reps`` doubles n
 from 4 until the 95th-quantile position line of Table 1 moves by less than 5 % of its peak
@@ -23,7 +27,8 @@ import numpy as np
 from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1, TUNED, noise_diagonals
 from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, noise_seed
-from odobench.optimize.tuning.pso import PSO, Bounds
+from odobench.optimize.tuning.optimizers import OPTIMIZERS, make_optimizer
+from odobench.optimize.tuning.pso import Bounds
 from odobench.optimize.tuning.results import FORMAT_VERSION, TuneResult, sigmas_by_name
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
@@ -48,6 +53,7 @@ class TuneSettings:
     w: float = 0.7
     c1: float = 1.5
     c2: float = 1.5
+    optimizer: str = "pso"  # a key of optimizers.OPTIMIZERS; w, c1, c2 are PSO's
 
     def __post_init__(self):
         if self.reps != "auto" and not _count(self.reps, MAX_REPS):
@@ -62,12 +68,20 @@ class TuneSettings:
             raise OdobenchError(
                 f"particles must be an integer in 1..{MAX_PARTICLES}, got {self.particles!r}"
             )
-        PSO(self.particles, self.w, self.c1, self.c2)  # validates the swarm options
+        if not isinstance(self.optimizer, str) or self.optimizer not in OPTIMIZERS:
+            raise OdobenchError(
+                f"optimizer must be one of {', '.join(OPTIMIZERS)}, got {self.optimizer!r}"
+            )
+        self.make_optimizer()  # validates the particles and swarm options for it
         noise_seed(self.seed, "tune")  # validates the seed
         if len(self.bounds.lower) != len(TUNED):
             raise OdobenchError(
                 f"bounds: need {len(TUNED)} dimensions, got {len(self.bounds.lower)}"
             )
+
+    def make_optimizer(self):
+        """The optimizer these settings name, with their particles (and PSO's options)."""
+        return make_optimizer(self.optimizer, self.particles, w=self.w, c1=self.c1, c2=self.c2)
 
 
 def _count(value, most: int) -> bool:
@@ -126,7 +140,8 @@ def tune(
     dataset: str,
     progress: bool = False,
 ) -> TuneOutcome:
-    """PSO over log10 σ's; returns the result record and before/after evaluations."""
+    """The settings' optimizer (PSO by default) over log10 σ's; returns the result record
+    and before/after evaluations."""
     start = time.perf_counter()
     reps, reps_trace = settings.reps, []
     if reps == "auto":
@@ -160,9 +175,8 @@ def tune(
             bar.update(1)
             bar.set_postfix(e_rp=f"{best:.4f}")
 
-    pso = PSO(settings.particles, settings.w, settings.c1, settings.c2)
     try:
-        found = pso.minimize(
+        found = settings.make_optimizer().minimize(
             cost,
             settings.bounds,
             iterations=settings.iterations,
@@ -208,6 +222,7 @@ def tune(
         noise_seed=noise_seed(settings.seed, "tune"),
         bounds_log10=(tuple(lo.tolist()), tuple(hi.tolist())),
         pso_options={"w": settings.w, "c1": settings.c1, "c2": settings.c2},
+        optimizer=settings.optimizer,
         test_cases=len(cases),
         versions=versions(),
         trajectory=trajectory,
