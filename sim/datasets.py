@@ -5,9 +5,8 @@ from enum import Enum
 from pathlib import Path
 from typing import NamedTuple
 
-from tqdm import tqdm
-
 from odobench.errors import OdobenchError
+from odobench.progress import progress as progress_bar
 from odobench.sim.cache import cached_simulate
 from odobench.sim.drive import default_vehicle
 from odobench.sim.dsa import dsa_maneuvers
@@ -66,11 +65,11 @@ def load_dataset(
     else:
         maneuvers = [dse_maneuver(geometry, feasible_set_for(geometry.r_xy), dse)[0]]
     sources, cached = [], 0
-    for m in tqdm(
+    for m in progress_bar(
         maneuvers,
         desc=f"simulating {dataset.value}",
         unit="maneuver",
-        disable=not progress,
+        enabled=progress,
         leave=False,
     ):
         drive, hit = cached_simulate(m, vehicle=vehicle, directory=cache)

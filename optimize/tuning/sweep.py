@@ -37,6 +37,7 @@ from odobench.errors import OdobenchError
 from odobench.optimize.tuning.metrics import SCALARS
 from odobench.optimize.tuning.results import FORMAT_VERSION, SweepTask, TaskResult
 from odobench.optimize.tuning.tune import TuneSettings
+from odobench.progress import progress as progress_bar
 from odobench.sim.files import atomic_target, lock_directory, write_json_atomic
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
@@ -306,19 +307,14 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
     todo = [t for t in spec.tasks() if not sweep.done(t)]
     skipped = len(spec.tasks()) - len(todo)
     failed: dict[str, str] = {}
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(todo), desc="sweep tasks", unit="task")
+    bar = progress_bar(total=len(todo), desc="sweep tasks", unit="task", enabled=progress)
     if client is None:
         for task in todo:
             try:
                 sweep.save(task_fn(task))
             except Exception as e:  # a failed task leaves no result; the next run retries it
                 failed[task.name] = f"{type(e).__name__}: {e}"
-            if bar is not None:
-                bar.update(1)
+            bar.update(1)
     else:
         from distributed import as_completed
 
@@ -332,10 +328,8 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
                 sweep.save(future.result())
             except Exception as e:
                 failed[name] = f"{type(e).__name__}: {e}"
-            if bar is not None:
-                bar.update(1)
-    if bar is not None:
-        bar.close()
+            bar.update(1)
+    bar.close()
     sweep.write_table()
     return {"ran": len(todo) - len(failed), "skipped": skipped, "failed": failed}
 
@@ -391,3 +385,13 @@ def connect(
         **where,
     )
     return Client(cluster)
+
+
+def dashboard_link(client) -> str | None:
+    """The Dask dashboard's address, or None where the scheduler serves none (its dashboard
+    needs bokeh, on the scheduler's machine)."""
+    try:
+        link = client.dashboard_link
+    except (KeyError, AttributeError, OSError):  # a remote scheduler without a dashboard
+        return None
+    return link or None

@@ -30,6 +30,7 @@ from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, noise_see
 from odobench.optimize.tuning.optimizers import OPTIMIZERS, make_optimizer
 from odobench.optimize.tuning.pso import Bounds
 from odobench.optimize.tuning.results import FORMAT_VERSION, TuneResult, sigmas_by_name
+from odobench.progress import progress as progress_bar
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 from odobench.versions import versions
@@ -161,19 +162,16 @@ def tune(
     table1 = np.log10(TABLE1.tuned())
     if settings.bounds.contains(table1):
         init[0] = table1
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=settings.iterations, desc=f"tuning on {dataset}", unit="iter")
+    bar = progress_bar(
+        total=settings.iterations, desc=f"tuning on {dataset}", unit="iter", enabled=progress
+    )
 
     progress_at = []  # (filter-steps, wall s) after each iteration
 
     def report(iteration: int, best: float) -> None:
         progress_at.append((steps, time.perf_counter() - start))
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix(e_rp=f"{best:.4f}")
+        bar.update(1)
+        bar.set_postfix(e_rp=f"{best:.4f}")
 
     try:
         found = settings.make_optimizer().minimize(
@@ -185,8 +183,7 @@ def tune(
             init_pos=init,
         )
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     tuned_sigmas = 10.0**found.best_x
     trajectory = tuple(
         {
