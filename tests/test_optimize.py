@@ -369,12 +369,25 @@ def test_tune_and_validate_commands_small_real_run(
         drive_cache,
         "--export-tum",
         tmp_path / "tum",
+        "--out",
+        tmp_path / "validated",
     )
     assert v.returncode == 0, v.stderr
     n_cases = len(datasets["DSE"].cases)
-    assert len(list((tmp_path / "tum").glob("DSE-*.estimate.rep00.tum"))) == n_cases
+    assert len(list((tmp_path / "tum").glob("DSE-*.rep0[01].tuned.tum"))) == 2 * n_cases
     row = json.loads(v.stdout)
+    assert json.loads((tmp_path / "validated" / "validate.json").read_text()) == row
     assert row.pop("format_version") == FORMAT_VERSION
+    about = {k: row.pop(k) for k in ValidationResult.ABOUT}  # what was validated
+    assert about == {
+        "sensors": "real-um7",
+        "dataset": "DSE",
+        "sigmas": str(out / "result.json"),
+        "seed": 1,
+        "reps": 2,
+        "reps_trace": [],
+        "test_cases": n_cases,
+    }
     assert {
         "e_rp",
         "e_rtheta_deg_per_m",

@@ -33,7 +33,7 @@ def test_the_script_and_the_console_command_run_in_their_own_process(tmp_path, c
         timeout=300,
     )
     assert r.returncode == 0, r.stderr
-    assert json.loads(r.stdout)[0]["maneuver"] == "spin"
+    assert json.loads(r.stdout)["maneuvers"][0]["maneuver"] == "spin"
     bad = subprocess.run(
         [*command, "nope", "--out", str(tmp_path / "x")], capture_output=True, text=True
     )
@@ -44,7 +44,14 @@ def test_writes_drives_and_prints_json(tmp_path, run):
     out = tmp_path / "sim"
     r = run("straight", "spin", "--out", out, "--json")
     assert r.returncode == 0, r.stderr
-    rows = json.loads(r.stdout)
+    printed = json.loads(r.stdout)
+    assert {k: printed[k] for k in ("format_version", "sensors", "seed", "reps")} == {
+        "format_version": 1,
+        "sensors": None,
+        "seed": None,
+        "reps": None,
+    }
+    rows = printed["maneuvers"]
     assert [row["maneuver"] for row in rows] == ["straight", "spin"]
     keys = {"maneuver", "distance_m", "duration_s", "end_x", "end_y", "end_yaw", "realtime_factor"}
     assert all(set(row) == keys for row in rows)
@@ -106,7 +113,8 @@ def test_maneuver_file_writes_its_drive(tmp_path, run):
     out = tmp_path / "sim"
     r = run("--maneuver-file", EXAMPLE, "straight", "--out", out, "--json")
     assert r.returncode == 0, r.stderr
-    assert [row["maneuver"] for row in json.loads(r.stdout)] == ["straight", "spin-reverse-crab"]
+    rows = json.loads(r.stdout)["maneuvers"]
+    assert [row["maneuver"] for row in rows] == ["straight", "spin-reverse-crab"]
     assert sorted(p.name for p in out.iterdir()) == ["spin-reverse-crab.npz", "straight.npz"]
     with np.load(out / "spin-reverse-crab.npz") as f:
         steps = json.loads(str(f["meta"]))["maneuver_definition"]["steps"]

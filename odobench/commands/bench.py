@@ -12,7 +12,6 @@ and the peak memory of a tuning-sized call), datasets (DSA + DSE from a cold cac
 Timings are the best of --repeat runs.
 """
 
-import argparse
 import json
 import os
 import platform
@@ -23,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from odobench.commands.common import ArgumentParser, add_json_arg
+from odobench.commands.common import JSON_FORMAT_VERSION, ArgumentParser, add_json_arg
+from odobench.progress import say
 
 
 def bench_sim(repeat: int) -> dict:
@@ -343,7 +343,7 @@ PARTS: dict[str, Callable[..., dict]] = {
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = ArgumentParser(description=__doc__)
     p.add_argument("parts", nargs="*", metavar="PART", help=f"any of {list(PARTS)} (default: all)")
     add_json_arg(p, help="JSON only (no progress lines)")
     p.add_argument("--repeat", type=int, default=5, help="runs per measurement; the best counts")
@@ -353,6 +353,7 @@ def main(argv=None) -> int:
     if unknown:
         p.error(f"unknown part(s) {unknown}; known: {list(PARTS)}")
     results = {
+        "format_version": JSON_FORMAT_VERSION,
         "machine": {
             "cpu_count": os.cpu_count(),
             "python": platform.python_version(),
@@ -362,7 +363,7 @@ def main(argv=None) -> int:
     }
     for part in args.parts or list(PARTS):
         if not args.json:
-            print(f"benchmarking {part} ...", file=sys.stderr)
+            say(f"benchmarking {part} ...", file=sys.stderr)
         extra = {"figures": args.figures} if part == "tyre" else {}
         results.update(PARTS[part](args.repeat, **extra))
     print(json.dumps(results, indent=2))

@@ -21,7 +21,6 @@ filter-steps, per seed and median), DIR/budget.png and each tuning run under
 DIR/seed-K/tune-iters-x2|tune-reps-half|tune-reps-x2/result.json.
 """
 
-import argparse
 import json
 from dataclasses import replace
 
@@ -42,6 +41,7 @@ from odobench.optimize.report.compare_figures import budget_figure, convergence_
 from odobench.optimize.tuning.results import VALIDATED_ON, BudgetStudyResult
 from odobench.optimize.tuning.studies import study_seed
 from odobench.optimize.tuning.tune import MAX_ITERATIONS, MAX_REPS
+from odobench.progress import progress
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.files import write_json_atomic
@@ -49,8 +49,8 @@ from odobench.sim.sensors.config import SensorConfig
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--sensors", default="real-um7", metavar="CFG")
+    p = ArgumentParser(description=__doc__)
+    p.add_argument("--sensors", default="real-um7", metavar="CFG", help="sensor configuration")
     add_seeds_arg(p)
     add_out_arg(p)
     add_json_arg(p)
@@ -72,10 +72,8 @@ def main(argv=None) -> int:
     r_xy = default_vehicle().geometry.r_xy
     cases = {d: load_dataset(Dataset(d), cache=args.cache).cases for d in VALIDATED_ON}
 
-    from tqdm import tqdm
-
     runs = []
-    for s in tqdm(seeds, desc="budget study", unit="seed", disable=args.json):
+    for s in progress(seeds, desc="budget study", unit="seed"):
         runs.append(
             study_seed(
                 cases,
@@ -83,7 +81,7 @@ def main(argv=None) -> int:
                 replace(settings, seed=s),
                 r_xy=r_xy,
                 out=out / f"seed-{s}",
-                progress=not args.json,
+                progress=True,
             )
         )
     result = BudgetStudyResult(

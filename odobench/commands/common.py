@@ -1,5 +1,5 @@
-"""What every command shares: its argument parser, the tuning options, the run directory
-and how errors end a command (one line, exit status 2)."""
+"""What every command shares: its argument parser (``--help`` with every default, ``--quiet``),
+the tuning options, the run directory and how errors end a command (one line, exit status 2)."""
 
 import argparse
 import os
@@ -11,11 +11,20 @@ from pathlib import Path
 from odobench.errors import OdobenchError
 from odobench.optimize.tuning.evaluation import noise_seed
 from odobench.optimize.tuning.optimizers import OPTIMIZERS
-from odobench.optimize.tuning.tune import MAX_REPS, TuneSettings
+from odobench.optimize.tuning.tune import MAX_REPS, TuneSettings, choose_reps
+from odobench.progress import set_quiet
 from odobench.sim.files import abandon_claims, claim_directory
 
 DEFAULT_SEEDS = 5
 MAX_SEEDS = 100
+
+
+JSON_FORMAT_VERSION = 1  # of the --json outputs that have no result type of their own
+
+REPS_HELP = (
+    "noise repetitions per test case, or 'auto' (doubling from 4 until Table 1's 95 %% error "
+    "band moves by under 5 %%, as tune chooses)"
+)
 
 
 def reps_arg(text: str) -> int | str:
@@ -41,20 +50,32 @@ def add_tuning_args(p: argparse.ArgumentParser) -> None:
         "--optimizer",
         choices=list(OPTIMIZERS),
         default=TuneSettings.optimizer,
-        help=f"tuning optimizer (default {TuneSettings.optimizer}, the paper's PSO)",
+        help="tuning optimizer (pso is the paper's)",
     )
-    p.add_argument(
-        "--reps",
-        type=reps_arg,
-        default=TuneSettings.reps,
-        help="noise repetitions per test case, or 'auto'",
-    )
+    p.add_argument("--reps", type=reps_arg, default=TuneSettings.reps, help=REPS_HELP)
     p.add_argument("--seed", type=int, default=TuneSettings.seed, help="experiment seed")
 
 
-def check_noise_args(reps: int, seed: int) -> None:
-    """--reps and --seed of a validation or a view, checked before any data is loaded."""
-    if isinstance(reps, bool) or not isinstance(reps, int) or not 1 <= reps <= MAX_REPS:
+def add_reps_arg(p: argparse.ArgumentParser, default: int = 8, help: str = REPS_HELP) -> None:
+    """``--reps N|auto`` outside the tuning options (validate, simulate); resolve 'auto' with
+    ``resolve_reps`` once the test cases are there."""
+    p.add_argument("--reps", type=reps_arg, default=default, help=help)
+
+
+def resolve_reps(reps: int | str, cases, config, *, seed: int, r_xy) -> tuple[int, list]:
+    """(count, trace): ``reps`` itself, or for 'auto' the count ``tune --reps auto`` would
+    choose on these test cases with this seed (``tune.choose_reps``) and its trace."""
+    if reps != "auto":
+        return reps, []
+    return choose_reps(cases, config, seed=seed, r_xy=r_xy)
+
+
+def check_noise_args(reps: int | str, seed: int) -> None:
+    """--reps and --seed of a validation or a view, checked before any data is loaded ('auto'
+    passes: ``resolve_reps`` turns it into a count)."""
+    if reps == "auto":
+        pass
+    elif isinstance(reps, bool) or not isinstance(reps, int) or not 1 <= reps <= MAX_REPS:
         raise OdobenchError(f"--reps must be an integer in 1..{MAX_REPS}, got {reps!r}")
     noise_seed(seed, "validate")  # raises naming the valid range
 
@@ -80,7 +101,8 @@ def add_out_arg(
 
 
 def add_json_arg(p: argparse.ArgumentParser, help=None) -> None:
-    """``--json``: print the command's result as JSON instead of text (and no progress bars)."""
+    """``--json``: print the command's result as JSON instead of text (progress bars, on a
+    terminal's stderr, stay unless --quiet)."""
     p.add_argument("--json", action="store_true", help=help or "print the result as JSON")
 
 
@@ -96,8 +118,46 @@ def output_dir(path: Path, what: str = "--out") -> Path:
     return claim_directory(path, what)
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """The commands' ``--help``: the description as written (its usage lines), and every
+    option that has a default says it, ``(default: …)``, unless its help already does."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if (
+            "%(default)" in text
+            or "(default" in text
+            or default is None
+            or default is False
+            or default is argparse.SUPPRESS
+            or default == []
+            or (not action.option_strings and action.nargs not in ("?", "*"))
+        ):
+            return text
+        return f"{text} (default: %(default)s)".lstrip()
+
+
 class ArgumentParser(argparse.ArgumentParser):
-    """argparse with its errors as one line ``error: …`` (exit 2), like the project's."""
+    """argparse with its errors as one line ``error: …`` (exit 2), like the project's, every
+    default in ``--help`` (``HelpFormatter``), and ``--quiet`` on every command: parsing sets
+    ``odobench.progress.set_quiet`` (no progress bars, no chatter; results stay)."""
+
+    def __init__(self, *args, formatter_class=HelpFormatter, **kwargs):
+        if formatter_class is argparse.RawDescriptionHelpFormatter:  # what the commands ask for
+            formatter_class = HelpFormatter  # … with the defaults
+        super().__init__(*args, formatter_class=formatter_class, **kwargs)
+        self.add_argument(
+            "-q",
+            "--quiet",
+            action="store_true",
+            help="no progress bars and no chatter (results and --json output stay)",
+        )
+
+    def parse_args(self, args=None, namespace=None):
+        parsed = super().parse_args(args, namespace)
+        set_quiet(parsed.quiet)
+        return parsed
 
     def error(self, message: str):
         print(f"error: {self.prog}: {message} (see --help)", file=sys.stderr)

@@ -19,7 +19,6 @@ DIR/CFG/seed-K/tune-DSE|tune-DSA/result.json. Each dataset is validated with the
 its tuning used (with --reps auto, the count chosen on that dataset for that seed).
 """
 
-import argparse
 import json
 from dataclasses import replace
 
@@ -44,6 +43,7 @@ from odobench.optimize.tuning.results import (
     ComparisonResult,
 )
 from odobench.optimize.tuning.studies import DATASETS, compare_seed
+from odobench.progress import progress
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.files import write_json_atomic
@@ -53,7 +53,7 @@ DEFAULT_SENSORS = ("real-um7", "real-bno055")
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = ArgumentParser(description=__doc__)
     p.add_argument(
         "--sensors",
         action="append",
@@ -74,12 +74,8 @@ def main(argv=None) -> int:
     r_xy = default_vehicle().geometry.r_xy
     cases = {d: load_dataset(Dataset(d), cache=args.cache).cases for d in DATASETS}
 
-    from tqdm import tqdm
-
     runs = {}
-    with tqdm(
-        total=len(configs) * len(seeds), desc="compare", unit="seed", disable=args.json
-    ) as bar:
+    with progress(total=len(configs) * len(seeds), desc="compare", unit="seed") as bar:
         for config in configs:
             runs[config.name] = []
             for s in seeds:
@@ -91,7 +87,7 @@ def main(argv=None) -> int:
                         replace(settings, seed=s),
                         r_xy=r_xy,
                         out=out / config.name / f"seed-{s}",
-                        progress=not args.json,
+                        progress=True,
                     )
                 )
                 bar.update(1)

@@ -7,17 +7,18 @@ Writes DIR/state_coverage.png (Fig. 17), DIR/dse_path.png (Fig. 13), DIR/dsa_gal
 DIR/datasets.json.
 """
 
-import argparse
 import json
 import time
 
 from odobench.commands.common import (
+    JSON_FORMAT_VERSION,
     ArgumentParser,
     add_cache_arg,
     add_json_arg,
     add_out_arg,
     output_dir,
 )
+from odobench.progress import say
 from odobench.sim.coverage import coverage
 from odobench.sim.datasets import PAPER_TABLE5, load_dataset
 from odobench.sim.drive import default_vehicle
@@ -28,17 +29,14 @@ from odobench.sim.files import write_json_atomic
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = ArgumentParser(description=__doc__)
     add_out_arg(p, help="directory for figures and JSON")
     add_json_arg(p, help="print the comparison as JSON")
     add_cache_arg(p)
     args = p.parse_args(argv)
     output_dir(args.out)
     start = time.perf_counter()
-    data = {
-        name: load_dataset(name, cache=args.cache, progress=not args.json)
-        for name in ("DSA", "DSE")
-    }
+    data = {name: load_dataset(name, cache=args.cache, progress=True) for name in ("DSA", "DSE")}
     wall = time.perf_counter() - start
     geometry = default_vehicle().geometry
     feasible = feasible_set_for(geometry.r_xy)
@@ -59,10 +57,12 @@ def main(argv=None) -> int:
     state_coverage_figure(dsa.cases, dse.cases, feasible, args.out / "state_coverage.png")
     dse_path_figure(dse.sources[0], dse.cases, args.out / "dse_path.png")
     dsa_gallery_figure(dsa_maneuvers(geometry), dsa.cases, args.out / "dsa_gallery.png")
-    summary = {**table, "simulation_wall_s": round(wall, 2)}
-    write_json_atomic(args.out / "datasets.json", summary)
+    described = {"format_version": JSON_FORMAT_VERSION, **table}  # the datasets name the keys
+    write_json_atomic(
+        args.out / "datasets.json", {**described, "simulation_wall_s": round(wall, 2)}
+    )
     if args.json:
-        print(json.dumps(table, indent=2))
+        print(json.dumps(described, indent=2))
         return 0
     header = f"{'':6}{'cases':>7}{'distance m':>12}{'duration s':>12}{'coverage':>10}{'CV':>7}"
     print(header + "   paper (Table 5)")
@@ -73,5 +73,5 @@ def main(argv=None) -> int:
             f"{row['coverage']:>10.3f}{row['homogeneity_cv']:>7.2f}   {paper}"
         )
     cached = sum(d.cached for d in data.values())
-    print(f"simulated in {wall:.1f} s ({cached} Drives from the cache); figures in {args.out}/")
+    say(f"simulated in {wall:.1f} s ({cached} Drives from the cache); figures in {args.out}/")
     return 0

@@ -5,7 +5,6 @@ the log, the vehicle geometry and the floor marks of its true end pose.
     odobench example-log --out examples [--maneuver garage-right-45]
 """
 
-import argparse
 import math
 from pathlib import Path
 
@@ -14,6 +13,7 @@ from odobench.errors import OdobenchError
 from odobench.optimize.realdrive.reallog import write_geometry, write_log, write_marks
 from odobench.optimize.realdrive.scoring import marks_for_pose
 from odobench.optimize.tuning.evaluation import noise_seed
+from odobench.progress import say
 from odobench.sim.datasets import load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.sensors.config import SensorConfig
@@ -24,10 +24,12 @@ ACCURACY_M = 0.002  # a laser distance meter, 1σ
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = ArgumentParser(description=__doc__)
     add_out_arg(p, required=False, default=Path("examples"), help="folder for the files")
-    p.add_argument("--maneuver", default="garage-right-45")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--maneuver", default="garage-right-45", help="a DSA maneuver")
+    p.add_argument(
+        "--seed", type=int, default=0, help="experiment seed (the sensors' validation stream)"
+    )
     args = p.parse_args(argv)
     output_dir(args.out)
     drive = next((d for d in load_dataset("DSA").cases if d.name == args.maneuver), None)
@@ -48,5 +50,5 @@ def main(argv=None) -> int:
         end, ref1=ref1, ref2=ref2, side=1, front_m=FRONT_M, rear_m=REAR_M, accuracy_m=ACCURACY_M
     )
     write_marks(args.out / f"{drive.name}.marks.toml", marks)
-    print(f"wrote {args.out}/{drive.name}.csv, {drive.name}.marks.toml and geometry.toml")
+    say(f"wrote {args.out}/{drive.name}.csv, {drive.name}.marks.toml and geometry.toml")
     return 0

@@ -2,7 +2,7 @@
 """Simulate maneuvers in MuJoCo and write their Drive files (NAME.npz) into --out.
 
     odobench simulate straight circle --out runs/sim [--json]
-        [--sensors W5-S2-G4 --reps 8 --seed 0]
+        [--sensors W5-S2-G4 --reps 8|auto --seed 0] [--quiet]
     odobench simulate --maneuver-file examples/spin-reverse-crab.toml --out runs/sim
 
 With no names and no --maneuver-file, all reference maneuvers run. --maneuver-file (repeatable)
@@ -17,17 +17,19 @@ import json
 import math
 from pathlib import Path
 
-from tqdm import tqdm
-
 from odobench.commands.common import (
+    JSON_FORMAT_VERSION,
     ArgumentParser,
     add_json_arg,
     add_out_arg,
+    add_reps_arg,
     check_noise_args,
     output_dir,
+    resolve_reps,
 )
 from odobench.errors import OdobenchError
-from odobench.sim.drive import simulate
+from odobench.progress import progress, say
+from odobench.sim.drive import default_vehicle, simulate
 from odobench.sim.library import REFERENCE, maneuver_by_name
 from odobench.sim.maneuver_file import load_maneuver_file
 from odobench.sim.sensors.config import SensorConfig
@@ -36,7 +38,7 @@ from odobench.sim.sensors.measurements import measurement_path, save_measurement
 
 
 def parse_args(argv=None) -> argparse.Namespace:
-    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = ArgumentParser(description=__doc__)
     p.add_argument(
         "names",
         nargs="*",
@@ -54,7 +56,12 @@ def parse_args(argv=None) -> argparse.Namespace:
     add_out_arg(p, help="directory for the Drive files")
     add_json_arg(p, help="print the summary as JSON")
     p.add_argument("--sensors", metavar="CFG", help="also write measurements, e.g. W5-S2-G4")
-    p.add_argument("--reps", type=int, default=1, help="Monte-Carlo repetitions (--sensors)")
+    add_reps_arg(
+        p,
+        default=1,
+        help="Monte-Carlo repetitions (--sensors), or 'auto' (the count tune --reps auto "
+        "would choose on these maneuvers)",
+    )
     p.add_argument("--seed", type=int, default=0, help="experiment seed (--sensors)")
     return p.parse_args(argv)
 
@@ -102,13 +109,14 @@ def main(argv=None) -> int:
     if twice:
         raise OdobenchError(f"maneuver names given twice (one Drive file each): {twice}")
     output_dir(args.out)  # writable and ours before any simulating
-    results = [
-        simulate(m)
-        for m in tqdm(maneuvers, desc="simulating", unit="maneuver", disable=args.json or None)
-    ]
+    results = [simulate(m) for m in progress(maneuvers, desc="simulating", unit="maneuver")]
+    reps = args.reps
+    if config is not None:
+        r_xy = default_vehicle().geometry.r_xy
+        drives = [r.drive for r in results]
+        reps, _ = resolve_reps(args.reps, drives, config, seed=args.seed, r_xy=r_xy)
     measurements = [
-        corrupt(r.drive, config, seed=args.seed, reps=args.reps) if config else None
-        for r in results
+        corrupt(r.drive, config, seed=args.seed, reps=reps) if config else None for r in results
     ]
     for r, meas in zip(results, measurements, strict=True):
         r.drive.save(args.out / f"{r.drive.name}.npz")
@@ -117,8 +125,15 @@ def main(argv=None) -> int:
             save_measurements(path, meas, r.drive, config, seed=args.seed)
     rows = [summary_row(r) for r in results]
     if args.json:
-        print(json.dumps(rows, indent=2))
+        described = {
+            "format_version": JSON_FORMAT_VERSION,
+            "sensors": config.name if config else None,
+            "seed": args.seed if config else None,
+            "reps": reps if config else None,
+            "maneuvers": rows,
+        }
+        print(json.dumps(described, indent=2))
     else:
         print_table(rows)
-        print(f"wrote {len(rows)} drive files to {args.out}/")
+        say(f"wrote {len(rows)} drive files to {args.out}/")
     return 0

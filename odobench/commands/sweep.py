@@ -12,20 +12,33 @@ command again runs only the tasks that have no result yet. Writes DIR/results.cs
 DIR/report.md and DIR/sweep_DSA.png, DIR/sweep_DSE.png (the paper's Fig. 18/19).
 """
 
-import argparse
 import json
 import sys
 import time
 
-from odobench.commands.common import ArgumentParser, add_json_arg, add_out_arg, add_tuning_args
+from odobench.commands.common import (
+    JSON_FORMAT_VERSION,
+    ArgumentParser,
+    add_json_arg,
+    add_out_arg,
+    add_tuning_args,
+)
 from odobench.errors import OdobenchError
 from odobench.optimize.report.sweep_report import findings, write_report
-from odobench.optimize.tuning.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
+from odobench.optimize.tuning.sweep import (
+    SweepDir,
+    SweepSpec,
+    connect,
+    dashboard_link,
+    parse_classes,
+    run_sweep,
+)
+from odobench.progress import say
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = ArgumentParser(description=__doc__)
     add_out_arg(p, help="sweep directory")
     p.add_argument("--wheel", help="wheel classes, e.g. 1,5 or 1-5 (default all)")
     p.add_argument("--steer", help="steering classes (default all)")
@@ -52,10 +65,24 @@ def main(argv=None) -> int:
     SweepDir(args.out, spec)  # refuses another sweep's directory before anything starts
     start = time.perf_counter()
     with connect(args.scheduler, args.workers) as client:
-        if client.dashboard_link and not args.json:
-            print(f"Dask dashboard: {client.dashboard_link}", file=sys.stderr)
-        summary = run_sweep(spec, args.out, client=client, progress=not args.json)
-    summary["wall_s"] = round(time.perf_counter() - start, 1)
+        link = dashboard_link(client)
+        if link:
+            say(f"Dask dashboard: {link}", file=sys.stderr)
+        summary = run_sweep(spec, args.out, client=client, progress=True)
+    summary = {
+        "format_version": JSON_FORMAT_VERSION,
+        "wheel": list(spec.wheel),
+        "steer": list(spec.steer),
+        "gyro": list(spec.gyro),
+        "tune_on": list(spec.tune_on),
+        "optimizer": spec.optimizer,
+        "particles": spec.particles,
+        "iterations": spec.iterations,
+        "reps": spec.reps,
+        "seed": spec.seed,
+        **summary,
+        "wall_s": round(time.perf_counter() - start, 1),
+    }
     rows = SweepDir(args.out, spec).rows()
     spec_text = (
         f"{len(spec.cells)} cells (wheel {list(spec.wheel)}, steering {list(spec.steer)}, "
@@ -75,7 +102,7 @@ def main(argv=None) -> int:
         for line in summary["findings"]:
             print(f"- {line}")
         if report:
-            print(f"wrote {args.out}/results.csv and {report}")
+            say(f"wrote {args.out}/results.csv and {report}")
     for name, error in summary["failed"].items():
         print(f"failed: {name}: {error}", file=sys.stderr)
     return 1 if summary["failed"] else 0

@@ -9,7 +9,6 @@ Writes DIR/result.json (atomically), DIR/convergence.png, DIR/error_bands.png (F
 DIR/bundles.png (Fig. 16).
 """
 
-import argparse
 import json
 
 from odobench.commands.common import (
@@ -25,6 +24,7 @@ from odobench.estimator.noise import TUNED
 from odobench.optimize.report.plots import bundle_figure, convergence_figure, error_band_figure
 from odobench.optimize.report.views import bundle_cases
 from odobench.optimize.tuning.tune import tune
+from odobench.progress import say
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.files import write_json_atomic
@@ -32,7 +32,7 @@ from odobench.sim.sensors.config import SensorConfig
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = ArgumentParser(description=__doc__)
     p.add_argument("--sensors", required=True, metavar="CFG", help="e.g. W5-S2-G4 or real-um7")
     p.add_argument("--dataset", required=True, help="DSE or DSA")
     add_out_arg(p)
@@ -45,9 +45,9 @@ def main(argv=None) -> int:
     settings = settings_from_args(args)
     out = output_dir(args.out)
 
-    cases = load_dataset(dataset, cache=args.cache, progress=not args.json).cases
+    cases = load_dataset(dataset, cache=args.cache, progress=True).cases
     r_xy = default_vehicle().geometry.r_xy
-    outcome = tune(cases, config, settings, r_xy=r_xy, dataset=dataset, progress=not args.json)
+    outcome = tune(cases, config, settings, r_xy=r_xy, dataset=dataset, progress=True)
     result = outcome.record
     label = f"{config.name} tuned on {dataset}"
     convergence_figure(
@@ -87,5 +87,5 @@ def main(argv=None) -> int:
     for key in ("e_rp", "e_rtheta_deg_per_m", "end_pos_mean_m", "end_yaw_mean_deg"):
         print(f"{key:22}{b[key]:>12.4g}{a[key]:>12.4g}")
     print("σ's: " + ", ".join(f"{k} = {v:.3g}" for k, v in zip(TUNED, result.sigmas, strict=True)))
-    print(f"wrote {out}/result.json and figures")
+    say(f"wrote {out}/result.json and figures")
     return 0

@@ -164,24 +164,39 @@ class TuneResult:
 
 @dataclass(frozen=True)
 class ValidationResult:
-    """One set of σ's scored on held-out noise: what ``odobench validate --json`` prints (the
-    criteria and the χ² expectations of the mean NIS and NEES, side by side)."""
+    """One set of σ's scored on held-out noise: what ``odobench validate --json`` prints and
+    writes to validate.json (the criteria and the χ² expectations of the mean NIS and NEES,
+    side by side, and what was validated: ``about``)."""
 
     criteria: dict  # Criteria.row()
     expected: dict  # {"nis_expected": …, "nees_expected": …}
+    # sensors, dataset, sigmas (table1 or the result.json), seed, reps, reps_trace (the
+    # choice of --reps auto, else empty), test_cases; absent from older outputs
+    about: dict = field(default_factory=dict)
     format_version: int = FORMAT_VERSION
 
     KIND = "validation result"
+    ABOUT = ("sensors", "dataset", "sigmas", "seed", "reps", "reps_trace", "test_cases")
 
     def to_json(self) -> dict:
-        return {**self.criteria, **self.expected, "format_version": self.format_version}
+        return {
+            "format_version": self.format_version,
+            **self.about,
+            **self.criteria,
+            **self.expected,
+        }
 
     @classmethod
     def from_json(cls, payload, source: str = "validation result") -> "ValidationResult":
         payload = check_format(payload, cls.KIND, source)
         expected = {k: v for k, v in payload.items() if k.endswith("_expected")}
-        rest = {k: v for k, v in payload.items() if k not in expected and k != "format_version"}
-        return cls(criteria=rest, expected=expected)
+        about = {k: payload[k] for k in cls.ABOUT if k in payload}
+        rest = {
+            k: v
+            for k, v in payload.items()
+            if k not in expected and k not in about and k != "format_version"
+        }
+        return cls(criteria=rest, expected=expected, about=about)
 
 
 # compare.json changed form (seeds, intervals, pairing) at 2; the other types are at 1
