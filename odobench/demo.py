@@ -8,10 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
-from odobench.estimator.noise import TABLE1
+from odobench.estimator.noise import TABLE1, TUNED
 from odobench.optimize.report.markdown import write_demo_report
 from odobench.optimize.report.plots import bundle_figure, convergence_figure, error_band_figure
-from odobench.optimize.report.recording import write_recording
+from odobench.optimize.report.recording import new_recording_id, write_recording
+from odobench.optimize.report.tum import TABLE1_LABEL, TUNED_LABEL
 from odobench.optimize.report.views import bundle_cases, case_rows, case_views, export_tum
 from odobench.optimize.tuning.evaluation import Evaluator, pose_errors
 from odobench.optimize.tuning.metrics import Criteria
@@ -49,7 +50,8 @@ def run_demo(
     cache: Path | None = None,
 ) -> DemoOutcome:
     """Run the demo into the run directory ``out`` (claimed by the caller); TUM files of DSA
-    into ``export_tum_dir`` if given; Drives from ``cache`` (default: the user's cache)."""
+    (every repetition) into ``export_tum_dir`` if given (``odobench demo --export-tum``: ``out``
+    /tum); Drives from ``cache`` (default: the user's cache)."""
     start = time.perf_counter()
     config = SensorConfig.parse(sensors)
     settings = QUICK if quick else FULL
@@ -112,7 +114,7 @@ class _Validated:
         return {"criteria": self.table, "end_errors": self.end_errors, "cases": self.cases}
 
 
-LABELS = ("table1", "tuned")
+LABELS = (TABLE1_LABEL, TUNED_LABEL)  # the TUM files' and the recording's labels
 
 
 def _validate(cases, config, settings, candidates, r_xy) -> _Validated:
@@ -179,10 +181,20 @@ def _dsa_views(validated: _Validated, candidates, config, geometry, out, export_
         case_views(ev, tracks, chosen),
         geometry.r_xy,
         band=band,
-        recording_id="odobench-demo",
+        recording_id=new_recording_id("odobench-demo"),
+        properties={
+            "sensors": config.name,
+            "dataset": "DSA (validation noise)",
+            "seed": ev.seed,
+            "reps": ev.reps,
+            **{
+                f"sigmas_{lb}": dict(zip(TUNED, map(float, candidates[k]), strict=True))
+                for k, lb in enumerate(LABELS)
+            },
+        },
     )
     if export_tum_dir:
-        export_tum(export_tum_dir, ev, tracks)
+        print(f"  TUM: {export_tum(export_tum_dir, ev, tracks).summary()} in {export_tum_dir}")
     return figures
 
 

@@ -12,8 +12,9 @@ import rerun.chunk
 
 from odobench.estimator.noise import TABLE1
 from odobench.optimize.report.plots import bundle_frame, clip_band, clip_tracks
-from odobench.optimize.report.tum import read_tum, write_tum
-from odobench.optimize.report.views import case_rows
+from odobench.optimize.report.recording import WHEEL_COLOURS, layout
+from odobench.optimize.report.tum import read_lost, read_tum, sigmas_label, tum_path, write_tum
+from odobench.optimize.report.views import case_rows, export_tum
 from odobench.optimize.tuning.evaluation import PENALTY_M, Evaluator, pose_errors
 from odobench.sim.figures import pyplot
 from odobench.sim.sensors.config import SensorConfig
@@ -21,17 +22,33 @@ from odobench.sim.sensors.config import SensorConfig
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def read_columns(path: Path) -> dict:
-    """entity path -> {column name: values} over all chunks of the recording."""
+def read_columns(path: Path, store=None) -> dict:
+    """entity path -> {column name: values} over all chunks of the recording (or of
+    ``store``, e.g. the blueprint's)."""
     out: dict = {}
-    for chunk in rerun.chunk.RrdReader(path).stream():
+    for chunk in rerun.chunk.RrdReader(path).stream(store=store):
         batch = chunk.to_record_batch()
         entity = out.setdefault(chunk.entity_path, {})
         for name, column in zip(batch.schema.names, batch.columns, strict=True):
-            if pa.types.is_duration(column.type):  # ns durations: keep them as integers
+            if pa.types.is_temporal(column.type):  # ns durations, times: keep integers
                 column = column.cast(pa.int64())
             entity.setdefault(name, []).extend(column.to_pylist())
     return out
+
+
+def read_blueprint(path: Path) -> tuple[list[str], dict]:
+    """The blueprint saved with the recording: its containers' names and, per view, its
+    (class, origin)."""
+    reader = rerun.chunk.RrdReader(path)
+    [store] = reader.blueprints()
+    data = read_columns(path, store)
+    names = [n for e in data.values() for n in e.get("ContainerBlueprint:display_name", [])]
+    views = {
+        e: (v["ViewBlueprint:class_identifier"][0][0], v["ViewBlueprint:space_origin"][0][0])
+        for e, v in data.items()
+        if "ViewBlueprint:space_origin" in v
+    }
+    return [n[0] for n in names if n], views
 
 
 def test_view_recording_reads_back(tmp_path, drive_cache, datasets, odobench_cli):
@@ -79,13 +96,45 @@ def test_view_recording_reads_back(tmp_path, drive_cache, datasets, odobench_cli
         atol=1e-6,
     )
     assert len(data[f"{base}/estimates/table1"]["LineStrips3D:strips"][0]) == 3  # one per rep
+    # the estimated vehicle moves beside the true one, on the same timeline
+    estimated = data[f"{base}/estimated_table1"]
+    assert estimated["time"] == vehicle["time"][: len(estimated["time"])]
+    assert f"{base}/estimated_table1/body" in data
+    # a colour per wheel, signals and errors with units in their names
+    colours = {
+        w: data[f"/signals/crab-right-2m/wheel_speed/{w}/measured"]["SeriesLines:colors"][0][0]
+        for w in WHEEL_COLOURS
+    }
+    assert len(set(colours.values())) == 4
+    names = [
+        data[f"/errors/crab-right-2m/{e}/table1"]["SeriesLines:names"][0][0]
+        for e in ("position_m", "orientation_deg")
+    ]
+    assert names[0].endswith("(m)") and names[1].endswith("(°)")
+    # every series is on "time": no other timeline left to empty the views
+    timelines = {c for e in data.values() for c in e if c in ("time", "distance_mm")}
+    assert timelines == {"time"}
+    band = data["/band/table1"]
+    assert "time" not in band and len(band["LineStrips2D:strips"][0][0]) > 10  # static
+    # recording properties and a recording id of this run
+    setup = data["/__properties/setup"]
+    assert (setup["sensors"], setup["seed"], setup["reps"]) == ([["real-um7"]], [[0]], [[3]])
+    assert len(setup["sigmas_table1"][0]) == 7 and "tuned" not in str(setup)
+    [store] = rerun.chunk.RrdReader(rrd).recordings()
+    assert store.recording_id.startswith("view-crab-right-2m-")
+    # the blueprint: a tab per case, and every view's origin holds logged entities
+    tabs, views = read_blueprint(rrd)
+    assert "all cases" in tabs and "crab-right-2m" in tabs
+    planned = {p.origin for _, cols in layout(["crab-right-2m"]) for col in cols for p in col}
+    assert {origin for _, origin in views.values()} == planned
+    for origin in planned:
+        assert any(e == f"/{origin}" or e.startswith(f"/{origin}/") for e in data), origin
+    assert {kind for kind, _ in views.values()} == {"3D", "2D", "TimeSeries"}
 
 
 def test_demo_quick_end_to_end(tmp_path, drive_cache, datasets, odobench_cli):
     out = tmp_path / "demo"
-    r = odobench_cli(
-        "demo", "--out", out, "--quick", "--export-tum", tmp_path / "tum", "--cache", drive_cache
-    )
+    r = odobench_cli("demo", "--out", out, "--quick", "--cache", drive_cache, "--export-tum")
     assert r.returncode == 0, r.stderr
     report = (out / "report.md").read_text()
     linked = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report)
@@ -111,7 +160,11 @@ def test_demo_quick_end_to_end(tmp_path, drive_cache, datasets, odobench_cli):
     assert tuning["criterion_after"]["e_rp"] <= tuning["criterion_before"]["e_rp"]
     assert result["sigmas"] == tuning["sigmas"]
     assert (out / "demo.rrd").stat().st_size > 100000
-    assert len(list((tmp_path / "tum").glob("*.reference.tum"))) == 35
+    tum = out / "tum"  # --export-tum without DIR: under --out
+    assert len(list(tum.glob("*.reference.tum"))) == 35
+    for label in ("table1", "tuned"):  # every repetition (QUICK: 2)
+        assert len(list(tum.glob(f"*.rep0[01].{label}.tum"))) == 70
+    assert "TUM: 175 TUM files" in r.stdout
     # lost filters and consistency next to their χ² expectations
     for on in ("DSA", "DSE"):
         for label in ("table1", "tuned"):
@@ -146,11 +199,39 @@ def test_tum_round_trip(tmp_path):
     assert lines[0].startswith("#") and len(lines[1].split()) == 8
 
 
-def test_tum_drops_the_nan_tail_of_a_diverged_filter(tmp_path):
+def test_tum_marks_the_lost_tail_of_a_diverged_filter(tmp_path):
     t = np.arange(5.0)
     x = np.array([0, 1, 2, np.nan, np.nan])
-    back = read_tum(write_tum(tmp_path / "b.tum", t, x, x, x))
+    path = write_tum(tmp_path / "b.tum", t, x, x, x)
+    back = read_tum(path)
     assert len(back[0]) == 3
+    assert read_lost(path) == 3.0
+    assert "# lost from t = 3 s: 2 of 5 poses not written" in path.read_text()
+    assert read_lost(write_tum(tmp_path / "c.tum", t, t, t, t)) is None
+    lost_at_once = write_tum(tmp_path / "d.tum", t, x * np.nan, x, x)  # nothing to write
+    assert len(read_tum(lost_at_once)[0]) == 0 and read_lost(lost_at_once) == 0.0
+
+
+def test_tum_names_and_labels(tmp_path):
+    assert tum_path(tmp_path, "DSE-03", "tuned", 7).name == "DSE-03.rep07.tuned.tum"
+    assert tum_path(tmp_path, "DSE-03", "tuned").name == "DSE-03.reference.tum"
+    assert (sigmas_label("table1"), sigmas_label("TABLE1")) == ("table1", "table1")
+    assert sigmas_label("runs/tune/result.json") == "tuned"
+
+
+def test_export_tum_writes_every_repetition_and_counts_lost_tails(tmp_path, scored):
+    ev, _ = scored
+    poses = ev.tracks(TABLE1.tuned()[None])[0]  # (K, T_max, 3), K = 3 cases × 3 reps
+    poses[4, 50:] = np.nan  # case 1, repetition 1 lost at its 51st pose
+    exported = export_tum(tmp_path, ev, {"tuned": poses})
+    assert len(exported.files) == 3 * (1 + 3)
+    name = ev.cases[1].name
+    assert exported.lost == {f"{name}.rep01.tuned.tum": ev.cases[1].t[50]}
+    back = read_tum(tmp_path / f"{name}.rep01.tuned.tum")
+    np.testing.assert_allclose(back[1], poses[4, :50, 0], atol=1e-12, rtol=0)
+    assert read_lost(tmp_path / f"{name}.rep01.tuned.tum") == pytest.approx(ev.cases[1].t[50])
+    whole = read_tum(tmp_path / f"{name}.rep02.tuned.tum")
+    assert len(whole[0]) == len(ev.cases[1].t)
 
 
 @pytest.mark.parametrize("args", [("--maneuver", "nope"), ("--dataset", "DSX")])
@@ -158,6 +239,23 @@ def test_view_refuses_unknown_cases(tmp_path, args, odobench_cli):
     r = odobench_cli("view", *args, "--sensors", "real-um7", "--save", tmp_path / "x.rrd")
     assert r.returncode == 2 and "error:" in r.stderr
     assert not (tmp_path / "x.rrd").exists()
+
+
+def test_view_lists_the_valid_names_on_a_typo(tmp_path, drive_cache, datasets, odobench_cli):
+    r = odobench_cli(
+        "view",
+        "--maneuver",
+        "crab-rigth-2m",
+        "--sensors",
+        "real-um7",
+        "--save",
+        tmp_path / "x.rrd",
+        "--cache",
+        drive_cache,
+    )
+    assert r.returncode == 2
+    assert "did you mean crab-right-2m" in r.stderr
+    assert "reference maneuvers: straight" in r.stderr and "DSE segments: DSE-" in r.stderr
 
 
 @pytest.fixture(scope="module")

@@ -25,6 +25,7 @@ from odobench.commands.common import (
     output_dir,
     resolve_reps,
 )
+from odobench.optimize.report.tum import sigmas_label
 from odobench.optimize.report.views import EXPECTED, export_tum
 from odobench.optimize.tuning.evaluation import Evaluator
 from odobench.optimize.tuning.results import ValidationResult
@@ -66,7 +67,8 @@ def main(argv=None) -> int:
     evaluator = Evaluator(cases, config, reps=reps, seed=args.seed, purpose="validate", r_xy=r_xy)
     row = evaluator.evaluate_sigmas(sigmas).criteria.row()
     if args.export_tum:
-        export_tum(args.export_tum, evaluator, {"estimate": evaluator.tracks(sigmas[None])[0]})
+        tracks = {sigmas_label(args.sigmas): evaluator.tracks(sigmas[None])[0]}
+        export_tum(args.export_tum, evaluator, tracks)
     expected = {f"{key.removesuffix('_mean')}_expected": v for key, v in EXPECTED.items()}
     about = {
         "sensors": config.name,

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Write (or show) a rerun recording of a maneuver or a whole dataset: the reference path, the
 vehicle with its wheels turned, the Monte-Carlo estimates before (Table 1) and after tuning,
-ideal and measured signals, errors and the 95th-quantile band.
+ideal and measured signals (a colour per wheel), position and orientation errors, and the
+95th-quantile error band; one tab per test case. Every recording has its own id and carries
+the sensors, σ's, seed and repetitions as properties.
 
     odobench view --maneuver crab-right-2m --sensors real-um7
         [--sigmas runs/tune/result.json] [--reps 8] (--save view.rrd | --spawn)
@@ -9,6 +11,7 @@ ideal and measured signals, errors and the 95th-quantile band.
 """
 
 import argparse
+import difflib
 import tempfile
 from pathlib import Path
 
@@ -16,7 +19,9 @@ import numpy as np
 
 from odobench.commands.common import ArgumentParser, add_cache_arg, check_noise_args
 from odobench.errors import OdobenchError
-from odobench.optimize.report.recording import write_recording
+from odobench.estimator.noise import TUNED
+from odobench.optimize.report.recording import new_recording_id, write_recording
+from odobench.optimize.report.tum import TABLE1_LABEL, TUNED_LABEL
 from odobench.optimize.report.views import case_views
 from odobench.optimize.tuning.evaluation import Evaluator
 from odobench.optimize.tuning.tune import load_sigmas
@@ -33,13 +38,31 @@ def find_cases(maneuver: str | None, dataset: str | None, cache):
         return load_dataset(Dataset.parse(dataset), cache=cache, progress=True).cases
     if maneuver in REFERENCE:
         return [cached_simulate(maneuver_by_name(maneuver), directory=cache)[0]]
+    names = {"reference maneuvers": list(REFERENCE)}
     for ds in (Dataset.DSA, Dataset.DSE):
-        for case in load_dataset(ds, cache=cache).cases:
+        cases = load_dataset(ds, cache=cache).cases
+        for case in cases:
             if case.name == maneuver:
                 return [case]
-    raise OdobenchError(
-        f"--maneuver: no reference maneuver, DSA maneuver or DSE segment named {maneuver!r}"
-    )
+        names[f"{ds.value} {'maneuvers' if ds is Dataset.DSA else 'segments'}"] = [
+            c.name for c in cases
+        ]
+    raise OdobenchError(unknown_case_message(maneuver, names))
+
+
+def unknown_case_message(name: str, names: dict) -> str:
+    """--maneuver's error: the closest names, then every valid one by kind (DSE's as a range)."""
+    every = [n for group in names.values() for n in group]
+    close = difflib.get_close_matches(name, every, n=3, cutoff=0.6)
+    lines = [f"--maneuver: no reference maneuver, DSA maneuver or DSE segment named {name!r}"]
+    if close:
+        lines[0] += f"; did you mean {' or '.join(close)}?"
+    for kind, group in names.items():
+        shown = (
+            f"{group[0]} … {group[-1]}" if kind.startswith("DSE") and group else ", ".join(group)
+        )
+        lines.append(f"  {kind}: {shown}")
+    return "\n".join(lines)
 
 
 def main(argv=None) -> int:
@@ -58,9 +81,9 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
     check_noise_args(args.reps, args.seed)
-    labelled = {"table1": load_sigmas("table1")[0]}
+    labelled = {TABLE1_LABEL: load_sigmas("table1")[0]}
     if args.sigmas:
-        labelled["tuned"] = load_sigmas(args.sigmas)[0]
+        labelled[TUNED_LABEL] = load_sigmas(args.sigmas)[0]
     if args.save:
         check_writable_file(args.save, "--save")
     cases = find_cases(args.maneuver, args.dataset, args.cache)
@@ -78,7 +101,18 @@ def main(argv=None) -> int:
         case_views(evaluator, tracks),
         r_xy,
         band=band,
-        recording_id=f"view-{args.maneuver or args.dataset}",
+        recording_id=new_recording_id(f"view-{args.maneuver or args.dataset}"),
+        properties={
+            "sensors": config.name,
+            "cases": args.maneuver or Dataset.parse(args.dataset).value,
+            "seed": args.seed,
+            "reps": args.reps,
+            "sigmas_from": args.sigmas or "table1",
+            **{
+                f"sigmas_{label}": dict(zip(TUNED, map(float, sigmas), strict=True))
+                for label, sigmas in labelled.items()
+            },
+        },
     )
     if args.spawn:
         import subprocess

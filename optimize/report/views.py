@@ -8,7 +8,7 @@ import numpy as np
 
 from odobench.conventions import MEAS_NAMES
 from odobench.optimize.report.recording import CaseView
-from odobench.optimize.report.tum import write_tum
+from odobench.optimize.report.tum import lost_from, tum_path, write_tum
 from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, pose_errors
 
 # The χ² expectations the consistency columns are read against: a consistent filter's mean NIS
@@ -43,18 +43,35 @@ def case_views(
     return views
 
 
-def export_tum(directory: Path, evaluator: Evaluator, tracks: dict) -> list[Path]:
-    """Per test case: the reference and, for each label, repetition 0's estimate (TUM)."""
+@dataclass(frozen=True)
+class TumExport:
+    """What ``export_tum`` wrote: the files, and per estimate file whose filter diverged or
+    lost its track, the time (s) from which its poses are missing (marked in the file)."""
+
+    files: list[Path]
+    lost: dict
+
+    def summary(self) -> str:
+        n = len(self.files)
+        return f"{n} TUM files, {len(self.lost)} of them with a lost tail (marked '# lost from')"
+
+
+def export_tum(directory: Path, evaluator: Evaluator, tracks: dict) -> TumExport:
+    """Per test case: the reference and, for each label and every repetition, the estimate
+    (TUM, named by ``tum.tum_path``); lost tails are marked in the files and counted."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    written = []
+    written, lost = [], {}
     for view in case_views(evaluator, tracks):
-        written.append(write_tum(directory / f"{view.name}.reference.tum", view.t, *view.truth.T))
+        written.append(write_tum(tum_path(directory, view.name, ""), view.t, *view.truth.T))
         for label, poses in view.estimates.items():
-            written.append(
-                write_tum(directory / f"{view.name}.{label}.rep00.tum", view.t, *poses[0].T)
-            )
-    return written
+            for rep, pose in enumerate(poses):
+                path = write_tum(tum_path(directory, view.name, label, rep), view.t, *pose.T)
+                written.append(path)
+                cut = lost_from(view.t, *pose.T)
+                if cut is not None:
+                    lost[path.name] = float(view.t[cut])
+    return TumExport(written, lost)
 
 
 @dataclass(frozen=True)
