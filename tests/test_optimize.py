@@ -374,7 +374,7 @@ def test_tune_and_validate_commands_small_real_run(
     )
     assert v.returncode == 0, v.stderr
     n_cases = len(datasets["DSE"].cases)
-    assert len(list((tmp_path / "tum").glob("DSE-*.estimate.rep00.tum"))) == n_cases
+    assert len(list((tmp_path / "tum").glob("DSE-*.rep0[01].tuned.tum"))) == 2 * n_cases
     row = json.loads(v.stdout)
     assert json.loads((tmp_path / "validated" / "validate.json").read_text()) == row
     assert row.pop("format_version") == FORMAT_VERSION
