@@ -9,7 +9,6 @@ and DSE with held-out noise, and write a report with figures, result.json and de
 --quick uses a tiny PSO budget (a smoke test of the whole pipeline, under 2 minutes).
 """
 
-import argparse
 import contextlib
 import io
 from pathlib import Path
@@ -22,7 +21,7 @@ TUM_UNDER_OUT = Path("<OUT>/tum")  # --export-tum without DIR
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = ArgumentParser(description=__doc__)
     add_out_arg(p, required=False, default=Path("runs/demo"))
     p.add_argument("--quick", action="store_true", help="tiny budget: a fast smoke test")
     p.add_argument("--sensors", default=DEFAULT_SENSORS, metavar="CFG", help="sensor config")
