@@ -9,7 +9,8 @@ default SI), then one row per sample.
 Timing: timestamps (``s`` or ``ms``) must increase strictly. The filter runs at a fixed
 Δt = 10 ms: a log already on that grid (within 1 µs) is used as it is; otherwise every signal is
 interpolated linearly onto the grid from the first timestamp. A gap longer than ``GAP_LIMIT_S``
-(dropped samples) is refused, naming the row, rather than bridged.
+(dropped samples) is refused, naming the row, rather than bridged. These rules live here once
+(``check_timing``, ``onto_grid``, ``interpolate``); ROS 2 bags (``rosbag``) obey them per topic.
 
 Range checks (``LIMITS``, in SI; messages name the row, the column and the user's own unit):
 wheel speeds within ±20 m/s, yaw rate within ±5 rad/s, steering angles within ±100° (a rad
@@ -94,13 +95,15 @@ def _check_ranges(path: Path, data: np.ndarray, columns: list[str], units: dict,
 
 @dataclass(frozen=True)
 class DriveLog:
-    """t (T,) s on the 10 ms grid; measurements (T, 9) SI in the observation order; start pose."""
+    """t (T,) s on the 10 ms grid; measurements (T, 9) SI in the observation order; start pose;
+    stamp0_ns: the absolute time of t = 0 where the log has one (a ROS 2 bag's), else 0."""
 
     name: str
     t: np.ndarray
     measurements: np.ndarray
     start_pose: tuple[float, float, float]
     resampled: bool
+    stamp0_ns: int = 0
 
 
 def read_log(path: str | Path) -> DriveLog:
@@ -153,26 +156,48 @@ def read_log(path: str | Path) -> DriveLog:
         raise OdobenchError(f"log '{path}': needs at least 2 samples")
     _check_ranges(path, data, list(index), units, row + 1)
     t, meas = data[:, 0], data[:, 1:]
+    check_timing(t, lambda k: f"log '{path}': row {row + k + 1}")
+    grid, meas, resampled = onto_grid(t, meas)
+    return DriveLog(path.stem, grid, meas, start, resampled=resampled)
+
+
+def check_timing(t: np.ndarray, where) -> None:
+    """The gap rules every log obeys: timestamps t (T,) s increase strictly, and no step exceeds
+    GAP_LIMIT_S (dropped samples are refused, not bridged). ``where(k)`` names sample k (the
+    later one of a bad pair) in the message, e.g. the CSV row or the bag topic and message."""
     dt = np.diff(t)
     if np.any(dt <= 0):
         k = int(np.argmax(dt <= 0))
         raise OdobenchError(
-            f"log '{path}': row {row + k + 2}: timestamp {t[k + 1]} does not "
-            f"increase (previous {t[k]})"
+            f"{where(k + 1)}: timestamp {t[k + 1]} does not increase (previous {t[k]})"
         )
-    if dt.max() > GAP_LIMIT_S:
+    if dt.size and dt.max() > GAP_LIMIT_S:
         k = int(np.argmax(dt > GAP_LIMIT_S))
         raise OdobenchError(
-            f"log '{path}': row {row + k + 2}: a gap of {dt[k]:.3f} s exceeds "
-            f"the {GAP_LIMIT_S} s limit"
+            f"{where(k + 1)}: a gap of {dt[k]:.3f} s exceeds the {GAP_LIMIT_S} s limit"
         )
-    uniform = np.abs(dt - SAMPLE_TIME).max() < 1e-6
+
+
+def on_grid(t: np.ndarray, start: float = 0.0) -> bool:
+    """Whether timestamps t (T,) s already lie on the 10 ms grid from ``start`` (within 1 µs),
+    one per step."""
+    return bool(np.abs(t - start - np.arange(len(t)) * SAMPLE_TIME).max() < 1e-6)
+
+
+def onto_grid(t: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Checked timestamps t (T,) s and values (T, k) -> (grid, values on it, resampled): the grid
+    runs from t[0] every SAMPLE_TIME to t[-1]; a log already on it (within 1 µs) is used as it
+    is, otherwise each column is interpolated linearly onto it."""
+    uniform = np.abs(np.diff(t) - SAMPLE_TIME).max() < 1e-6
     if uniform:
-        grid = t - t[0]
-    else:
-        grid = np.arange(0.0, t[-1] - t[0] + 1e-12, SAMPLE_TIME)
-        meas = np.stack([np.interp(grid + t[0], t, meas[:, j]) for j in range(meas.shape[1])], 1)
-    return DriveLog(path.stem, grid, meas, start, resampled=not uniform)
+        return t - t[0], values, False
+    grid = np.arange(0.0, t[-1] - t[0] + 1e-12, SAMPLE_TIME)
+    return grid, interpolate(grid + t[0], t, values), True
+
+
+def interpolate(grid: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """values (T, k) at times t (T,), interpolated linearly at ``grid`` (G,) -> (G, k)."""
+    return np.stack([np.interp(grid, t, values[:, j]) for j in range(values.shape[1])], 1)
 
 
 def _is_number(text: str) -> bool:

@@ -13,11 +13,24 @@ from odobench.optimize.realdrive.trilateration import distances, pose_from_marks
 from odobench.optimize.tuning.results import FORMAT_VERSION, check_format
 
 
-def filter_log(log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray) -> np.ndarray:
-    """The pose track (T, 3) of the UKF with σ's (7,) on the log, from its start pose.
+@dataclass(frozen=True)
+class Track:
+    """The UKF's pose track (T, 3) on a log and where it failed: ``failed_at`` the first sample
+    without a pose (−1: none), ``failure`` "diverged" or "lost its track" (or None)."""
 
-    A filter that diverges or loses its track is an error naming the sample and time: a real
-    drive has no truth to score a penalty against, so no pose is reported at all."""
+    poses: np.ndarray
+    failed_at: int = -1
+    failure: str | None = None
+
+    @property
+    def valid(self) -> int:
+        """How many leading samples hold poses."""
+        return len(self.poses) if self.failed_at < 0 else self.failed_at
+
+
+def track_log(log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray) -> Track:
+    """Run the UKF with σ's (7,) on the log from its start pose; a failure is marked, not
+    raised."""
     q, r = noise_diagonals(np.asarray(sigmas)[None])
     result = run_filters(
         log.measurements[None],
@@ -28,13 +41,31 @@ def filter_log(log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray) -> np.ndarra
         r_xy=r_xy,
         dt=SAMPLE_TIME,
     )
-    for what, at in (("diverged", result.diverged_at[0]), ("lost its track", _lost_at(result))):
+    for what, at in (
+        ("diverged", int(result.diverged_at[0])),
+        ("lost its track", _lost_at(result)),
+    ):
         if at >= 0:
-            raise OdobenchError(
-                f"log '{log.name}': the filter {what} at sample {at} (t = {log.t[at]:.2f} s); "
-                f"check the log's units and signals around there"
-            )
-    return result.poses[0]
+            return Track(result.poses[0], at, what)
+    return Track(result.poses[0])
+
+
+def check_track(log: DriveLog, track: Track) -> np.ndarray:
+    """The poses of a track that did not fail; a failure is an error naming the sample and time:
+    a real drive has no truth to score a penalty against, so no pose is reported at all."""
+    if track.failed_at >= 0:
+        at = track.failed_at
+        raise OdobenchError(
+            f"log '{log.name}': the filter {track.failure} at sample {at} (t = {log.t[at]:.2f} s); "
+            f"check the log's units and signals around there"
+        )
+    return track.poses
+
+
+def filter_log(log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray) -> np.ndarray:
+    """The pose track (T, 3) of the UKF with σ's (7,) on the log, from its start pose; a filter
+    that diverges or loses its track is an error (``check_track``)."""
+    return check_track(log, track_log(log, sigmas, r_xy))
 
 
 def _lost_at(result) -> int:
@@ -109,6 +140,7 @@ class DriveScore:
     measured: dict | None = None  # measured_end_pose()
     end_pos_error_m: float | None = None
     end_yaw_error_deg: float | None = None
+    tracks: dict | None = None  # {"tum": file, "rosbag": dir or None}, names under --out
 
     def to_json(self) -> dict:
         row = {
@@ -125,6 +157,8 @@ class DriveScore:
                 end_pos_error_m=self.end_pos_error_m,
                 end_yaw_error_deg=self.end_yaw_error_deg,
             )
+        if self.tracks is not None:
+            row["tracks"] = dict(self.tracks)
         return row
 
 
@@ -157,11 +191,17 @@ class RealDriveResult:
 
 
 def score_log(
-    log: DriveLog, sigmas: np.ndarray, r_xy: np.ndarray, *, marks=None, label: str | None = None
+    log: DriveLog,
+    sigmas: np.ndarray,
+    r_xy: np.ndarray,
+    *,
+    marks=None,
+    label: str | None = None,
+    track: Track | None = None,
 ) -> DriveScore:
-    """Filter the log with the σ's (7,) and score its end pose against ``marks`` if given;
-    ``label`` names the log in the result (default: its name)."""
-    end = filter_log(log, sigmas, r_xy)[-1]
+    """Filter the log with the σ's (7,) (or take its ``track_log`` track) and score its end pose
+    against ``marks`` if given; ``label`` names the log in the result (default: its name)."""
+    end = check_track(log, track or track_log(log, sigmas, r_xy))[-1]
     score = DriveScore(
         log=log.name if label is None else label,
         samples=len(log.t),
