@@ -18,6 +18,7 @@ from odobench.optimize.tuning.evaluation import Evaluator, pose_errors
 from odobench.optimize.tuning.metrics import Criteria
 from odobench.optimize.tuning.seeds import repetition_intervals
 from odobench.optimize.tuning.tune import TuneSettings, tune
+from odobench.progress import say
 from odobench.sim.coverage import coverage
 from odobench.sim.datasets import load_dataset
 from odobench.sim.drive import default_vehicle
@@ -56,20 +57,20 @@ def run_demo(
     config = SensorConfig.parse(sensors)
     settings = QUICK if quick else FULL
     geometry = default_vehicle().geometry
-    print("1/4 datasets")
+    say("1/4 datasets")
     data = {name: load_dataset(name, cache=cache, progress=True) for name in ("DSA", "DSE")}
-    print("2/4 tuning on DSE")
+    say("2/4 tuning on DSE")
     outcome = tune(
         data["DSE"].cases, config, settings, r_xy=geometry.r_xy, dataset="DSE", progress=True
     )
     result = outcome.result
     tuned = outcome.record.sigmas  # (7,) in TUNED order
-    print("3/4 validating on held-out noise")
+    say("3/4 validating on held-out noise")
     candidates = np.stack([TABLE1.tuned(), tuned])
     validated = {
         on: _validate(data[on].cases, config, settings, candidates, geometry.r_xy) for on in data
     }
-    print("4/4 figures, report, recording")
+    say("4/4 figures, report, recording")
     out.mkdir(parents=True, exist_ok=True)
     figures = _dataset_figures(data, geometry, out)
     figures["convergence"] = convergence_figure(
@@ -194,7 +195,7 @@ def _dsa_views(validated: _Validated, candidates, config, geometry, out, export_
         },
     )
     if export_tum_dir:
-        print(f"  TUM: {export_tum(export_tum_dir, ev, tracks).summary()} in {export_tum_dir}")
+        say(f"  TUM: {export_tum(export_tum_dir, ev, tracks).summary()} in {export_tum_dir}")
     return figures
 
 

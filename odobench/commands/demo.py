@@ -9,13 +9,10 @@ and DSE with held-out noise, and write a report with figures, result.json and de
 --quick uses a tiny PSO budget (a smoke test of the whole pipeline, under 2 minutes).
 """
 
-import contextlib
-import io
 from pathlib import Path
 
 from odobench.commands.common import ArgumentParser, add_cache_arg, add_out_arg, output_dir
 from odobench.demo import DEFAULT_SENSORS, run_demo
-from odobench.progress import is_quiet
 
 TUM_UNDER_OUT = Path("<OUT>/tum")  # --export-tum without DIR
 
@@ -40,16 +37,13 @@ def main(argv=None) -> int:
         args.export_tum = out / "tum"
     if args.export_tum:
         output_dir(args.export_tum, "--export-tum")
-    # --quiet: the pipeline's step lines ("1/4 datasets", …) are chatter; the result lines stay
-    steps = contextlib.redirect_stdout(io.StringIO()) if is_quiet() else contextlib.nullcontext()
-    with steps:
-        outcome = run_demo(
-            out,
-            quick=args.quick,
-            sensors=args.sensors,
-            export_tum_dir=args.export_tum,
-            cache=args.cache,
-        )
+    outcome = run_demo(  # its step lines are chatter (odobench.progress.say): --quiet hides them
+        out,
+        quick=args.quick,
+        sensors=args.sensors,
+        export_tum_dir=args.export_tum,
+        cache=args.cache,
+    )
     validation = outcome.summary["validation"]["datasets"]
     print(f"done in {outcome.summary['demo_wall_s']:.0f} s: {outcome.report}")
     for on in ("DSA", "DSE"):

@@ -17,7 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from odobench.commands.common import ArgumentParser, add_cache_arg, check_noise_args
+from odobench.commands.common import (
+    ArgumentParser,
+    add_cache_arg,
+    add_reps_arg,
+    check_noise_args,
+    resolve_reps,
+)
 from odobench.errors import OdobenchError
 from odobench.estimator.noise import TUNED
 from odobench.optimize.report.recording import new_recording_id, write_recording
@@ -25,6 +31,7 @@ from odobench.optimize.report.tum import TABLE1_LABEL, TUNED_LABEL
 from odobench.optimize.report.views import case_views
 from odobench.optimize.tuning.evaluation import Evaluator
 from odobench.optimize.tuning.tune import load_sigmas
+from odobench.progress import say
 from odobench.sim.cache import cached_simulate
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
@@ -72,7 +79,7 @@ def main(argv=None) -> int:
     what.add_argument("--dataset", help="DSA or DSE: every test case")
     p.add_argument("--sensors", required=True, metavar="CFG")
     p.add_argument("--sigmas", help="a tune result.json: also show the tuned estimates")
-    p.add_argument("--reps", type=int, default=8, help="Monte-Carlo repetitions")
+    add_reps_arg(p, default=8)
     p.add_argument("--seed", type=int, default=0, help="experiment seed (validation stream)")
     where = p.add_mutually_exclusive_group(required=True)
     where.add_argument("--save", type=Path, metavar="FILE.rrd", help="write a recording")
@@ -88,9 +95,8 @@ def main(argv=None) -> int:
         check_writable_file(args.save, "--save")
     cases = find_cases(args.maneuver, args.dataset, args.cache)
     r_xy = default_vehicle().geometry.r_xy
-    evaluator = Evaluator(
-        cases, config, reps=args.reps, seed=args.seed, purpose="validate", r_xy=r_xy
-    )
+    reps, _ = resolve_reps(args.reps, cases, config, seed=args.seed, r_xy=r_xy)
+    evaluator = Evaluator(cases, config, reps=reps, seed=args.seed, purpose="validate", r_xy=r_xy)
     stacked = np.stack(list(labelled.values()))
     tracks = dict(zip(labelled, evaluator.tracks(stacked), strict=True))
     crit = evaluator.evaluate_sigmas(stacked).criteria
@@ -106,7 +112,7 @@ def main(argv=None) -> int:
             "sensors": config.name,
             "cases": args.maneuver or Dataset.parse(args.dataset).value,
             "seed": args.seed,
-            "reps": args.reps,
+            "reps": reps,
             "sigmas_from": args.sigmas or "table1",
             **{
                 f"sigmas_{label}": dict(zip(TUNED, map(float, sigmas), strict=True))
@@ -120,5 +126,5 @@ def main(argv=None) -> int:
 
         subprocess.Popen([sys.executable, "-m", "rerun", str(path)])
     else:
-        print(f"wrote {path}")
+        say(f"wrote {path}")
     return 0
