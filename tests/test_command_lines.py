@@ -149,3 +149,16 @@ class FakeClient:
 )
 def test_the_dashboard_link_when_there_is_one(link, expected):
     assert dashboard_link(FakeClient(link)) == expected
+
+
+def test_validate_writes_every_repetitions_track_under_out(tmp_path, odobench_cli, drive_cache):
+    args = ("validate", "--sensors", "real-um7", "--sigmas", "table1", "--dataset", "DSE")
+    args += ("--reps", 2, "--cache", drive_cache, "--export-tum")
+    r = odobench_cli(*args)
+    assert r.returncode == 2 and "give --out" in r.stderr
+    r = odobench_cli(*args, "--out", tmp_path / "v")
+    assert r.returncode == 0, r.stderr
+    tum = tmp_path / "v" / "tum"
+    estimates = sorted(tum.glob("*.rep*.table1.tum"))
+    assert len(estimates) == 2 * len(list(tum.glob("*.reference.tum"))) > 0
+    assert (tmp_path / "v" / "validate.json").exists()

@@ -211,3 +211,29 @@ def seed_list(args) -> list[int]:
 def format_interval(v: dict) -> str:
     """'median [lo, hi]' of an interval's JSON."""
     return f"{v['median']:.3g} [{v['lo']:.3g}, {v['hi']:.3g}]"
+
+
+TUM_UNDER_OUT = Path("<OUT>/tum")  # --export-tum without DIR
+
+
+def add_export_tum_arg(p: argparse.ArgumentParser, what: str) -> None:
+    """``--export-tum [DIR]``: TUM trajectories (every repetition) into OUT/tum, or DIR."""
+    p.add_argument(
+        "--export-tum",
+        type=Path,
+        nargs="?",
+        const=TUM_UNDER_OUT,
+        metavar="DIR",
+        help=f"TUM trajectories of {what} (every repetition), into OUT/tum (or DIR)",
+    )
+
+
+def export_tum_dir(args, out: Path | None) -> Path | None:
+    """The claimed folder ``--export-tum`` names (OUT/tum without DIR), or None."""
+    if args.export_tum is None:
+        return None
+    if args.export_tum == TUM_UNDER_OUT:
+        if out is None:
+            raise OdobenchError("--export-tum without DIR writes into --out/tum: give --out")
+        args.export_tum = out / "tum"
+    return output_dir(args.export_tum, "--export-tum")

@@ -11,10 +11,15 @@ and DSE with held-out noise, and write a report with figures, result.json and de
 
 from pathlib import Path
 
-from odobench.commands.common import ArgumentParser, add_cache_arg, add_out_arg, output_dir
+from odobench.commands.common import (
+    ArgumentParser,
+    add_cache_arg,
+    add_export_tum_arg,
+    add_out_arg,
+    export_tum_dir,
+    output_dir,
+)
 from odobench.demo import DEFAULT_SENSORS, run_demo
-
-TUM_UNDER_OUT = Path("<OUT>/tum")  # --export-tum without DIR
 
 
 def main(argv=None) -> int:
@@ -22,26 +27,16 @@ def main(argv=None) -> int:
     add_out_arg(p, required=False, default=Path("runs/demo"))
     p.add_argument("--quick", action="store_true", help="tiny budget: a fast smoke test")
     p.add_argument("--sensors", default=DEFAULT_SENSORS, metavar="CFG", help="sensor config")
-    p.add_argument(
-        "--export-tum",
-        type=Path,
-        nargs="?",
-        const=TUM_UNDER_OUT,
-        metavar="DIR",
-        help="TUM trajectories of DSA, into OUT/tum (or DIR)",
-    )
+    add_export_tum_arg(p, "DSA")
     add_cache_arg(p)
     args = p.parse_args(argv)
     out = output_dir(args.out)
-    if args.export_tum == TUM_UNDER_OUT:
-        args.export_tum = out / "tum"
-    if args.export_tum:
-        output_dir(args.export_tum, "--export-tum")
+    tum_dir = export_tum_dir(args, out)
     outcome = run_demo(  # its step lines are chatter (odobench.progress.say): --quiet hides them
         out,
         quick=args.quick,
         sensors=args.sensors,
-        export_tum_dir=args.export_tum,
+        export_tum_dir=tum_dir,
         cache=args.cache,
     )
     validation = outcome.summary["validation"]["datasets"]

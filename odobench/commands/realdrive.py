@@ -23,6 +23,8 @@ import shutil
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from odobench.commands.common import ArgumentParser, add_json_arg, add_out_arg, output_dir
 from odobench.errors import OdobenchError
 from odobench.optimize.realdrive.reallog import read_geometry, read_log, read_marks
@@ -118,8 +120,9 @@ def write_tracks(out: Path, stem: str, log, track, marks, rosbag: bool) -> dict:
     -> {"tum", "rosbag", "samples", "failed_at"} for realdrive.json (names relative to DIR)."""
     valid = track.valid
     t = log.t + log.stamp0_ns * 1e-9
-    p = track.poses[:valid]
-    tum = write_tum(out / f"{stem}.estimate.tum", t[:valid], p[:, 0], p[:, 1], p[:, 2])
+    p = np.full((len(t), 3), np.nan)  # after a failure NaN: write_tum marks where it stops
+    p[:valid] = track.poses[:valid]
+    tum = write_tum(out / f"{stem}.estimate.tum", t, p[:, 0], p[:, 1], p[:, 2])
     written = {"tum": tum.name, "rosbag": None, "samples": valid, "failed_at": None}
     if track.failed_at >= 0:
         written["failed_at"] = {

@@ -13,15 +13,16 @@ Table 1's error band moves by under 5 %); the JSON's reps_trace shows the choice
 """
 
 import json
-from pathlib import Path
 
 from odobench.commands.common import (
     ArgumentParser,
     add_cache_arg,
+    add_export_tum_arg,
     add_json_arg,
     add_out_arg,
     add_reps_arg,
     check_noise_args,
+    export_tum_dir,
     output_dir,
     resolve_reps,
 )
@@ -46,29 +47,23 @@ def main(argv=None) -> int:
     add_reps_arg(p)
     add_out_arg(p, required=False, help="write validate.json here")
     add_json_arg(p)
-    p.add_argument(
-        "--export-tum",
-        type=Path,
-        metavar="DIR",
-        help="write reference and estimated trajectories (TUM) per test case",
-    )
+    add_export_tum_arg(p, "every test case (reference and estimate)")
     add_cache_arg(p)
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
     check_noise_args(args.reps, args.seed)
     sigmas, label = load_sigmas(args.sigmas)
     out = output_dir(args.out) if args.out else None  # writable before the filtering
-    if args.export_tum:
-        output_dir(args.export_tum, "--export-tum")
+    tum_dir = export_tum_dir(args, out)
     dataset = Dataset.parse(args.dataset).value
     cases = load_dataset(dataset, cache=args.cache, progress=True).cases
     r_xy = default_vehicle().geometry.r_xy
     reps, reps_trace = resolve_reps(args.reps, cases, config, seed=args.seed, r_xy=r_xy)
     evaluator = Evaluator(cases, config, reps=reps, seed=args.seed, purpose="validate", r_xy=r_xy)
     row = evaluator.evaluate_sigmas(sigmas).criteria.row()
-    if args.export_tum:
+    if tum_dir:
         tracks = {sigmas_label(args.sigmas): evaluator.tracks(sigmas[None])[0]}
-        export_tum(args.export_tum, evaluator, tracks)
+        export_tum(tum_dir, evaluator, tracks)
     expected = {f"{key.removesuffix('_mean')}_expected": v for key, v in EXPECTED.items()}
     about = {
         "sensors": config.name,
