@@ -26,7 +26,9 @@ from pathlib import Path
 import numpy as np
 
 from odobench.commands.common import ArgumentParser, add_json_arg, add_out_arg, output_dir
+from odobench.conventions import SAMPLE_TIME
 from odobench.errors import OdobenchError
+from odobench.estimator.noise import TUNED
 from odobench.optimize.realdrive.reallog import read_geometry, read_log, read_marks
 from odobench.optimize.realdrive.rosbag import is_bag, read_bag, read_topics, write_odometry_bag
 from odobench.optimize.realdrive.scoring import (
@@ -83,7 +85,15 @@ def main(argv=None) -> int:
             raise OdobenchError(f"{e}{where}") from None
         scores.append(replace(score, tracks=written))
     scores = tuple(scores)
-    result = RealDriveResult(sigmas=label, drives=scores)
+    about = {
+        "sigma_values": dict(zip(TUNED, map(float, sigmas), strict=True)),
+        "geometry": str(args.geometry),
+        "r_xy_m": np.asarray(r_xy).tolist(),
+        "tyre_radius_m": float(tyre_radius),
+        "sample_time_s": SAMPLE_TIME,
+        "repetitions": 1,  # a real drive is one noise draw
+    }
+    result = RealDriveResult(sigmas=label, drives=scores, about=about)
     summary = result.to_json()
     if args.out:
         write_json_atomic(args.out / "realdrive.json", summary)

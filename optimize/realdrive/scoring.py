@@ -170,6 +170,7 @@ class RealDriveResult:
     sigmas: str
     drives: tuple[DriveScore, ...]
     format_version: int = FORMAT_VERSION
+    about: dict | None = None  # what ran: the σ values, the geometry (self-describing JSON)
 
     KIND = "real-drive result"
 
@@ -177,6 +178,7 @@ class RealDriveResult:
         return {
             "format_version": self.format_version,
             "sigmas": self.sigmas,
+            **({"about": self.about} if self.about is not None else {}),
             "drives": [d.to_json() for d in self.drives],
         }
 
@@ -185,7 +187,7 @@ class RealDriveResult:
         payload = check_format(payload, cls.KIND, source)
         try:
             drives = tuple(DriveScore(**row) for row in payload["drives"])
-            return cls(sigmas=payload["sigmas"], drives=drives)
+            return cls(sigmas=payload["sigmas"], drives=drives, about=payload.get("about"))
         except (KeyError, TypeError) as e:
             raise OdobenchError(f"{source}: not a {cls.KIND} ({e})") from None
 
