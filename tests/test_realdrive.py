@@ -121,11 +121,11 @@ def test_example_log_reproduces_the_simulated_run(datasets, odobench_cli, tmp_pa
     assert summary["format_version"] == FORMAT_VERSION and summary["sigmas"] == "table1"
     assert RealDriveResult.from_json(summary).to_json() == summary
     got, again = summary["drives"]
-    assert got["tracks"]["tum"] == "garage-right-45.estimate.tum"
-    assert again["tracks"]["tum"] == "garage-right-45-2.estimate.tum"  # one file per log
+    assert got["tracks"]["tum"] == "garage-right-45.rep00.table1.tum"
+    assert again["tracks"]["tum"] == "garage-right-45-2.rep00.table1.tum"  # one file per log
     assert {**got, "tracks": None} == {**again, "tracks": None} and got["log"] == str(log)
     assert got["tracks"]["failed_at"] is None and got["tracks"]["samples"] == got["samples"]
-    assert (tmp_path / "rd" / "garage-right-45.estimate.tum").is_file()
+    assert (tmp_path / "rd" / "garage-right-45.rep00.table1.tum").is_file()
     assert not got["resampled"]
     assert got["end_pos_error_m"] == pytest.approx(expected["end_pos_error_m"], abs=1e-9)
     assert got["end_yaw_error_deg"] == pytest.approx(expected["end_yaw_error_deg"], abs=1e-9)

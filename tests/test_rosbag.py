@@ -184,16 +184,16 @@ def test_realdrive_reads_a_bag_and_writes_tum_and_odometry(case, odobench_cli, t
     assert r.returncode == 0, r.stderr
     got = json.loads(r.stdout)["drives"][0]
     assert got["tracks"] == {
-        "tum": "drive1.estimate.tum", "rosbag": "drive1.odometry", "samples": len(meas),
+        "tum": "drive1.rep00.table1.tum", "rosbag": "drive1.odometry", "samples": len(meas),
         "failed_at": None,
     }  # fmt: skip
     ref = csv_end(tmp_path, drive, meas, r_xy)
     assert [got["end_x"], got["end_y"], got["end_yaw_rad"]] == list(ref)
     assert (out / "drive1.odometry" / "drive1.odometry.mcap").is_file()
     assert sorted(p.name for p in out.iterdir()) == [
-        "drive1.estimate.tum", "drive1.odometry", "realdrive.json",
+        "drive1.odometry", "drive1.rep00.table1.tum", "realdrive.json",
     ]  # fmt: skip
-    t, x, y, yaw = read_tum(out / "drive1.estimate.tum")
+    t, x, y, yaw = read_tum(out / "drive1.rep00.table1.tum")
     assert len(t) == len(meas) and t[0] == pytest.approx(EPOCH_NS * 1e-9)
     assert (x[-1], y[-1], yaw[-1]) == pytest.approx(tuple(ref), abs=1e-9)
     with AnyReader([out / "drive1.odometry"]) as reader:

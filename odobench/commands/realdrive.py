@@ -9,9 +9,10 @@ give the box plot of Fig. 22.
 
 A LOG is a CSV file or a ROS 2 bag (a rosbag2 directory, MCAP or sqlite3; --topics names its
 topics and joints, see optimize/realdrive/rosbag.py). With several logs, give one --marks per
-log, in the same order. With --out, each log's estimated track goes to DIR/NAME.estimate.tum
-(evo's TUM format) and with --rosbag also to the rosbag2 DIR/NAME.odometry (nav_msgs/Odometry
-on /odobench/estimate, and the marks' end pose on /odobench/truth where --marks are given).
+log, in the same order. With --out, each log's estimated track goes to DIR/NAME.rep00.LABEL.tum
+(evo's TUM format; the naming of optimize/report/tum.py, LABEL table1 or tuned) and with
+--rosbag also to the rosbag2 DIR/NAME.odometry (nav_msgs/Odometry on /odobench/estimate, and
+the marks' end pose on /odobench/truth where --marks are given).
 A filter that diverges or loses its track is an error naming the sample; its track up to there
 is still written.
 """
@@ -38,7 +39,7 @@ from odobench.optimize.realdrive.scoring import (
     track_log,
 )
 from odobench.optimize.report.realdrive_figures import end_error_boxplot
-from odobench.optimize.report.tum import write_tum
+from odobench.optimize.report.tum import sigmas_label, tum_path, write_tum
 from odobench.optimize.tuning.tune import load_sigmas
 from odobench.sim.files import write_json_atomic
 
@@ -76,7 +77,13 @@ def main(argv=None) -> int:
         written = None
         if args.out:
             written = write_tracks(
-                args.out, _unique(log.name, names), log, track, marks, args.rosbag
+                args.out,
+                _unique(log.name, names),
+                sigmas_label(args.sigmas),
+                log,
+                track,
+                marks,
+                args.rosbag,
             )
         try:
             score = score_log(log, sigmas, r_xy, marks=marks, label=str(path), track=track)
@@ -125,14 +132,15 @@ def _unique(name: str, taken: set[str]) -> str:
     return stem
 
 
-def write_tracks(out: Path, stem: str, log, track, marks, rosbag: bool) -> dict:
-    """DIR/STEM.estimate.tum (the valid samples only) and, with ``rosbag``, DIR/STEM.odometry;
-    -> {"tum", "rosbag", "samples", "failed_at"} for realdrive.json (names relative to DIR)."""
+def write_tracks(out: Path, stem: str, label: str, log, track, marks, rosbag: bool) -> dict:
+    """DIR/STEM.rep00.LABEL.tum (a failed tail marked, see tum.py) and, with ``rosbag``,
+    DIR/STEM.odometry; -> {"tum", "rosbag", "samples", "failed_at"} for realdrive.json (names
+    relative to DIR)."""
     valid = track.valid
     t = log.t + log.stamp0_ns * 1e-9
     p = np.full((len(t), 3), np.nan)  # after a failure NaN: write_tum marks where it stops
     p[:valid] = track.poses[:valid]
-    tum = write_tum(out / f"{stem}.estimate.tum", t, p[:, 0], p[:, 1], p[:, 2])
+    tum = write_tum(tum_path(out, stem, label, 0), t, p[:, 0], p[:, 1], p[:, 2])
     written = {"tum": tum.name, "rosbag": None, "samples": valid, "failed_at": None}
     if track.failed_at >= 0:
         written["failed_at"] = {
