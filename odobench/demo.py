@@ -186,6 +186,7 @@ def _dsa_views(validated: _Validated, candidates, config, geometry, out, export_
         properties={
             "sensors": config.name,
             "dataset": "DSA (validation noise)",
+            "cases": [ev.cases[c].name for c in chosen],
             "seed": ev.seed,
             "reps": ev.reps,
             **{

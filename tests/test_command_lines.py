@@ -147,8 +147,13 @@ class FakeClient:
         (KeyError("dashboard"), None),  # a remote scheduler serving none
     ],
 )
-def test_the_dashboard_link_when_there_is_one(link, expected):
+def test_the_dashboard_link_when_there_is_one(link, expected, monkeypatch):
+    from odobench.optimize.tuning import sweep
+
+    monkeypatch.setattr(sweep, "dashboard_installed", lambda: True)
     assert dashboard_link(FakeClient(link)) == expected
+    monkeypatch.setattr(sweep, "dashboard_installed", lambda: False)  # no bokeh: no dead link
+    assert dashboard_link(FakeClient(link)) is None
 
 
 def test_validate_writes_every_repetitions_track_under_out(tmp_path, odobench_cli, drive_cache):

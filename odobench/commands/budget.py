@@ -55,7 +55,7 @@ def main(argv=None) -> int:
     add_out_arg(p)
     add_json_arg(p)
     add_cache_arg(p)
-    add_tuning_args(p)
+    add_tuning_args(p, reps_auto=False)
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
     settings = settings_from_args(args)

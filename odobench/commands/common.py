@@ -36,7 +36,9 @@ def reps_arg(text: str) -> int | str:
         raise argparse.ArgumentTypeError(f"expected an integer or 'auto', got {text!r}") from None
 
 
-def add_tuning_args(p: argparse.ArgumentParser) -> None:
+def add_tuning_args(p: argparse.ArgumentParser, reps_auto: bool = True) -> None:
+    """--particles, --iters, --optimizer, --reps, --seed; ``reps_auto`` False where a fixed
+    count is needed (the sweep, the budget study)."""
     p.add_argument(
         "--particles",
         type=int,
@@ -52,7 +54,12 @@ def add_tuning_args(p: argparse.ArgumentParser) -> None:
         default=TuneSettings.optimizer,
         help="tuning optimizer (pso is the paper's)",
     )
-    p.add_argument("--reps", type=reps_arg, default=TuneSettings.reps, help=REPS_HELP)
+    if reps_auto:
+        p.add_argument("--reps", type=reps_arg, default=TuneSettings.reps, help=REPS_HELP)
+    else:
+        p.add_argument(
+            "--reps", type=int, default=TuneSettings.reps, help="noise repetitions per test case"
+        )
     p.add_argument("--seed", type=int, default=TuneSettings.seed, help="experiment seed")
 
 
@@ -146,6 +153,7 @@ class ArgumentParser(argparse.ArgumentParser):
     def __init__(self, *args, formatter_class=HelpFormatter, **kwargs):
         if formatter_class is argparse.RawDescriptionHelpFormatter:  # what the commands ask for
             formatter_class = HelpFormatter  # … with the defaults
+        kwargs.setdefault("allow_abbrev", False)  # `--maneuver` must not mean --maneuver-file
         super().__init__(*args, formatter_class=formatter_class, **kwargs)
         self.add_argument(
             "-q",

@@ -47,7 +47,7 @@ def main(argv=None) -> int:
     p.add_argument("--scheduler", help="address of an existing Dask scheduler")
     p.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
     add_json_arg(p, help="print the run summary and findings")
-    add_tuning_args(p)
+    add_tuning_args(p, reps_auto=False)
     args = p.parse_args(argv)
     if args.reps == "auto":
         raise OdobenchError("--reps: a sweep needs a fixed number of repetitions")

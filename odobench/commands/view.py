@@ -77,7 +77,7 @@ def main(argv=None) -> int:
     what = p.add_mutually_exclusive_group(required=True)
     what.add_argument("--maneuver", help="a reference maneuver, DSA maneuver or DSE segment")
     what.add_argument("--dataset", help="DSA or DSE: every test case")
-    p.add_argument("--sensors", required=True, metavar="CFG")
+    p.add_argument("--sensors", required=True, metavar="CFG", help="sensor configuration")
     p.add_argument("--sigmas", help="a tune result.json: also show the tuned estimates")
     add_reps_arg(p, default=8)
     p.add_argument("--seed", type=int, default=0, help="experiment seed (validation stream)")

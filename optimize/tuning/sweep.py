@@ -387,9 +387,18 @@ def connect(
     return Client(cluster)
 
 
+def dashboard_installed() -> bool:
+    """Whether bokeh, which Dask's dashboard needs, is importable here."""
+    import importlib.util
+
+    return importlib.util.find_spec("bokeh") is not None
+
+
 def dashboard_link(client) -> str | None:
     """The Dask dashboard's address, or None where the scheduler serves none (its dashboard
     needs bokeh, on the scheduler's machine)."""
+    if not dashboard_installed():  # the link would only lead to "Dask needs bokeh"
+        return None
     try:
         link = client.dashboard_link
     except (KeyError, AttributeError, OSError):  # a remote scheduler without a dashboard
