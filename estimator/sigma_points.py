@@ -9,6 +9,14 @@ The ε states follow almost deterministically from v, β and ω (eq. 1g), so the
 collapse towards the tuned σ_ε² — and below what a Cholesky factor resolves when σ_ε is tiny.
 The square root therefore floors the β and ε variances at ``DIRECTION_VARIANCE_FLOOR`` before
 factorizing; the floor is inactive for any σ ≥ 10⁻⁴ rad.
+
+The square root is the *upper* triangular factor, A = U Uᵀ (the Cholesky factor of A with rows
+and columns reversed, reversed back), not the lower Cholesky factor: column k of U is non-zero
+in rows 0 … k only. The pose x, y, θ comes first in the state and feeds neither the other
+states (eq. 1) nor the measurements (eq. 2), so the sigma points along U's first three columns
+differ from the centre point in the pose alone, and the points along column k leave every
+state after k at the centre's value: the compiled filter (``estimator.ukf``) propagates only
+what a point changes.
 """
 
 import numpy as np
@@ -33,9 +41,12 @@ class NotPositiveDefinite(ArithmeticError):
 
 
 def regularized_sqrt(a: np.ndarray, scale: float) -> np.ndarray:
-    """Upper factor U (UᵀU = A') of A = scale · P, symmetrized and with the β, ε floor.
+    """The sigma-point offsets Uᵀ (rows: the columns of U) of A = scale · P, symmetrized and
+    with the β, ε floor: U is the upper triangular factor A' = U Uᵀ (see the module notes), so
+    the k-th row returned is non-zero in its first k + 1 entries only.
 
-    The call signature matches filterpy's ``sqrt_method`` (it is given (n + λ) P).
+    The call signature matches filterpy's ``sqrt_method`` (it is given (n + λ) P; its sigma
+    points are x ± the rows).
     """
     a = (a + a.T) / 2
     d = np.diagonal(a)[FLOORED]
@@ -44,12 +55,13 @@ def regularized_sqrt(a: np.ndarray, scale: float) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise NotPositiveDefinite("non-finite covariance")
     try:
-        return np.linalg.cholesky(a).T
+        lower = np.linalg.cholesky(a[::-1, ::-1])
     except np.linalg.LinAlgError as e:
         raise NotPositiveDefinite(str(e)) from None
+    return lower[::-1, ::-1].T  # Uᵀ, U = J L J upper triangular for J A J = L Lᵀ
 
 
 def sigma_points(x: np.ndarray, p: np.ndarray, scale: float) -> np.ndarray:
-    """(2n + 1, n) points x, x ± columns of √(scale · P)."""
+    """(2n + 1, n) points x, x ± columns of U, U Uᵀ = scale · P (``regularized_sqrt``)."""
     u = regularized_sqrt(scale * p, scale)
     return np.concatenate([x[None], x + u, x - u])

@@ -162,19 +162,53 @@ def _cholesky(a, out, n, scale, floor_from, floor, ok, tmp, inv):
 
 
 @numba.njit(**JIT)
+def _upper_factor(a, out, scale, floor_from, floor, ok, tmp, inv):
+    """Lane-wise upper triangular U, U Uᵀ = scale · A (A packed lower, NP rows of C lanes), as
+    ``sigma_points.regularized_sqrt``: U[r, k] (r ≤ k) goes to out's packed position (k, r),
+    so column k of U is out's row k, entries 0 … k. Diagonal entries from ``floor_from`` on
+    are floored at floor · scale first. A lane whose pivot is not > 0 gets ok = False (its
+    factor is then garbage, but finite)."""
+    for j in range(N - 1, -1, -1):
+        jj = (j * (j + 1) // 2 + j) * C
+        for i in range(C):
+            tmp[i] = max(a[jj + i] * scale, floor * scale) if j >= floor_from else a[jj + i] * scale
+        for k in range(j + 1, N):
+            kj = (k * (k + 1) // 2 + j) * C
+            for i in range(C):
+                tmp[i] -= out[kj + i] * out[kj + i]
+        for i in range(C):
+            good = tmp[i] > 0.0 and tmp[i] < np.inf
+            ok[i] = ok[i] and good
+            piv = math.sqrt(tmp[i]) if good else 1.0
+            out[jj + i] = piv
+            inv[i] = 1.0 / piv
+        for r in range(j):
+            jr = (j * (j + 1) // 2 + r) * C
+            for i in range(C):
+                tmp[i] = a[jr + i] * scale
+            for k in range(j + 1, N):
+                kr = (k * (k + 1) // 2 + r) * C
+                kj = (k * (k + 1) // 2 + j) * C
+                for i in range(C):
+                    tmp[i] -= out[kr + i] * out[kj + i]
+            for i in range(C):
+                out[jr + i] = tmp[i] * inv[i]
+
+
+@numba.njit(**JIT)
 def _sigma_points(x, chol, sig):
-    """sig (NS, N, C): x, x + columns of chol, x − columns of chol."""
+    """sig (NS, N, C): x, x + columns of U, x − columns of U (chol: ``_upper_factor``)."""
     for s in range(N):
         for i in range(C):
             sig[s * C + i] = x[s * C + i]
     for k in range(N):
         plus, minus = (1 + k) * N * C, (1 + N + k) * N * C
         for s in range(N):
-            if s >= k:
-                sk = (s * (s + 1) // 2 + k) * C
+            if s <= k:
+                ks = (k * (k + 1) // 2 + s) * C
                 for i in range(C):
-                    sig[plus + s * C + i] = x[s * C + i] + chol[sk + i]
-                    sig[minus + s * C + i] = x[s * C + i] - chol[sk + i]
+                    sig[plus + s * C + i] = x[s * C + i] + chol[ks + i]
+                    sig[minus + s * C + i] = x[s * C + i] - chol[ks + i]
             else:
                 for i in range(C):
                     sig[plus + s * C + i] = x[s * C + i]
@@ -302,15 +336,15 @@ def _covariance(dev, n, noise, out):
 
 @numba.njit(**JIT)
 def _cross_covariance(chol, dz, pxz):
-    """Pxz (N, M, C) of the resampled points, whose state deviations are ±(columns of chol):
-    Pxz = WC Σ_k L_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ."""
+    """Pxz (N, M, C) of the resampled points, whose state deviations are ±(columns of U):
+    Pxz = WC Σ_k U_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ (chol: ``_upper_factor``)."""
     for a in range(N):
         for m in range(M):
             am = (a * M + m) * C
             for i in range(C):
                 pxz[am + i] = 0.0
-            for k in range(a + 1):
-                ak = (a * (a + 1) // 2 + k) * C
+            for k in range(a, N):
+                ak = (k * (k + 1) // 2 + a) * C
                 zp, zn = ((1 + k) * M + m) * C, ((1 + N + k) * M + m) * C
                 for i in range(C):
                     pxz[am + i] += chol[ak + i] * (dz[zp + i] - dz[zn + i])
@@ -508,7 +542,7 @@ def _filter_chunk(
 
         # predict
         _shares(x, z, g, wb, we)
-        _cholesky(p, chol, N, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
+        _upper_factor(p, chol, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
         _sigma_points(x, chol, sig)
         _process(sig, prop, g, dt, wb, we, x)
         _mean_and_deviations(prop, N, xm)
@@ -516,7 +550,7 @@ def _filter_chunk(
             qs[5 * C + i] = qt[5 * C + i] * wb[i]
         _covariance(prop, N, qs, p)
         # update
-        _cholesky(p, chol, N, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
+        _upper_factor(p, chol, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
         _sigma_points(xm, chol, sig)
         _observe(sig, zs, g)
         _mean_and_deviations(zs, M, zm)

@@ -39,6 +39,15 @@ def test_square_root_floors_only_tiny_direction_variances():
     np.testing.assert_allclose(np.diag(u.T @ u)[:5], 10.0)
 
 
+def test_square_root_is_the_upper_factor():
+    """Row k of the offsets (column k of U, U Uᵀ = A) is non-zero in its first k + 1 entries:
+    the points along the first three move the pose alone (estimator.ukf relies on it)."""
+    a = 10 * random_covariance(np.random.default_rng(2))
+    u = regularized_sqrt(a.copy(), 10)
+    np.testing.assert_array_equal(np.triu(u, 1), 0)
+    np.testing.assert_allclose(u.T @ u, a, atol=1e-12)
+
+
 def random_twists(rng, n):
     v = rng.uniform(-2, 2, n)
     beta = rng.uniform(-np.pi / 2, np.pi / 2, n)
