@@ -422,17 +422,19 @@ def _moments(pts, n, pose_rows, noise, mean, out):
     WM_j = WC_j = WC_1). The points along U's columns 0–2 equal the centre's outside their
     first ``pose_rows`` rows (3 for the process, 0 for the measurement: their D_j is exactly
     0 there), so they enter only the pose block. pts is left holding the D_j."""
+    for j in range(1, NS):
+        for s in range(n):
+            o = (j * n + s) * C
+            for i in range(C):
+                pts[o + i] -= pts[s * C + i]
     for s in range(n):
         for i in range(C):
-            centre = pts[s * C + i]
-            acc = 0.0
-            for j in range(1, NS):
-                d = pts[(j * n + s) * C + i] - centre
-                pts[(j * n + s) * C + i] = d
-                acc += d
+            acc = pts[(n + s) * C + i]
+            for j in range(2, NS):
+                acc += pts[(j * n + s) * C + i]
             mu = WC[1] * acc
-            mean[s * C + i] = centre + mu
-            pts[s * C + i] = mu  # the centre's row now holds μ
+            mean[s * C + i] = pts[s * C + i] + mu
+            pts[s * C + i] = mu  # the centre's row 0 now holds μ
     for a in range(n):
         for b in range(a + 1):
             ab = (a * (a + 1) // 2 + b) * C
@@ -460,23 +462,19 @@ def _moments(pts, n, pose_rows, noise, mean, out):
 @numba.njit(**JIT)
 def _cross_covariance(chol, dz, pxz):
     """Pxz (N, M, C) of the resampled points, whose state deviations are ±(columns of U):
-    Pxz = WC Σ_k U_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ (chol: ``_upper_factor``). Columns 0–2 predict
-    the centre's measurement (their differences are 0); ΔZ_{1+k} is overwritten by the
-    difference, and the sum over k runs in registers."""
-    for k in range(3, N):
-        for m in range(M):
-            zp, zn = ((1 + k) * M + m) * C, ((1 + N + k) * M + m) * C
-            for i in range(C):
-                dz[zp + i] -= dz[zn + i]
+    Pxz = WC Σ_k U_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ (chol: ``_upper_factor``)."""
     for a in range(N):
         for m in range(M):
             am = (a * M + m) * C
             for i in range(C):
-                acc = 0.0
-                for k in range(3, N):  # U[a, k] = 0 for k < a
-                    u = chol[(k * (k + 1) // 2 + min(a, k)) * C + i] if k >= a else 0.0
-                    acc += u * dz[((1 + k) * M + m) * C + i]
-                pxz[am + i] = WC[1] * acc
+                pxz[am + i] = 0.0
+            for k in range(max(a, 3), N):  # columns 0–2 predict the centre's measurement
+                ak = (k * (k + 1) // 2 + a) * C
+                zp, zn = ((1 + k) * M + m) * C, ((1 + N + k) * M + m) * C
+                for i in range(C):
+                    pxz[am + i] += chol[ak + i] * (dz[zp + i] - dz[zn + i])
+            for i in range(C):
+                pxz[am + i] *= WC[1]
 
 
 @numba.njit(**JIT)
