@@ -39,7 +39,8 @@ Choices beyond the paper, and why:
   *Per sigma point, not from the mean state:* w(u)·∠u is a smooth function of (v, β, ω) whose
   slope in u is bounded by ~1/u₀, whereas the direction ∠u alone turns by 1/|u| per m/s; with
   one share from the mean for all points, every sigma point near rest got that 1/|u| slope.
-  Traced on DSA ``parallel-right-r5`` (Table 1, noise-free), pulling away backwards from a
+  Traced on DSA ``parallel-right-r5`` (Table 1, noise-free; the numbers of this paragraph
+  were measured with the lower Cholesky factor, see below), pulling away backwards from a
   stop onto a preset arc: v̂ lags the speed ramp by ~0.1 s (v gain ≈ 0.1 per step with
   σ_wheel-speed 0.2 m/s) while ω̂ follows the gyro, so the mean state's ICR is wrong by a
   factor 2–3 in the first 0.2 s; sigma points 0.1 m/s apart in v then predicted ε 1–11° apart,
@@ -70,25 +71,28 @@ Choices beyond the paper, and why:
   v starts with the variance σ_wheel-speed²/4 + ``START_SPEED_SD``² (1 m/s): the first
   updates, not the first sample, set v. A segment starting at 1.2 m/s with a first sample of 0
   ends within 1 cm of the one with a correct first sample.
-- **What Table 1 leaves: v̂ lags, and eq. 1g turns the lag into steering innovations.** With
-  σ_v = 0.01 m/s per step against σ_wheel-speed = 0.2 m/s (four wheels: 0.1), v's gain is
-  ≈ 0.1 per step, so v̂ lags a speed ramp by ~0.1 s, while ω̂ follows the gyro (σ 8e-3). The
-  lag alone is harmless: a scalar Kalman filter on v with the same q and r, integrated along
-  the true heading, ends ``parallel-right-long`` 0.05 cm off. But eq. 1g predicts ε from the
-  lagging v̂ and the current ω̂, i.e. from an ICR 20–60 % too close, so pulling away onto a
-  preset arc the steering innovations reach 1–2° (Table 1 trusts ε to 0.57° per step and the
-  readings to 0.23°), and the filter explains them partly by moving x, θ and ω (traced with
-  ``ReferenceUKF`` on ``parallel-right-long``, noise-free, t = 11.2–11.6 s: of the −3.3 cm
-  correction of x, −2.2 cm came through the steering channels, −0.8 cm the wheels, −0.3 cm
-  the gyro). Every parallel-parking pull-away adds ~1.2 cm so; the case ends 3.5 cm off
-  (bound 2 cm + 0.5 % of its distance: met). With the UM7 gyro's noise alone (4 repetitions)
-  the DSA cases' mean end errors have median 0.19 cm and maximum 3.57 cm (ratio 18.5, the five
-  parallel cases 2.8–3.6 cm; gyro-only dead reckoning: 0.22 / 0.60 cm, ratio 2.8), so the
-  issue's "≤ 3 × the median" does not hold with Table 1's σ's. It is the σ's, not a fold or a
-  hold: σ_wheel-speed 0.02 (v̂ no longer lags) gives max 0.88 cm (``garage-*-60``), ratio 6.8;
-  σ_v 0.03: 2.19 cm, 8.5; σ_ε 0.05: 7.4 cm, 5.0; the DSA-tuned σ's of ``compare_datasets.py``:
-  0.59 cm, ratio 1.4; the DSE-tuned ones: 0.41 cm, 2.3. On DSE (ratio 1.4) it holds with Table 1.
-  Removing the lag would need an acceleration state, i.e. a different model than eq. 1d.
+- **What Table 1 leaves, and the square root.** With σ_v = 0.01 m/s per step against
+  σ_wheel-speed = 0.2 m/s (four wheels: 0.1), v's gain is ≈ 0.1 per step: v̂ lags a speed ramp
+  by ~0.1 s while ω̂ follows the gyro. The lag alone is harmless (a scalar Kalman filter on v
+  with the same q and r, integrated along the true heading, ends ``parallel-right-long`` 0.05 cm
+  off), but eq. 1g predicts ε from the lagging v̂ and the current ω̂, so pulling away onto a
+  preset arc the steering innovations reach 1–2°. How the filter spreads them onto x depends on
+  the sigma points' square root (``sigma_points.regularized_sqrt``). With the lower Cholesky
+  factor (x, y, θ first, so the points of the pose columns also carry v, ω, β, ε by their
+  correlations) the steering channels moved x by −2.2 cm in 0.4 s (``ReferenceUKF`` on
+  ``parallel-right-long``, noise-free, t = 11.2–11.6 s; over 11–12 s the corrections of x were
+  −3.3 cm against a +3.6 cm shortfall of the lagging prediction); every parallel pull-away
+  added ~1.2 cm, the case ended 3.5 cm off, and with the UM7 gyro's noise alone DSA's worst
+  mean end error was 18.5 × the median. With the upper factor (P = U Uᵀ, U upper triangular:
+  the points of U's first three columns move the pose only) the steering channels move x by
+  −0.8 cm there (−3.2 cm against +3.6 cm), the case ends 0.29 cm off, DSA's worst noise-free
+  end position is 0.37 cm (was 3.52; heading 0.045°, was 0.040°), and the UM7-gyro ratio is
+  2.7 on DSA and 1.4 on DSE (``tests/test_filter_states.py``). On the reference maneuvers it is
+  4.0, where the gyro-only dead reckoning itself gives 3.6 (the circle is five times longer than
+  the rest) and the filter ends the circle closer than dead reckoning does. Table 1's e_r,p on
+  held-out real-um7 noise (8 repetitions, seed 0) moved DSA 0.01699 -> 0.01582, DSE 0.003623 ->
+  0.003624. The upper factor also lets the kernel skip those six points' propagation of the
+  non-pose states (issue 17).
 - **Lost filters** (``out_of_bounds``, applied by ``estimator.ukf``): a filter whose state stays
   finite but leaves what its own measurements allow physically for ``LOST_STEPS`` steps in a
   row is lost from the first of them: |v| above twice the largest wheel speed + 0.5 m/s, |ω|

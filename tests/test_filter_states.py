@@ -4,7 +4,6 @@ Noise-free signals are the Drive's ideal ones in the order of ``sim.sensors.corr
 "gyro noise" replaces the yaw rate by the UM7 gyro's (wheels and steering stay perfect).
 """
 
-import dataclasses
 import math
 
 import numpy as np
@@ -166,30 +165,34 @@ def _cases(drives, datasets):
 YAW_BOUND = {"reference": 0.1, "DSA": 0.1, "DSE": 0.35}
 
 
-def end_errors_of_cases(cases, vehicle, noise=TABLE1):
-    """End position (m) and heading (°) errors (n,) of Table-1 filters on the cases' ideal
-    signals, all cases in one batched call (padded series with their own lengths)."""
-    n, t_max = len(cases), max(len(d.t) for d in cases)
+def end_errors_of_cases(cases, vehicle, noise=TABLE1, gyro_noise=False):
+    """End position (m) and heading (°) errors (n,) of filters on the cases' ideal signals, or
+    (n, 4) with the UM7 gyro's noise in 4 repetitions; all in one batched call (padded series
+    with their own lengths)."""
+    series = [with_um7_gyro(d) if gyro_noise else ideal(d)[None] for d in cases]
+    reps = len(series[0])
+    n, t_max = len(cases) * reps, max(len(d.t) for d in cases)
     meas = np.zeros((n, t_max, 9))
-    for k, d in enumerate(cases):
-        meas[k, : len(d.t)] = ideal(d)
-    ends = np.array([len(d.t) - 1 for d in cases])
+    for k, m in enumerate(series):
+        meas[k * reps : (k + 1) * reps, : m.shape[1]] = m
+    ends = np.repeat([len(d.t) - 1 for d in cases], reps)
     res = run_filters(
         meas,
         rows=np.arange(n),
         q_diag=np.tile(noise.q_diag(), (n, 1)),
         r_diag=np.tile(noise.r_diag(), (n, 1)),
-        start_poses=np.array([[d.x[0], d.y[0], d.yaw[0]] for d in cases]),
+        start_poses=np.repeat([[d.x[0], d.y[0], d.yaw[0]] for d in cases], reps, axis=0),
         r_xy=vehicle.geometry.r_xy,
         dt=cases[0].meta.sample_time,
         lengths=ends + 1,
         record_at=ends[:, None],
     )
     e = res.poses[:, 0]
-    truth = np.array([[d.x[-1], d.y[-1], d.yaw[-1]] for d in cases])
+    truth = np.repeat([[d.x[-1], d.y[-1], d.yaw[-1]] for d in cases], reps, axis=0)
     pos = np.hypot(e[:, 0] - truth[:, 0], e[:, 1] - truth[:, 1])
     yaw = np.degrees(np.abs((e[:, 2] - truth[:, 2] + np.pi) % (2 * np.pi) - np.pi))
-    return pos, yaw
+    shape = (len(cases), reps) if gyro_noise else (len(cases),)
+    return pos.reshape(shape), yaw.reshape(shape)
 
 
 def test_batched_end_errors_are_each_filter_alone(datasets, vehicle):
@@ -208,23 +211,11 @@ def test_noise_free_signals_end_on_the_truth_on_every_case(drives, datasets, veh
             assert y < YAW_BOUND[group], (group, d.name, y)
 
 
-def test_um7_gyro_noise_alone_no_case_exceeds_three_medians_on_dse(datasets, vehicle):
-    """Holds on DSE (ratio 1.4); on DSA (18.5) and the reference maneuvers (3.9) it does not
-    with Table 1's σ's (estimator/model.py, "What Table 1 leaves"; the next test)."""
-    means = []
-    for d in datasets["DSE"].cases:
-        pos, _ = end_error(d, filter_states(d, with_um7_gyro(d), vehicle).poses)
-        means.append(pos.mean())
-    assert max(means) <= 3 * np.median(means)
-
-
-def test_the_parallel_parking_residual_is_table1s_speed_lag(datasets, vehicle):
-    """The worst DSA case with the UM7 gyro (estimator/model.py, "What Table 1 leaves"): its
-    noise-free end error comes from v̂ lagging with σ_wheel-speed 0.2 m/s; without the lag it
-    is gone."""
-    d = next(c for c in datasets["DSA"].cases if c.name == "parallel-right-long")
-    lagging = end_error(d, filter_states(d, ideal(d), vehicle).poses)[0][0]
-    following = dataclasses.replace(TABLE1, sigma_wheel_speed=0.02)
-    prompt = end_error(d, filter_states(d, ideal(d), vehicle, noise=following).poses)[0][0]
-    assert 0.025 < lagging < 0.02 + 0.005 * d.distance
-    assert prompt < 0.005
+@pytest.mark.parametrize("dataset", ["DSA", "DSE"])
+def test_um7_gyro_noise_alone_no_case_exceeds_three_medians(datasets, vehicle, dataset):
+    """Each test case's mean end error over 4 repetitions of the UM7 gyro's noise (wheels and
+    steering perfect) is at most 3 × the median over the dataset's cases: DSA 2.7, DSE 1.4
+    (estimator/model.py, "What Table 1 leaves"; with the lower Cholesky factor DSA was 18.5)."""
+    pos, _ = end_errors_of_cases(datasets[dataset].cases, vehicle, gyro_noise=True)
+    means = pos.mean(axis=1)
+    assert means.max() <= 3 * np.median(means), datasets[dataset].cases[int(means.argmax())].name

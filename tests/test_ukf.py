@@ -201,3 +201,36 @@ def test_bad_input_is_refused(vehicle, change, match):
     kw.update(change)
     with pytest.raises(OdobenchError, match=match):
         run_filters(**kw)
+
+
+@pytest.mark.slow
+def test_a_freshly_compiled_kernel_and_a_cached_one_give_the_same_bits(tmp_path):
+    """The first run (numba compiling) and a later one (numba's cache) of the same evaluation
+    agree to the last bit: a cold start must reproduce a warm one."""
+    import subprocess
+    import sys
+
+    code = (
+        "import hashlib, numpy as np\n"
+        "from odobench.estimator.noise import TABLE1\n"
+        "from odobench.estimator.ukf import run_filters\n"
+        "from odobench.sim.drive import default_vehicle, simulate\n"
+        "from odobench.sim.library import maneuver_by_name\n"
+        "from odobench.sim.sensors.config import SensorConfig\n"
+        "from odobench.sim.sensors.corrupt import corrupt\n"
+        "d = simulate(maneuver_by_name('circle')).drive\n"
+        "m = corrupt(d, SensorConfig.parse('real-um7'), seed=1, reps=3)\n"
+        "r = run_filters(m, rows=np.arange(3), q_diag=np.tile(TABLE1.q_diag(), (3, 1)),\n"
+        "    r_diag=np.tile(TABLE1.r_diag(), (3, 1)), start_poses=np.zeros((3, 3)),\n"
+        "    r_xy=default_vehicle().geometry.r_xy, dt=d.meta.sample_time, full_state=True)\n"
+        "print(hashlib.sha1(np.ascontiguousarray(r.poses).tobytes()).hexdigest())\n"
+    )
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+        ).stdout
+        for _ in range(2)
+    ]
+    assert any((tmp_path / "numba").rglob("*.nbi"))  # the second run read the first's cache
+    assert runs[0] == runs[1]
