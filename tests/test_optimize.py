@@ -590,7 +590,10 @@ def test_budget_study_small_real_run(tmp_path, drive_cache, datasets, odobench_c
         (("compare", "--out", "X", "--sensors", "real-um7", "--sensors", "W9-S1-G1"), "wheel"),
         (("compare", "--out", "X", "--seed", 2**32 - 1, "--seeds", 2), "seed must be"),
         (("budget", "--out", "X", "--seeds", 0), "--seeds must be"),
-        (("budget", "--out", "X", "--reps", "auto"), "--reps: the budget study needs a count"),
+        (
+            ("budget", "--out", "X", "--reps", "auto"),
+            "--reps: invalid int value: 'auto'",
+        ),  # a count
         (("budget", "--out", "X", "--sensors", "nope"), "sensor"),
     ],
 )

@@ -59,8 +59,6 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
     settings = settings_from_args(args)
-    if settings.reps == "auto":
-        raise OdobenchError("--reps: the budget study needs a count (it halves and doubles it)")
     for what, value, most in (
         ("--iters", settings.iterations, MAX_ITERATIONS),
         ("--reps", settings.reps, MAX_REPS),

@@ -23,7 +23,6 @@ from odobench.commands.common import (
     add_out_arg,
     add_tuning_args,
 )
-from odobench.errors import OdobenchError
 from odobench.optimize.report.sweep_report import findings, write_report
 from odobench.optimize.tuning.sweep import (
     SweepDir,
@@ -49,8 +48,6 @@ def main(argv=None) -> int:
     add_json_arg(p, help="print the run summary and findings")
     add_tuning_args(p, reps_auto=False)
     args = p.parse_args(argv)
-    if args.reps == "auto":
-        raise OdobenchError("--reps: a sweep needs a fixed number of repetitions")
     spec = SweepSpec(
         wheel=tuple(parse_classes(args.wheel, "wheel", WHEEL_PPR)),
         steer=tuple(parse_classes(args.steer, "steer", STEERING_CLASSES)),
