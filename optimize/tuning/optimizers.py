@@ -26,13 +26,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from odobench.errors import OdobenchError
-from odobench.optimize.tuning.pso import PSO, Bounds, Cost, GlobalBest, OptimizeResult
+from odobench.optimize.tuning.pso import (
+    PSO,
+    Bounds,
+    Cost,
+    GlobalBest,
+    OptimizeResult,
+    check_iterations,
+    check_particles,
+)
 
 
 def _check(name: str, particles, iterations, bounds: Bounds, init_pos):
     """``init_pos`` as a (particles, d) array inside the box, or None; errors name ``name``."""
-    if not isinstance(iterations, int) or isinstance(iterations, bool) or iterations < 1:
-        raise OdobenchError(f"{name}: iterations must be an integer >= 1, got {iterations!r}")
+    check_iterations(name, iterations)
     if init_pos is None:
         return None
     init = np.asarray(init_pos, dtype=float)
@@ -45,11 +52,6 @@ def _check(name: str, particles, iterations, bounds: Bounds, init_pos):
     return init
 
 
-def _particles(name: str, value, least: int) -> None:
-    if not isinstance(value, int) or isinstance(value, bool) or value < least:
-        raise OdobenchError(f"{name}: particles must be an integer >= {least}, got {value!r}")
-
-
 @dataclass(frozen=True)
 class CMAES:
     """CMA-ES (``cmaes.CMA``): ``particles`` the population size (at least 2), ``sigma0``
@@ -59,7 +61,7 @@ class CMAES:
     sigma0: float = 0.25
 
     def __post_init__(self):
-        _particles("CMA-ES", self.particles, 2)  # one point has no recombination
+        check_particles("CMA-ES", self.particles, 2)  # one point has no recombination
         if not (
             isinstance(self.sigma0, (int, float))
             and not isinstance(self.sigma0, bool)
@@ -114,7 +116,7 @@ class RandomSearch:
     particles: int = 16
 
     def __post_init__(self):
-        _particles("random search", self.particles, 1)
+        check_particles("random search", self.particles, 1)
 
     def minimize(
         self,

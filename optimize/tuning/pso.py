@@ -74,6 +74,18 @@ class Optimizer(Protocol):
         ...
 
 
+def check_particles(name: str, value, least: int) -> None:
+    """``particles`` of optimizer ``name``: an integer >= ``least``."""
+    if not isinstance(value, int) or isinstance(value, bool) or value < least:
+        raise OdobenchError(f"{name}: particles must be an integer >= {least}, got {value!r}")
+
+
+def check_iterations(name: str, iterations) -> None:
+    """``iterations`` of optimizer ``name``: an integer >= 1."""
+    if not isinstance(iterations, int) or isinstance(iterations, bool) or iterations < 1:
+        raise OdobenchError(f"{name}: iterations must be an integer >= 1, got {iterations!r}")
+
+
 class GlobalBest:
     """Wraps a cost: checks each batch, counts evaluations and keeps the global best after
     each call (one call is one iteration), reporting ``callback(iteration, best)``. The first
@@ -121,12 +133,7 @@ class PSO:
     c2: float = 1.5
 
     def __post_init__(self):
-        if (
-            not isinstance(self.particles, int)
-            or isinstance(self.particles, bool)
-            or self.particles < 1
-        ):
-            raise OdobenchError(f"PSO: particles must be an integer >= 1, got {self.particles!r}")
+        check_particles("PSO", self.particles, 1)
         for name in ("w", "c1", "c2"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
@@ -143,8 +150,7 @@ class PSO:
         init_pos: np.ndarray | None = None,
     ) -> OptimizeResult:
         """Run ``iterations`` swarm updates; ``init_pos`` (particles, d) may seed the swarm."""
-        if not isinstance(iterations, int) or iterations < 1:
-            raise OdobenchError(f"PSO: iterations must be an integer >= 1, got {iterations!r}")
+        check_iterations("PSO", iterations)
         track = GlobalBest(cost, "PSO", callback)
         # pyswarms draws from numpy's global RNG: seed it here and restore it afterwards
         state = np.random.get_state()  # noqa: NPY002
