@@ -74,9 +74,28 @@ def atan(x):
 
 
 @numba.njit(inline="always", cache=True, error_model="numpy", fastmath=FLAGS)
+def atan_quotient(an, ad):
+    """arctan(an / ad) for an, ad ≥ 0 (ad = 0: π/2), in parts (head, t, num, den) with
+    arctan = head + t + t · num / den: Cephes' range reduction picks the quotient t from an
+    and ad with one division, so a caller can merge the last one into its own."""
+    big = an > _T3P8 * ad
+    mid = (an > 0.66 * ad) and not big
+    tn = -ad if big else (an - ad if mid else an)
+    td = an if big else (an + ad if mid else ad)
+    t = tn / td
+    base = _PIO2 if big else (_PIO4 if mid else 0.0)
+    extra = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
+    z = t * t
+    p = (((_P0 * z + _P1) * z + _P2) * z + _P3) * z + _P4
+    qq = ((((z + _Q0) * z + _Q1) * z + _Q2) * z + _Q3) * z + _Q4
+    return base + extra, t, z * p, qq
+
+
+@numba.njit(inline="always", cache=True, error_model="numpy", fastmath=FLAGS)
 def atan2(y, x):
-    """arctan2(y, x) for one pair of floats, as numpy's (atan2(0, 0) = 0)."""
+    """arctan2(y, x) for one pair of floats, as numpy's (atan2(0, 0) = 0); two divisions."""
     ax, ay = abs(x), abs(y)
-    t = atan(ay / ax) if ay != 0.0 else 0.0
+    head, t, num, den = atan_quotient(ay, ax)
+    t = (head + (t * (num / den) + t)) if ay != 0.0 else 0.0
     t = _PI - t if x < 0.0 else t
     return -t if (y < 0.0 or (y == 0.0 and 1.0 / y < 0.0)) else t

@@ -32,7 +32,7 @@ from numba import prange
 from odobench import conventions
 from odobench.errors import OdobenchError
 from odobench.estimator import fastmath, model, sigma_points
-from odobench.estimator.fastmath import FLAGS, atan, atan2, sincos
+from odobench.estimator.fastmath import FLAGS, atan2, atan_quotient, sincos
 from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, weights
 
 # Lanes per chunk, a compile-time constant: every array is flat, indexed (component · C + lane),
@@ -44,8 +44,11 @@ NS = 2 * N + 1
 NP = N * (N + 1) // 2
 MP = M * (M + 1) // 2
 WM, WC, SCALE = weights(N)
+assert np.all(WC[1:] == WC[1]) and np.all(WM[1:] == WC[1])  # Merwe: one weight off the centre
+MU_WEIGHT = WC.sum() - 2.0  # of μ μᵀ in _moments
 HALF_PI = math.pi / 2
 BETA_LO, BETA_HI = model.BETA_GAP
+BETA_ROW = model.BETA
 JIT = dict(cache=True, error_model="numpy", fastmath=FLAGS)
 
 
@@ -112,33 +115,24 @@ def _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g):
     mm = m0 * m0 + m1 * m1 + m2 * m2 + m3 * m3 + model.MM_FLOOR
     amx = s0 * m0 + s1 * m1 + s2 * m2 + s3 * m3
     amy = -(c0 * m0 + c1 * m1 + c2 * m2 + c3 * m3)
-    a = s0 * s0 + s1 * s1 + s2 * s2 + s3 * s3 - amx * amx / mm
-    b = -(s0 * c0 + s1 * c1 + s2 * c2 + s3 * c3) - amx * amy / mm
-    d = c0 * c0 + c1 * c1 + c2 * c2 + c3 * c3 - amy * amy / mm
+    # model.rigid_direction's a, b, d times mᵀm > 0: the angle and the gap do not change
+    a = (s0 * s0 + s1 * s1 + s2 * s2 + s3 * s3) * mm - amx * amx
+    b = -(s0 * c0 + s1 * c1 + s2 * c2 + s3 * c3) * mm - amx * amy
+    d = (c0 * c0 + c1 * c1 + c2 * c2 + c3 * c3) * mm - amy * amy
     phi = 0.5 * atan2(2.0 * b, a - d) + HALF_PI
     gap = math.sqrt((a - d) * (a - d) + 4.0 * b * b) / (a + d)
     return phi, gap
 
 
-@numba.njit(inline="always", **JIT)
-def _turn(previous, sp, cp, dir_x, dir_y, share):
-    """turn_towards of estimator.model for one angle with known sin/cos."""
-    cross = cp * dir_y - sp * dir_x
-    dot = cp * dir_x + sp * dir_y
-    step = atan(cross / dot) if cross != 0.0 else 0.0
-    return previous + share * step
-
-
 @numba.njit(**JIT)
-def _cholesky(a, out, n, scale, floor_from, floor, ok, tmp, inv):
-    """Lane-wise Cholesky of scale · A (packed lower, n(n+1)/2 rows of C lanes) into ``out``.
-
-    Diagonal entries from ``floor_from`` on are floored at floor · scale first. A lane whose
-    pivot is not > 0 gets ok = False (its factor is then garbage, but finite)."""
-    for j in range(n):
+def _cholesky(a, out, dinv, ok, tmp):
+    """Lane-wise Cholesky S = L Lᵀ of the innovation covariance (packed lower, MP rows of C
+    lanes) into ``out``, the reciprocals of L's diagonal into dinv (M, C). A lane whose pivot
+    is not > 0 gets ok = False (its factor is then garbage, but finite)."""
+    for j in range(M):
         jj = (j * (j + 1) // 2 + j) * C
         for i in range(C):
-            tmp[i] = max(a[jj + i] * scale, floor * scale) if j >= floor_from else a[jj + i] * scale
+            tmp[i] = a[jj + i]
         for k in range(j):
             jk = (j * (j + 1) // 2 + k) * C
             for i in range(C):
@@ -148,18 +142,18 @@ def _cholesky(a, out, n, scale, floor_from, floor, ok, tmp, inv):
             ok[i] = ok[i] and good
             piv = math.sqrt(tmp[i]) if good else 1.0
             out[jj + i] = piv
-            inv[i] = 1.0 / piv
-        for r in range(j + 1, n):
+            dinv[j * C + i] = 1.0 / piv
+        for r in range(j + 1, M):
             rj = (r * (r + 1) // 2 + j) * C
             for i in range(C):
-                tmp[i] = a[rj + i] * scale
+                tmp[i] = a[rj + i]
             for k in range(j):
                 rk = (r * (r + 1) // 2 + k) * C
                 jk = (j * (j + 1) // 2 + k) * C
                 for i in range(C):
                     tmp[i] -= out[rk + i] * out[jk + i]
             for i in range(C):
-                out[rj + i] = tmp[i] * inv[i]
+                out[rj + i] = tmp[i] * dinv[j * C + i]
 
 
 @numba.njit(**JIT)
@@ -169,7 +163,8 @@ def _upper_factor(a, out, scale, floor_from, floor, ok, tmp, inv):
     so column k of U is out's row k, entries 0 … k. Diagonal entries from ``floor_from`` on
     are floored at floor · scale first. A lane whose pivot is not > 0 gets ok = False (its
     factor is then garbage, but finite)."""
-    for j in range(N - 1, -1, -1):
+    for jr in range(N):
+        j = N - 1 - jr
         jj = (j * (j + 1) // 2 + j) * C
         for i in range(C):
             tmp[i] = max(a[jj + i] * scale, floor * scale) if j >= floor_from else a[jj + i] * scale
@@ -197,26 +192,6 @@ def _upper_factor(a, out, scale, floor_from, floor, ok, tmp, inv):
 
 
 @numba.njit(**JIT)
-def _sigma_points(x, chol, sig):
-    """sig (NS, N, C): x, x + columns of U, x − columns of U (chol: ``_upper_factor``)."""
-    for s in range(N):
-        for i in range(C):
-            sig[s * C + i] = x[s * C + i]
-    for k in range(N):
-        plus, minus = (1 + k) * N * C, (1 + N + k) * N * C
-        for s in range(N):
-            if s <= k:
-                ks = (k * (k + 1) // 2 + s) * C
-                for i in range(C):
-                    sig[plus + s * C + i] = x[s * C + i] + chol[ks + i]
-                    sig[minus + s * C + i] = x[s * C + i] - chol[ks + i]
-            else:
-                for i in range(C):
-                    sig[plus + s * C + i] = x[s * C + i]
-                    sig[minus + s * C + i] = x[s * C + i]
-
-
-@numba.njit(**JIT)
 def _shares(x, z, g, wb, we):
     """model.hold_shares for every lane and its measurement z (M, C): wb (C,) the share of β,
     we (C,) the encoder gate of ε (each sigma point's own contact speed scales it further)."""
@@ -235,101 +210,248 @@ def _shares(x, z, g, wb, we):
 
 @numba.njit(inline="always", **JIT)
 def _turn_held(previous, sp, cp, dir_x, dir_y, gate):
-    """_turn by the point's own share |u|² / (|u|² + u₀²) of its contact-point velocity
-    u = (dir_x, dir_y), times the encoder gate (model.process)."""
+    """model.turn_towards for one angle with known sin/cos, by the point's own share
+    |u|² / (|u|² + u₀²) of its contact-point velocity u = (dir_x, dir_y), times the encoder
+    gate (model.process)."""
     sp2 = dir_x * dir_x + dir_y * dir_y
-    share = sp2 / (sp2 + model.HOLD_SPEED * model.HOLD_SPEED) * gate
-    return _turn(previous, sp, cp, dir_x, dir_y, share)
+    cross = cp * dir_y - sp * dir_x
+    dot = cp * dir_x + sp * dir_y
+    # share · atan(cross / dot), share = sp2 / (sp2 + u₀²) · gate, with the atan's last
+    # division and the share's merged into one
+    head, t, num, den = atan_quotient(abs(cross), abs(dot))
+    turned = gate * sp2 * ((head + t) * den + t * num) / ((sp2 + model.HOLD_SPEED**2) * den)
+    negative = (cross < 0.0) != (dot < 0.0)
+    step = (-turned if negative else turned) if cross != 0.0 else 0.0
+    return previous + step
+
+
+# Rows of a sigma point's direction terms in the scratch arrays of _process / _observe:
+# sin ε (4), cos ε (4), sin β, cos β, φ (the f_β line of its ε).
+SIN_E, COS_E, SIN_B, COS_B, PHI = 0, 4, 8, 9, 10
+TRIG = 11
 
 
 @numba.njit(**JIT)
-def _process(sig, out, g, dt, wb, we, x):
-    """model.process for every sigma point and lane; x: the mean states (β's branch)."""
-    rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
-    for j in range(NS):
-        o = j * N * C
+def _point(x, chol, k, sign, pt):
+    """pt (N, C): sigma point x + sign · (column k of U) (chol: ``_upper_factor``); column k
+    is non-zero in rows 0 … k only."""
+    col = chol[k * (k + 1) // 2 * C : (k + 1) * (k + 2) // 2 * C]  # a view: offsets ≥ 0
+    for r in range(N):
+        if r <= k:
+            for i in range(C):
+                pt[r * C + i] = x[r * C + i] + sign * col[r * C + i]
+        else:
+            for i in range(C):
+                pt[r * C + i] = x[r * C + i]
+
+
+@numba.njit(**JIT)
+def _point_trig(pt, k, g, centre, trig, with_phi):
+    """trig (TRIG, C): the direction terms of the sigma point pt along U's column k; those of
+    the states after k, which the point shares with the centre, are copied from ``centre``;
+    φ is computed only ``with_phi`` (eq. 2 does not need it)."""
+    for w in range(4):
+        if 6 + w <= k:
+            for i in range(C):
+                sn, cs = sincos(pt[(6 + w) * C + i])
+                trig[(SIN_E + w) * C + i] = sn
+                trig[(COS_E + w) * C + i] = cs
+        else:
+            for i in range(C):
+                trig[(SIN_E + w) * C + i] = centre[(SIN_E + w) * C + i]
+                trig[(COS_E + w) * C + i] = centre[(COS_E + w) * C + i]
+    if BETA_ROW <= k:
         for i in range(C):
-            px, py, th = sig[o + i], sig[o + C + i], sig[o + 2 * C + i]
-            v, w, b = sig[o + 3 * C + i], sig[o + 4 * C + i], sig[o + 5 * C + i]
-            e0, e1 = sig[o + 6 * C + i], sig[o + 7 * C + i]
-            e2, e3 = sig[o + 8 * C + i], sig[o + 9 * C + i]
-            s0, c0 = sincos(e0)
-            s1, c1 = sincos(e1)
-            s2, c2 = sincos(e2)
-            s3, c3 = sincos(e3)
-            sh, ch = sincos(b + th + w * dt * 0.5)
-            sb, cb = sincos(b)
-            phi, _ = _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g)
-            vs, vc = v * sb, v * cb
-            out[o + i] = px + v * dt * ch
-            out[o + C + i] = py + v * dt * sh
-            out[o + 2 * C + i] = th + w * dt
-            out[o + 3 * C + i] = v
-            out[o + 4 * C + i] = w
-            branch = x[5 * C + i]
-            gate = we[i]
-            out[o + 5 * C + i] = b + wb[i] * (branch + _wrap_half_pi(phi - branch) - b)
-            out[o + 6 * C + i] = _turn_held(e0, s0, c0, vc - ry0 * w, vs + rx0 * w, gate)
-            out[o + 7 * C + i] = _turn_held(e1, s1, c1, vc - ry1 * w, vs + rx1 * w, gate)
-            out[o + 8 * C + i] = _turn_held(e2, s2, c2, vc - ry2 * w, vs + rx2 * w, gate)
-            out[o + 9 * C + i] = _turn_held(e3, s3, c3, vc - ry3 * w, vs + rx3 * w, gate)
-
-
-@numba.njit(**JIT)
-def _observe(sig, out, g):
-    """model.observe for every sigma point and lane."""
-    rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
-    for j in range(NS):
-        o, q = j * N * C, j * M * C
+            sb, cb = sincos(pt[BETA_ROW * C + i])
+            trig[SIN_B * C + i] = sb
+            trig[COS_B * C + i] = cb
+    else:
         for i in range(C):
-            v, w, b = sig[o + 3 * C + i], sig[o + 4 * C + i], sig[o + 5 * C + i]
-            e0, e1 = sig[o + 6 * C + i], sig[o + 7 * C + i]
-            e2, e3 = sig[o + 8 * C + i], sig[o + 9 * C + i]
-            sb, cb = sincos(b)
-            s0, c0 = sincos(e0)
-            s1, c1 = sincos(e1)
-            s2, c2 = sincos(e2)
-            s3, c3 = sincos(e3)
-            out[q + i] = v * (c0 * cb + s0 * sb) + w * (rx0 * s0 - ry0 * c0)
-            out[q + C + i] = v * (c1 * cb + s1 * sb) + w * (rx1 * s1 - ry1 * c1)
-            out[q + 2 * C + i] = v * (c2 * cb + s2 * sb) + w * (rx2 * s2 - ry2 * c2)
-            out[q + 3 * C + i] = v * (c3 * cb + s3 * sb) + w * (rx3 * s3 - ry3 * c3)
-            out[q + 4 * C + i] = w
-            out[q + 5 * C + i] = e0
-            out[q + 6 * C + i] = e1
-            out[q + 7 * C + i] = e2
-            out[q + 8 * C + i] = e3
+            trig[SIN_B * C + i] = centre[SIN_B * C + i]
+            trig[COS_B * C + i] = centre[COS_B * C + i]
+    if 6 <= k and with_phi:
+        for i in range(C):
+            trig[PHI * C + i], _ = _rigid_direction(
+                trig[SIN_E * C + i],
+                trig[(SIN_E + 1) * C + i],
+                trig[(SIN_E + 2) * C + i],
+                trig[(SIN_E + 3) * C + i],
+                trig[COS_E * C + i],
+                trig[(COS_E + 1) * C + i],
+                trig[(COS_E + 2) * C + i],
+                trig[(COS_E + 3) * C + i],
+                g,
+            )
+    else:
+        for i in range(C):
+            trig[PHI * C + i] = centre[PHI * C + i]
 
 
 @numba.njit(**JIT)
-def _mean_and_deviations(pts, n, mean):
-    """mean (n, C) = Σ_j WM_j pts_j; then pts_j -= mean (pts (NS, n, C))."""
+def _process_point(pt, trig, out, g, dt, wb, we, branch):
+    """model.process of the sigma point pt (N, C) into out (N, C), its direction terms given
+    (trig); branch: the mean states (β's branch)."""
+    rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
+    for i in range(C):
+        px, py, th = pt[i], pt[C + i], pt[2 * C + i]
+        v, w, b = pt[3 * C + i], pt[4 * C + i], pt[5 * C + i]
+        e0, e1 = pt[6 * C + i], pt[7 * C + i]
+        e2, e3 = pt[8 * C + i], pt[9 * C + i]
+        s0, s1 = trig[SIN_E * C + i], trig[(SIN_E + 1) * C + i]
+        s2, s3 = trig[(SIN_E + 2) * C + i], trig[(SIN_E + 3) * C + i]
+        c0, c1 = trig[COS_E * C + i], trig[(COS_E + 1) * C + i]
+        c2, c3 = trig[(COS_E + 2) * C + i], trig[(COS_E + 3) * C + i]
+        sb, cb, phi = trig[SIN_B * C + i], trig[COS_B * C + i], trig[PHI * C + i]
+        sh, ch = sincos(b + th + w * dt * 0.5)
+        vs, vc = v * sb, v * cb
+        out[i] = px + v * dt * ch
+        out[C + i] = py + v * dt * sh
+        out[2 * C + i] = th + w * dt
+        out[3 * C + i] = v
+        out[4 * C + i] = w
+        bb = branch[5 * C + i]
+        gate = we[i]
+        out[5 * C + i] = b + wb[i] * (bb + _wrap_half_pi(phi - bb) - b)
+        out[6 * C + i] = _turn_held(e0, s0, c0, vc - ry0 * w, vs + rx0 * w, gate)
+        out[7 * C + i] = _turn_held(e1, s1, c1, vc - ry1 * w, vs + rx1 * w, gate)
+        out[8 * C + i] = _turn_held(e2, s2, c2, vc - ry2 * w, vs + rx2 * w, gate)
+        out[9 * C + i] = _turn_held(e3, s3, c3, vc - ry3 * w, vs + rx3 * w, gate)
+
+
+@numba.njit(**JIT)
+def _centre_trig(x, g, centre):
+    """The direction terms (TRIG, C) of the centre point x."""
+    for i in range(C):
+        s0, c0 = sincos(x[6 * C + i])
+        s1, c1 = sincos(x[7 * C + i])
+        s2, c2 = sincos(x[8 * C + i])
+        s3, c3 = sincos(x[9 * C + i])
+        sb, cb = sincos(x[5 * C + i])
+        phi, _ = _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g)
+        centre[SIN_E * C + i], centre[(SIN_E + 1) * C + i] = s0, s1
+        centre[(SIN_E + 2) * C + i], centre[(SIN_E + 3) * C + i] = s2, s3
+        centre[COS_E * C + i], centre[(COS_E + 1) * C + i] = c0, c1
+        centre[(COS_E + 2) * C + i], centre[(COS_E + 3) * C + i] = c2, c3
+        centre[SIN_B * C + i], centre[COS_B * C + i], centre[PHI * C + i] = sb, cb, phi
+
+
+@numba.njit(**JIT)
+def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
+    """model.process of the sigma points x, x ± columns of U (chol: ``_upper_factor``) for
+    every lane into out (NS, N, C). U's column k leaves the states after k at the centre's
+    values: the points along columns 0, 1 (x, y) and 2 (θ) differ from the centre's result in
+    the pose alone, and the others recompute only the directions they change."""
+    _centre_trig(x, g, centre)
+    heading = trig  # sin, cos of the centre's heading, before trig is needed for the others
+    for i in range(C):
+        heading[i], heading[C + i] = sincos(x[5 * C + i] + x[2 * C + i] + x[4 * C + i] * dt * 0.5)
+    _process_point(x, centre, out[: N * C], g, dt, wb, we, x)
+    for k in range(3):
+        for side in range(2):
+            sign = 1.0 - 2.0 * side
+            o = (1 + k + side * N) * N * C
+            _point(x, chol, k, sign, pt)
+            for s in range(3, N):
+                for i in range(C):
+                    out[o + s * C + i] = out[s * C + i]
+            for i in range(C):
+                th, v, w = pt[2 * C + i], pt[3 * C + i], pt[4 * C + i]
+                if k < 2:  # the centre's heading
+                    sh, ch = heading[i], heading[C + i]
+                else:
+                    sh, ch = sincos(pt[5 * C + i] + th + w * dt * 0.5)
+                out[o + i] = pt[i] + v * dt * ch
+                out[o + C + i] = pt[C + i] + v * dt * sh
+                out[o + 2 * C + i] = th + w * dt
+    for k in range(3, N):
+        for side in range(2):
+            _point(x, chol, k, 1.0 - 2.0 * side, pt)
+            _point_trig(pt, k, g, centre, trig, True)
+            o = (1 + k + side * N) * N * C
+            _process_point(pt, trig, out[o : o + N * C], g, dt, wb, we, x)
+
+
+@numba.njit(**JIT)
+def _observe(x, chol, out, g, centre, trig, pt):
+    """model.observe of the sigma points x, x ± columns of U (chol: ``_upper_factor``) for
+    every lane into out (NS, M, C); eq. 2 does not read the pose, so the points along U's
+    columns 0–2 predict the centre's measurement."""
+    _centre_trig(x, g, centre)
+    _observe_point(x, centre, out[: M * C], g)
+    for k in range(N):
+        for side in range(2):
+            q = (1 + k + side * N) * M * C
+            if k < 3:
+                for m in range(M):
+                    for i in range(C):
+                        out[q + m * C + i] = out[m * C + i]
+            else:
+                _point(x, chol, k, 1.0 - 2.0 * side, pt)
+                _point_trig(pt, k, g, centre, trig, False)
+                _observe_point(pt, trig, out[q : q + M * C], g)
+
+
+@numba.njit(**JIT)
+def _observe_point(pt, trig, out, g):
+    """model.observe of the sigma point pt (N, C) into out (M, C), its direction terms given."""
+    rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
+    for i in range(C):
+        v, w = pt[3 * C + i], pt[4 * C + i]
+        s0, s1 = trig[SIN_E * C + i], trig[(SIN_E + 1) * C + i]
+        s2, s3 = trig[(SIN_E + 2) * C + i], trig[(SIN_E + 3) * C + i]
+        c0, c1 = trig[COS_E * C + i], trig[(COS_E + 1) * C + i]
+        c2, c3 = trig[(COS_E + 2) * C + i], trig[(COS_E + 3) * C + i]
+        sb, cb = trig[SIN_B * C + i], trig[COS_B * C + i]
+        out[i] = v * (c0 * cb + s0 * sb) + w * (rx0 * s0 - ry0 * c0)
+        out[C + i] = v * (c1 * cb + s1 * sb) + w * (rx1 * s1 - ry1 * c1)
+        out[2 * C + i] = v * (c2 * cb + s2 * sb) + w * (rx2 * s2 - ry2 * c2)
+        out[3 * C + i] = v * (c3 * cb + s3 * sb) + w * (rx3 * s3 - ry3 * c3)
+        out[4 * C + i] = w
+        out[5 * C + i] = pt[6 * C + i]
+        out[6 * C + i] = pt[7 * C + i]
+        out[7 * C + i] = pt[8 * C + i]
+        out[8 * C + i] = pt[9 * C + i]
+
+
+@numba.njit(**JIT)
+def _moments(pts, n, pose_rows, noise, mean, out):
+    """Weighted mean (n, C) and covariance (packed, + diag(noise)) of the propagated sigma
+    points pts (NS, n, C), taken about the centre point: with D_j = pts_j − pts_0,
+    μ = Σ_j WM_j D_j, the mean is pts_0 + μ and the covariance Σ_j WC_j (D_j − μ)(D_j − μ)ᵀ
+    = WC_1 Σ_{j≥1} D_j D_jᵀ + (Σ_j WC_j − 2) μ μᵀ (the points after the centre weigh
+    WM_j = WC_j = WC_1). The points along U's columns 0–2 equal the centre's outside their
+    first ``pose_rows`` rows (3 for the process, 0 for the measurement: their D_j is exactly
+    0 there), so they enter only the pose block. pts is left holding the D_j."""
     for s in range(n):
         for i in range(C):
-            mean[s * C + i] = WM[0] * pts[s * C + i]
-        for j in range(1, NS):
-            o = (j * n + s) * C
-            for i in range(C):
-                mean[s * C + i] += WM[j] * pts[o + i]
-    for j in range(NS):
-        for s in range(n):
-            o = (j * n + s) * C
-            for i in range(C):
-                pts[o + i] -= mean[s * C + i]
-
-
-@numba.njit(**JIT)
-def _covariance(dev, n, noise, out):
-    """out (packed) = Σ_j WC_j dev_j dev_jᵀ + diag(noise), dev (NS, n, C), noise (n, C)."""
+            centre = pts[s * C + i]
+            acc = 0.0
+            for j in range(1, NS):
+                d = pts[(j * n + s) * C + i] - centre
+                pts[(j * n + s) * C + i] = d
+                acc += d
+            mu = WC[1] * acc
+            mean[s * C + i] = centre + mu
+            pts[s * C + i] = mu  # the centre's row now holds μ
     for a in range(n):
         for b in range(a + 1):
             ab = (a * (a + 1) // 2 + b) * C
+            pa, pb = (1 + 3) * n * C + a * C, (1 + 3) * n * C + b * C
+            ma, mb = (1 + N + 3) * n * C + a * C, (1 + N + 3) * n * C + b * C
             for i in range(C):
-                out[ab + i] = WC[0] * dev[a * C + i] * dev[b * C + i]
-            for j in range(1, NS):
-                oa, ob = (j * n + a) * C, (j * n + b) * C
-                for i in range(C):
-                    out[ab + i] += WC[j] * dev[oa + i] * dev[ob + i]
+                acc = pts[pa + i] * pts[pb + i] + pts[ma + i] * pts[mb + i]
+                for k in range(1, N - 3):
+                    d = k * n * C + i
+                    acc += pts[pa + d] * pts[pb + d] + pts[ma + d] * pts[mb + d]
+                out[ab + i] = acc
+            if a < pose_rows:
+                for k in range(3):
+                    qa, qb = (1 + k) * n * C + a * C, (1 + k) * n * C + b * C
+                    ra, rb = (1 + N + k) * n * C + a * C, (1 + N + k) * n * C + b * C
+                    for i in range(C):
+                        out[ab + i] += pts[qa + i] * pts[qb + i] + pts[ra + i] * pts[rb + i]
+            for i in range(C):
+                out[ab + i] = WC[1] * out[ab + i] + MU_WEIGHT * pts[a * C + i] * pts[b * C + i]
         aa = (a * (a + 1) // 2 + a) * C
         for i in range(C):
             out[aa + i] += noise[a * C + i]
@@ -338,24 +460,29 @@ def _covariance(dev, n, noise, out):
 @numba.njit(**JIT)
 def _cross_covariance(chol, dz, pxz):
     """Pxz (N, M, C) of the resampled points, whose state deviations are ±(columns of U):
-    Pxz = WC Σ_k U_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ (chol: ``_upper_factor``)."""
+    Pxz = WC Σ_k U_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ (chol: ``_upper_factor``). Columns 0–2 predict
+    the centre's measurement (their differences are 0); ΔZ_{1+k} is overwritten by the
+    difference, and the sum over k runs in registers."""
+    for k in range(3, N):
+        for m in range(M):
+            zp, zn = ((1 + k) * M + m) * C, ((1 + N + k) * M + m) * C
+            for i in range(C):
+                dz[zp + i] -= dz[zn + i]
     for a in range(N):
         for m in range(M):
             am = (a * M + m) * C
             for i in range(C):
-                pxz[am + i] = 0.0
-            for k in range(a, N):
-                ak = (k * (k + 1) // 2 + a) * C
-                zp, zn = ((1 + k) * M + m) * C, ((1 + N + k) * M + m) * C
-                for i in range(C):
-                    pxz[am + i] += chol[ak + i] * (dz[zp + i] - dz[zn + i])
-            for i in range(C):
-                pxz[am + i] *= WC[1]
+                acc = 0.0
+                for k in range(3, N):  # U[a, k] = 0 for k < a
+                    u = chol[(k * (k + 1) // 2 + min(a, k)) * C + i] if k >= a else 0.0
+                    acc += u * dz[((1 + k) * M + m) * C + i]
+                pxz[am + i] = WC[1] * acc
 
 
 @numba.njit(**JIT)
-def _whiten(pxz, schol, u, tmp):
-    """U = Pxz L⁻ᵀ (N, M, C) for S = L Lᵀ: forward substitution L u_a = pxz_a per state row.
+def _whiten(pxz, schol, dinv, u, tmp):
+    """U = Pxz L⁻ᵀ (N, M, C) for S = L Lᵀ: forward substitution L u_a = pxz_a per state row
+    (dinv: the reciprocals of L's diagonal).
 
     With it K = U L⁻¹, K (z − ẑ) = U (L⁻¹ (z − ẑ)) and K S Kᵀ = U Uᵀ: no inverse, no back
     substitution."""
@@ -367,14 +494,13 @@ def _whiten(pxz, schol, u, tmp):
                 mk = (m * (m + 1) // 2 + k) * C
                 for i in range(C):
                     tmp[i] -= schol[mk + i] * u[(a * M + k) * C + i]
-            mm = (m * (m + 1) // 2 + m) * C
             for i in range(C):
-                u[(a * M + m) * C + i] = tmp[i] / schol[mm + i]
+                u[(a * M + m) * C + i] = tmp[i] * dinv[m * C + i]
 
 
 @numba.njit(**JIT)
-def _correct(xm, u, schol, z, zm, x, p, y, tmp):
-    """x = xm + U L⁻¹ (z − ẑ); P −= U Uᵀ."""
+def _correct(xm, u, schol, dinv, z, zm, x, p, y, tmp):
+    """x = xm + U L⁻¹ (z − ẑ); P −= U Uᵀ (sums over the measurements in registers)."""
     for m in range(M):
         for i in range(C):
             tmp[i] = z[m * C + i] - zm[m * C + i]
@@ -382,24 +508,22 @@ def _correct(xm, u, schol, z, zm, x, p, y, tmp):
             mk = (m * (m + 1) // 2 + k) * C
             for i in range(C):
                 tmp[i] -= schol[mk + i] * y[k * C + i]
-        mm = (m * (m + 1) // 2 + m) * C
         for i in range(C):
-            y[m * C + i] = tmp[i] / schol[mm + i]
+            y[m * C + i] = tmp[i] * dinv[m * C + i]
     for a in range(N):
         for i in range(C):
-            tmp[i] = xm[a * C + i]
-        for m in range(M):
-            for i in range(C):
-                tmp[i] += u[(a * M + m) * C + i] * y[m * C + i]
-        for i in range(C):
-            x[a * C + i] = tmp[i]
+            acc = xm[a * C + i]
+            for m in range(M):
+                acc += u[(a * M + m) * C + i] * y[m * C + i]
+            x[a * C + i] = acc
     for a in range(N):
         for b in range(a + 1):
             ab = (a * (a + 1) // 2 + b) * C
-            for m in range(M):
-                ua, ub = (a * M + m) * C, (b * M + m) * C
-                for i in range(C):
-                    p[ab + i] -= u[ua + i] * u[ub + i]
+            for i in range(C):
+                acc = p[ab + i]
+                for m in range(M):
+                    acc -= u[(a * M + m) * C + i] * u[(b * M + m) * C + i]
+                p[ab + i] = acc
 
 
 @numba.njit(**JIT)
@@ -496,14 +620,15 @@ def _filter_chunk(
     real = min(C, n_filters - lo)
     x, xm, x_old = np.empty(N * C), np.empty(N * C), np.empty(N * C)
     p, p_old, chol = np.empty(NP * C), np.empty(NP * C), np.empty(NP * C)
-    sig, prop = np.empty(NS * N * C), np.empty(NS * N * C)
+    prop, centre, trig = np.empty(NS * N * C), np.empty(TRIG * C), np.empty(TRIG * C)
+    pt = np.empty(N * C)
     zs, zm, z = np.empty(NS * M * C), np.empty(M * C), np.empty(M * C)
     szz, schol = np.empty(MP * C), np.empty(MP * C)
     pxz, gain, y = np.empty(N * M * C), np.empty(N * M * C), np.empty(M * C)
     qt, rt = np.ones(N * C), np.ones(M * C)
     wb, we = np.empty(C), np.empty(4 * C)
     ok, active, alive = np.ones(C, np.bool_), np.zeros(C, np.bool_), np.zeros(C, np.bool_)
-    tmp, inv = np.empty(C), np.empty(C)
+    tmp, inv, dinv = np.empty(C), np.empty(C), np.empty(M * C)
     next_g = np.zeros(C, np.int64)
     nis, strikes = np.empty(C), np.zeros(C, np.int64)
     has_truth = truth.shape[0] > 0
@@ -544,22 +669,18 @@ def _filter_chunk(
         # predict
         _shares(x, z, g, wb, we)
         _upper_factor(p, chol, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
-        _sigma_points(x, chol, sig)
-        _process(sig, prop, g, dt, wb, we, x)
-        _mean_and_deviations(prop, N, xm)
+        _process(x, chol, prop, g, dt, wb, we, centre, trig, pt)
         for i in range(C):  # model.process_noise: a held β does not spread
             qs[5 * C + i] = qt[5 * C + i] * wb[i]
-        _covariance(prop, N, qs, p)
+        _moments(prop, N, 3, qs, xm, p)
         # update
         _upper_factor(p, chol, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
-        _sigma_points(xm, chol, sig)
-        _observe(sig, zs, g)
-        _mean_and_deviations(zs, M, zm)
-        _covariance(zs, M, rt, szz)
+        _observe(xm, chol, zs, g, centre, trig, pt)
+        _moments(zs, M, 0, rt, zm, szz)
         _cross_covariance(chol, zs, pxz)
-        _cholesky(szz, schol, M, 1.0, M, 0.0, ok, tmp, inv)
-        _whiten(pxz, schol, gain, tmp)
-        _correct(xm, gain, schol, z, zm, x, p, y, tmp)
+        _cholesky(szz, schol, dinv, ok, tmp)
+        _whiten(pxz, schol, dinv, gain, tmp)
+        _correct(xm, gain, schol, dinv, z, zm, x, p, y, tmp)
         _nis(y, nis)
 
         for i in range(C):
