@@ -6,7 +6,8 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
 - filters are processed in chunks of ``C`` lanes; every array is (component, lane), flat, so
   the innermost loops run over lanes and LLVM vectorizes them (the transcendentals come from
   ``estimator.fastmath``, which vectorize, not libm); a chunk's working set (~1 MiB) stays in
-  L2 for the whole time loop; chunks run in parallel (numba ``prange``);
+  L2 for the whole time loop; chunks run in parallel on Python threads (the kernel releases
+  the GIL; see ``_filter_all`` for why not ``prange``);
 - covariances are stored as packed lower triangles (55 and 45 numbers);
 - every filter has its own Q and R and reads its measurements through ``rows``, so
   P particles × R repetitions share R measurement series without copies;
@@ -22,12 +23,12 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
 import hashlib
 import math
 import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numba
 import numpy as np
-from numba import prange
 
 from odobench import conventions
 from odobench.errors import OdobenchError
@@ -124,7 +125,7 @@ def _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g):
     return phi, gap
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _cholesky(a, out, dinv, ok, tmp):
     """Lane-wise Cholesky S = L Lᵀ of the innovation covariance (packed lower, MP rows of C
     lanes) into ``out``, the reciprocals of L's diagonal into dinv (M, C). A lane whose pivot
@@ -156,7 +157,7 @@ def _cholesky(a, out, dinv, ok, tmp):
                 out[rj + i] = tmp[i] * dinv[j * C + i]
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _upper_factor(a, out, scale, floor_from, floor, ok, tmp, inv):
     """Lane-wise upper triangular U, U Uᵀ = scale · A (A packed lower, NP rows of C lanes), as
     ``sigma_points.regularized_sqrt``: U[r, k] (r ≤ k) goes to out's packed position (k, r),
@@ -191,7 +192,7 @@ def _upper_factor(a, out, scale, floor_from, floor, ok, tmp, inv):
                 out[jr + i] = tmp[i] * inv[i]
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _shares(x, z, g, wb, we):
     """model.hold_shares for every lane and its measurement z (M, C): wb (C,) the share of β,
     we (C,) the encoder gate of ε (each sigma point's own contact speed scales it further)."""
@@ -231,7 +232,7 @@ SIN_E, COS_E, SIN_B, COS_B, PHI = 0, 4, 8, 9, 10
 TRIG = 11
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _point(x, chol, k, sign, pt):
     """pt (N, C): sigma point x + sign · (column k of U) (chol: ``_upper_factor``); column k
     is non-zero in rows 0 … k only."""
@@ -245,7 +246,7 @@ def _point(x, chol, k, sign, pt):
                 pt[r * C + i] = x[r * C + i]
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _point_trig(pt, k, g, centre, trig, with_phi):
     """trig (TRIG, C): the direction terms of the sigma point pt along U's column k; those of
     the states after k, which the point shares with the centre, are copied from ``centre``;
@@ -287,7 +288,7 @@ def _point_trig(pt, k, g, centre, trig, with_phi):
             trig[PHI * C + i] = centre[PHI * C + i]
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _process_point(pt, trig, out, g, dt, wb, we, branch):
     """model.process of the sigma point pt (N, C) into out (N, C), its direction terms given
     (trig); branch: the mean states (β's branch)."""
@@ -318,7 +319,7 @@ def _process_point(pt, trig, out, g, dt, wb, we, branch):
         out[9 * C + i] = _turn_held(e3, s3, c3, vc - ry3 * w, vs + rx3 * w, gate)
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _centre_trig(x, g, centre):
     """The direction terms (TRIG, C) of the centre point x."""
     for i in range(C):
@@ -335,7 +336,7 @@ def _centre_trig(x, g, centre):
         centre[SIN_B * C + i], centre[COS_B * C + i], centre[PHI * C + i] = sb, cb, phi
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
     """model.process of the sigma points x, x ± columns of U (chol: ``_upper_factor``) for
     every lane into out (NS, N, C). U's column k leaves the states after k at the centre's
@@ -371,7 +372,7 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
             _process_point(pt, trig, out[o : o + N * C], g, dt, wb, we, x)
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _observe(x, chol, out, g, centre, trig, pt):
     """model.observe of the sigma points x, x ± columns of U (chol: ``_upper_factor``) for
     every lane into out (NS, M, C); eq. 2 does not read the pose, so the points along U's
@@ -391,7 +392,7 @@ def _observe(x, chol, out, g, centre, trig, pt):
                 _observe_point(pt, trig, out[q : q + M * C], g)
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _observe_point(pt, trig, out, g):
     """model.observe of the sigma point pt (N, C) into out (M, C), its direction terms given."""
     rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
@@ -413,7 +414,7 @@ def _observe_point(pt, trig, out, g):
         out[8 * C + i] = pt[9 * C + i]
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _moments(pts, n, pose_rows, noise, mean, out):
     """Weighted mean (n, C) and covariance (packed, + diag(noise)) of the propagated sigma
     points pts (NS, n, C), taken about the centre point: with D_j = pts_j − pts_0,
@@ -457,7 +458,7 @@ def _moments(pts, n, pose_rows, noise, mean, out):
             out[aa + i] += noise[a * C + i]
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _cross_covariance(chol, dz, pxz):
     """Pxz (N, M, C) of the resampled points, whose state deviations are ±(columns of U):
     Pxz = WC Σ_k U_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ (chol: ``_upper_factor``). Columns 0–2 predict
@@ -479,7 +480,7 @@ def _cross_covariance(chol, dz, pxz):
                 pxz[am + i] = WC[1] * acc
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _whiten(pxz, schol, dinv, u, tmp):
     """U = Pxz L⁻ᵀ (N, M, C) for S = L Lᵀ: forward substitution L u_a = pxz_a per state row
     (dinv: the reciprocals of L's diagonal).
@@ -498,7 +499,7 @@ def _whiten(pxz, schol, dinv, u, tmp):
                 u[(a * M + m) * C + i] = tmp[i] * dinv[m * C + i]
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _correct(xm, u, schol, dinv, z, zm, x, p, y, tmp):
     """x = xm + U L⁻¹ (z − ẑ); P −= U Uᵀ (sums over the measurements in registers)."""
     for m in range(M):
@@ -526,7 +527,7 @@ def _correct(xm, u, schol, dinv, z, zm, x, p, y, tmp):
                 p[ab + i] = acc
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _initial(meas, rows, start, qt, rt, g, x, p):
     """model.initial_state / initial_covariance for every lane."""
     for i in range(C):
@@ -565,7 +566,7 @@ def _initial(meas, rows, start, qt, rt, g, x, p):
             p[(a * (a + 1) // 2 + a) * C + i] = diag[a]
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _nis(y, out):
     """out (C,) = yᵀy of the whitened innovations y = L⁻¹ (z − ẑ) (M, C): the NIS."""
     for i in range(C):
@@ -609,7 +610,7 @@ def _out_of_bounds(x, x_old, z, i, dt):
     return abs(x[3 * C + i]) > speed or abs(x[4 * C + i]) > rate or jump
 
 
-@numba.njit(**JIT)
+@numba.njit(nogil=True, **JIT)
 def _filter_chunk(
     meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, out, diverged_at, truth, stats
 ):
@@ -726,7 +727,7 @@ def _filter_chunk(
     return steps
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def _record(x, row, record_at, next_g, t, out, lo, i, n_record):
     """Write lane i's state (its first out.shape[2] components) at every grid point due at t."""
     k = next_g[i]
@@ -737,13 +738,32 @@ def _record(x, row, record_at, next_g, t, out, lo, i, n_record):
     next_g[i] = k
 
 
-@numba.njit(parallel=True, **JIT)
 def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, truth, stats, steps):
+    """Run every chunk of C filters through ``_filter_chunk`` on numba's thread count (chunks
+    handed out as threads come free; ``_filter_chunk`` releases the GIL). Threads from Python
+    rather than ``prange``: a parallel kernel links its callees in as weak symbols, which a
+    process that compiled them resolves to its own separately optimized copies and one that
+    loads the cache to the cached ones — the two differed in the last bits. One njit entry
+    with every helper inlined leaves no symbol to resolve: a cold run equals a warm one."""
+    # a read-only input would be another signature, i.e. another 90 s compile
+    meas, rows, lengths, q, r, start, record_at, g, truth = (
+        a if a.flags.writeable else a.copy()
+        for a in (meas, rows, lengths, q, r, start, record_at, g, truth)
+    )
     n_chunks = (rows.size + C - 1) // C
-    for ch in prange(n_chunks):
+
+    def chunk(ch: int) -> None:
         steps[ch] = _filter_chunk(
             meas, rows, lengths, q, r, start, record_at, g, dt, ch * C, out, div, truth, stats
         )
+
+    threads = min(numba.get_num_threads(), n_chunks)
+    if threads <= 1:
+        for ch in range(n_chunks):
+            chunk(ch)
+        return
+    with ThreadPoolExecutor(threads) as pool:
+        list(pool.map(chunk, range(n_chunks)))
 
 
 @dataclass(frozen=True)
