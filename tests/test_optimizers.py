@@ -234,3 +234,104 @@ def test_tune_with_cmaes_small_real_run(tmp_path, drive_cache, datasets, odobenc
     assert result["criterion_after"]["e_rp"] <= result["criterion_before"]["e_rp"]
     assert TuneResult.from_json(result).to_json() == result
     assert not (tmp_path / "report.log").exists()
+
+
+def test_steps_to_within_five_percent_of_the_best_is_read_off_the_trajectory():
+    """Known answer: the first iteration at or below 1.05 × the best any optimizer found."""
+    from odobench.optimize.tuning.results import OptimizerStudyResult, steps_to_reach
+
+    def run(costs):
+        trajectory = [
+            {"iteration": i + 1, "best_cost": c, "filter_steps": 100 * (i + 1), "wall_s": 1.0}
+            for i, c in enumerate(costs)
+        ]
+        validation = {on: {"e_rp": costs[-1]} for on in ("DSA", "DSE")}
+        return {
+            "filter_steps": trajectory[-1]["filter_steps"],
+            "wall_s": 3.0,
+            "tuning_criterion": costs[-1],
+            "validation": validation,
+            "trajectory": trajectory,
+        }
+
+    assert steps_to_reach([{"best_cost": 2.0, "filter_steps": 5}], 1.0) is None
+    seeds = [
+        {"seed": 0, "optimizers": {"pso": run([3.0, 1.04, 1.0]), "cmaes": run([2.0, 1.1, 1.1])}},
+        {"seed": 1, "optimizers": {"pso": run([4.0, 2.0, 2.0]), "cmaes": run([2.1, 2.1, 1.0])}},
+    ]
+    study = OptimizerStudyResult(
+        budget={"particles": 1, "iterations": 3, "reps": 1, "seed": 0},
+        optimizers=("pso", "cmaes"),
+        runs={"real-um7": tuple(seeds)},
+    )
+    summary = study.summary("real-um7")
+    assert summary["pso"]["steps_to_within_5pct_of_best"]["per_seed"] == [200, None]
+    assert summary["cmaes"]["steps_to_within_5pct_of_best"]["per_seed"] == [None, 300]
+    assert summary["pso"]["steps_to_within_5pct_of_best"]["reached_share"] == 0.5
+    assert summary["pso"]["tuning_criterion_to_best"]["per_seed"] == [1.0, 2.0]
+    assert summary["cmaes"]["paired_to_reference"]["tuning"]["ratios"] == [1.1, 0.5]
+    assert summary["pso"]["paired_to_reference"]["DSA"]["ratio"]["median"] == 1.0
+    report = study.to_json()
+    assert OptimizerStudyResult.from_json(json.loads(json.dumps(report))).to_json() == report
+
+
+def test_optimizer_study_small_real_run(tmp_path, drive_cache, datasets, odobench_cli, monkeypatch):
+    """Every optimizer of a seed tunes on the same tuning noise (Table 1, their shared first
+    point, scores the same before tuning) and is validated in one call; the JSON reads back."""
+    from odobench.commands import optimizers as command
+
+    few = {d: SimpleNamespace(cases=datasets[d].cases[:2]) for d in ("DSE", "DSA")}
+    monkeypatch.setattr(command, "load_dataset", lambda name, **kw: few[name.value])
+    out = tmp_path / "opt"
+    r = odobench_cli(
+        "optimizers",
+        *("--sensors", "real-um7", "--sensors", "W3-S3-G2", "--seeds", 2, "--out", out),
+        *("--particles", 2, "--iters", 2, "--reps", 1, "--json", "--cache", drive_cache),
+    )
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    assert report == json.loads((out / "optimizers.json").read_text())
+    assert report["optimizers"] == NAMES and report["seeds"] == 2
+    assert list(report["sensors"]) == ["real-um7", "W3-S3-G2"]
+    for cfg, entry in report["sensors"].items():
+        for seed in entry["per_seed"]:
+            results = {
+                n: json.loads(
+                    (out / cfg / f"seed-{seed['seed']}" / f"tune-{n}" / "result.json").read_text()
+                )
+                for n in NAMES
+            }
+            assert {n: res["optimizer"] for n, res in results.items()} == {n: n for n in NAMES}
+            before = {res["criterion_before"]["e_rp"] for res in results.values()}
+            assert len(before) == 1  # the same tuning noise
+            for n, o in seed["optimizers"].items():
+                assert o["tuning_criterion"] == results[n]["trajectory"][-1]["best_cost"]
+                # Table 1 is every optimizer's first point, as log10 σ's (10**log10 σ may
+                # differ from σ in the last bit)
+                assert o["tuning_criterion"] <= results[n]["criterion_before"]["e_rp"] * (1 + 1e-12)
+        pso = entry["optimizers"]["pso"]
+        assert pso["paired_to_reference"]["tuning"]["ratio"]["median"] == 1.0
+        best = [
+            min(o["tuning_criterion"] for o in s["optimizers"].values()) for s in entry["per_seed"]
+        ]
+        for o in entry["optimizers"].values():
+            assert all(v >= 1.0 for v in o["tuning_criterion_to_best"]["per_seed"])
+        assert len(best) == 2
+    assert (out / "optimizers.png").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (("--optimizers", "pso,nope"), "--optimizers: nope"),
+        (("--optimizers", "cmaes,random"), "include it"),
+        (("--optimizers", "pso,pso"), "twice"),
+        (("--sensors", "real-um7", "--sensors", "real-um7"), "twice"),
+        (("--particles", 1), "CMA-ES: particles must be an integer >= 2"),
+    ],
+)
+def test_the_optimizer_study_refuses_bad_input_before_any_work(args, match, tmp_path, odobench_cli):
+    r = odobench_cli("optimizers", "--out", tmp_path / "out", *args)
+    assert r.returncode == 2, r.stderr
+    assert match in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()

@@ -12,6 +12,7 @@ COMMANDS = {
     "validate": ("validate", "score σ's on a dataset over noise repetitions"),
     "compare": ("compare", "tune on DSE and DSA over seeds, validate each on both, paired"),
     "budget": ("budget", "the budget study: convergence over seeds, half and twice the budget"),
+    "optimizers": ("optimizers", "PSO, CMA-ES and random search at equal budget over seeds"),
     "sweep": ("sweep", "the sensitivity analysis over sensor classes (Dask)"),
     "view": ("view", "write a rerun recording of test cases and their estimates"),
     "realdrive": ("realdrive", "run the odometry on a logged real drive"),

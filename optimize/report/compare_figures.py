@@ -1,5 +1,5 @@
-"""The figures of ``odobench compare`` and ``odobench budget``: per-seed points with the
-median and its 90 % interval over seeds; the tuning criterion's convergence per seed."""
+"""The figures of ``odobench compare``, ``budget`` and ``optimizers``: per-seed points with
+the median and its 90 % interval over seeds; the tuning criterion's convergence per seed."""
 
 from pathlib import Path
 
@@ -111,6 +111,50 @@ def convergence_figure(curves: list[list[dict]], path: Path, title: str, marks=(
         ax.set_yscale("log")
         ax.grid(alpha=0.3)
         ax.legend()
+    fig.suptitle(title)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+OPTIMIZER_COLOURS = {"pso": "tab:blue", "cmaes": "tab:orange", "random": "tab:grey"}
+
+
+def optimizer_figure(report: dict, path: Path, title: str, close: float) -> Path:
+    """Per sensor configuration (a panel each): the best tuning criterion so far relative to
+    the best any optimizer found on that seed, against filter-steps: the median over seeds per
+    optimizer with its per-seed lines thin; ``close``: the "within" line (e.g. 0.05)."""
+    plt = pyplot()
+    cfgs = list(report["sensors"])
+    fig, axes = plt.subplots(1, len(cfgs), figsize=(5 * len(cfgs), 4), squeeze=False)
+    for ax, cfg in zip(axes[0], cfgs, strict=True):
+        runs = report["sensors"][cfg]["per_seed"]
+        best = [min(o["tuning_criterion"] for o in r["optimizers"].values()) for r in runs]
+        for name in report["optimizers"]:
+            colour = OPTIMIZER_COLOURS.get(name, "black")
+            curves = [r["optimizers"][name]["trajectory"] for r in runs]
+            n = min(len(c) for c in curves)
+            rel = np.array(
+                [[t["best_cost"] / b for t in c[:n]] for c, b in zip(curves, best, strict=True)]
+            )
+            steps = np.array([[t["filter_steps"] for t in c[:n]] for c in curves])
+            for k in range(len(curves)):
+                ax.plot(steps[k], rel[k], color=colour, alpha=0.25, lw=1)
+            ax.plot(
+                np.median(steps, axis=0),
+                np.median(rel, axis=0),
+                color=colour,
+                lw=2,
+                label=f"{name} (median of {len(curves)} seeds)",
+            )
+        ax.axhline(1.0 + close, color="black", ls=":", lw=1, label=f"within {close:.0%} of best")
+        ax.set_xlabel("filter-steps")
+        ax.set_ylabel("best criterion / best found on the seed")
+        ax.set_yscale("log")
+        ax.set_title(cfg)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
     fig.suptitle(title)
     fig.tight_layout()
     save_figure(fig, path, dpi=120)

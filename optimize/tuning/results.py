@@ -403,6 +403,119 @@ class BudgetStudyResult:
         )
 
 
+CLOSE_TO_BEST = 0.05  # "within 5 % of the best found"
+
+
+def steps_to_reach(trajectory, target: float) -> int | None:
+    """Filter-steps after the first iteration whose best criterion is ≤ target (None: never)."""
+    for t in trajectory:
+        if t["best_cost"] <= target:
+            return int(t["filter_steps"])
+    return None
+
+
+@dataclass(frozen=True)
+class OptimizerStudyResult:
+    """``odobench optimizers``: DIR/optimizers.json. ``runs[cfg]``: per seed a dict
+    {seed, optimizers {name: {filter_steps, wall_s, tuning_criterion, validation {on: criteria
+    row}, trajectory [{iteration, best_cost, filter_steps, wall_s}]}}}, every optimizer of a
+    seed on the same tuning and validation noise. The JSON adds per cfg and optimizer the
+    median and interval over seeds of the tuning criterion and the validated e_rp, their
+    paired ratios to ``reference``'s (PSO), and the filter-steps to come within
+    ``CLOSE_TO_BEST`` of the best criterion any optimizer found on that seed (over the
+    seeds that got there, with their share)."""
+
+    budget: dict  # particles, iterations, reps, seed
+    optimizers: tuple[str, ...]
+    runs: dict  # cfg -> tuple[dict, ...]
+    reference: str = "pso"
+    format_version: int = COMPARISON_FORMAT_VERSION
+
+    KIND = "optimizer study"
+
+    def summary(self, cfg: str) -> dict:
+        from odobench.optimize.tuning.seeds import paired_ratio
+
+        runs = self.runs[cfg]
+        best = [min(r["optimizers"][n]["tuning_criterion"] for n in self.optimizers) for r in runs]
+        out = {}
+        for name in self.optimizers:
+            per = [r["optimizers"][name] for r in runs]
+            ref = [r["optimizers"][self.reference] for r in runs]
+            reach = [
+                steps_to_reach(o["trajectory"], (1.0 + CLOSE_TO_BEST) * b)
+                for o, b in zip(per, best, strict=True)
+            ]
+            reached = [s for s in reach if s is not None]
+            out[name] = {
+                "tuning_criterion": over_seeds([o["tuning_criterion"] for o in per]),
+                "tuning_criterion_to_best": over_seeds(
+                    [o["tuning_criterion"] / b for o, b in zip(per, best, strict=True)]
+                ),
+                "paired_to_reference": {
+                    "tuning": paired_ratio(
+                        [o["tuning_criterion"] for o in per],
+                        [o["tuning_criterion"] for o in ref],
+                        WITHIN,
+                    ).to_json(),
+                    **{
+                        on: paired_ratio(
+                            [o["validation"][on]["e_rp"] for o in per],
+                            [o["validation"][on]["e_rp"] for o in ref],
+                            WITHIN,
+                        ).to_json()
+                        for on in VALIDATED_ON
+                    },
+                },
+                "validation": {
+                    on: {"e_rp": over_seeds([o["validation"][on]["e_rp"] for o in per])}
+                    for on in VALIDATED_ON
+                },
+                "steps_to_within_5pct_of_best": {
+                    "reached_share": len(reached) / len(reach),
+                    "per_seed": reach,
+                    **(
+                        {k: v for k, v in over_seeds(reached).items() if k != "per_seed"}
+                        if reached
+                        else {"median": None, "lo": None, "hi": None}
+                    ),
+                },
+                "filter_steps": over_seeds([o["filter_steps"] for o in per]),
+                "wall_s": over_seeds([o["wall_s"] for o in per]),
+            }
+        return out
+
+    def to_json(self) -> dict:
+        seeds = {len(v) for v in self.runs.values()}
+        return {
+            "format_version": self.format_version,
+            "seeds": seeds.pop() if len(seeds) == 1 else sorted(seeds),
+            "budget": dict(self.budget),
+            "optimizers": list(self.optimizers),
+            "reference": self.reference,
+            "sensors": {
+                cfg: {"optimizers": self.summary(cfg), "per_seed": [dict(r) for r in runs]}
+                for cfg, runs in self.runs.items()
+            },
+        }
+
+    @classmethod
+    def from_json(cls, payload, source: str = "optimizer study") -> "OptimizerStudyResult":
+        payload = check_format(payload, cls.KIND, source, COMPARISON_FORMAT_VERSION)
+        sensors = _get(payload, "sensors", cls.KIND, source)
+        if not isinstance(sensors, dict):
+            raise OdobenchError(f'{source}: "sensors" must be an object')
+        return cls(
+            budget=_get(payload, "budget", cls.KIND, source),
+            optimizers=tuple(_get(payload, "optimizers", cls.KIND, source)),
+            runs={
+                cfg: tuple(_get(entry, "per_seed", cls.KIND, source))
+                for cfg, entry in sensors.items()
+            },
+            reference=_get(payload, "reference", cls.KIND, source),
+        )
+
+
 @dataclass(frozen=True)
 class SweepTask:
     """One sweep task: tune the cell [wheel, steer, gyro] on ``tuned_on`` (or not: "none")

@@ -1,7 +1,9 @@
 """Studies over seeds: the DSE-against-DSA comparison of one seed (tune on both, validate
 Table 1 and both tunings together on the seed's validation noise) and the budget study of one
-seed (half, default and twice the PSO iterations and noise repetitions). ``odobench compare``
-and ``odobench budget`` run them over seeds and summarize (``results``)."""
+seed (half, default and twice the PSO iterations and noise repetitions), and the optimizer
+study of one seed (each optimizer at the same budget on the same tuning noise).
+``odobench compare``, ``budget`` and ``optimizers`` run them over seeds and summarize
+(``results``)."""
 
 from dataclasses import replace
 
@@ -88,3 +90,37 @@ def study_seed(cases, config, settings, *, r_xy, out, progress) -> dict:
         for name in RUNS
     }
     return {"seed": settings.seed, "budgets": budgets, "convergence": convergence}
+
+
+def optimizer_seed(cases, config, settings, optimizers, *, r_xy, out, progress) -> dict:
+    """One seed: tune on DSE with each optimizer at the same budget and on the same tuning
+    noise (the noise depends on the seed alone: their criteria are paired), then validate
+    their σ's together on the seed's validation noise of DSA and DSE."""
+    records = {}
+    for name in optimizers:
+        s = replace(settings, optimizer=name)
+        outcome = tune(cases["DSE"], config, s, r_xy=r_xy, dataset="DSE", progress=progress)
+        (out / f"tune-{name}").mkdir(parents=True, exist_ok=True)
+        write_json_atomic(out / f"tune-{name}" / "result.json", outcome.record.to_json())
+        records[name] = outcome.record
+    sigmas = np.stack([records[n].sigmas for n in optimizers])
+    validation = {}
+    for on in VALIDATED_ON:
+        ev = validate(cases[on], config, sigmas, reps=settings.reps, seed=settings.seed, r_xy=r_xy)
+        validation[on] = {n: ev.criteria.row(k) for k, n in enumerate(optimizers)}
+    return {
+        "seed": settings.seed,
+        "optimizers": {
+            n: {
+                "filter_steps": r.filter_steps,
+                "wall_s": r.wall_s,
+                "tuning_criterion": r.trajectory[-1]["best_cost"],
+                "validation": {on: validation[on][n] for on in VALIDATED_ON},
+                "trajectory": [
+                    {k: t[k] for k in ("iteration", "best_cost", "filter_steps", "wall_s")}
+                    for t in r.trajectory
+                ],
+            }
+            for n, r in records.items()
+        },
+    }
