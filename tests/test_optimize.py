@@ -498,6 +498,9 @@ def test_compare_over_seeds_is_paired_and_summarized(
                 assert (rec["seed"], rec["noise_seed"]) == (seed, noise_seed(seed, "tune"))
                 assert rec["reps"] == chosen[len(datasets[d].cases)]
         assert (out / f"compare-{cfg}.png").exists()
+    md = (out / "compare.md").read_text()
+    assert "## W5-S3-G6" in md and "compare-W5-S3-G6.png" in md
+    assert md.count("| **") == 4  # four claims, each with a verdict
     assert report["chi2_expectations"] == {"nis_mean": 9, "nees_mean": 3}
 
 

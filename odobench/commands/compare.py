@@ -14,7 +14,8 @@ numbers: the DSE/DSA ratio per seed is paired). Reported per validation set and 
 the median and 90 % bootstrap interval over seeds of each metric; the paired ratio
 e_rp(DSE-tuned) / e_rp(DSA-tuned) and the share of seeds with it ≤ 1.2; the tuning cost.
 
-Writes DIR/compare.json, DIR/compare-CFG.png and each tuning run under
+Writes DIR/compare.json, DIR/compare.md (the tables and the paper's claims with verdicts),
+DIR/compare-CFG.png and each tuning run under
 DIR/CFG/seed-K/tune-DSE|tune-DSA/result.json. Each dataset is validated with the repetitions
 its tuning used (with --reps auto, the count chosen on that dataset for that seed).
 """
@@ -35,6 +36,7 @@ from odobench.commands.common import (
     settings_from_args,
 )
 from odobench.optimize.report.compare_figures import comparison_figure
+from odobench.optimize.report.compare_report import dataset_samples, write_compare_report
 from odobench.optimize.report.views import EXPECTED
 from odobench.optimize.tuning.results import (
     CANDIDATES,
@@ -110,6 +112,7 @@ def main(argv=None) -> int:
             out / f"compare-{cfg}.png",
             f"{cfg}: tuned on DSE vs DSA, held-out noise, {len(seeds)} seeds",
         )
+    write_compare_report(out, report, dataset_samples(cases))
     if args.json:
         print(json.dumps(report, indent=2))
         return 0

@@ -1,0 +1,70 @@
+"""``odobench compare``'s report (DIR/compare.md): per sensor configuration the figure, the
+validated criteria over seeds, the paired DSE/DSA ratios, the tuning cost and the paper's
+claims with verdicts (``claims``)."""
+
+from pathlib import Path
+
+from odobench.optimize.report.claims import claims, claims_table
+from odobench.optimize.tuning.results import CANDIDATES, VALIDATED_ON
+from odobench.sim.files import write_text_atomic
+from odobench.sim.sensors.config import SensorConfig
+
+ROWS = (  # metric, label, scale, format
+    ("e_rp", "e_r,p (m/m)", 1.0, ".3g"),
+    ("e_rtheta_deg_per_m", "e_r,θ (°/m)", 1.0, ".3g"),
+    ("end_pos_mean_m", "end position mean (cm)", 100.0, ".3g"),
+    ("end_pos_p95_m", "end position p95 (cm)", 100.0, ".3g"),
+    ("end_yaw_mean_deg", "end orientation mean (°)", 1.0, ".3g"),
+    ("lost_share", "lost share", 1.0, ".3g"),
+)
+
+
+def _cell(v: dict, scale: float, fmt: str) -> str:
+    return f"{v['median'] * scale:{fmt}} [{v['lo'] * scale:{fmt}}, {v['hi'] * scale:{fmt}}]"
+
+
+def compare_markdown(report: dict, samples: dict) -> str:
+    """report: ``compare.json``; samples: {"DSE"|"DSA": samples in the dataset}."""
+    b = report["budget"]
+    seeds = report["seeds"]
+    lines = [
+        "# Tuned on DSE against tuned on DSA",
+        "",
+        f"{b['optimizer']}, {b['particles']} particles × {b['iterations']} iterations × "
+        f"{b['reps']} repetitions; seeds {b['seed']} … {b['seed'] + seeds - 1} ({seeds}: each a "
+        "tuning seed with its own tuning and validation noise). Cells: the median over seeds "
+        "and its 90 % bootstrap interval; all three candidates of a seed are validated on the "
+        "same held-out noise, so their ratios are paired.",
+    ]
+    for cfg, entry in report["sensors"].items():
+        lines += ["", f"## {cfg}", "", f"![{cfg}](compare-{cfg}.png)", ""]
+        lines += ["| validated on | metric | " + " | ".join(CANDIDATES) + " |"]
+        lines += ["| --- | --- | " + " | ".join("---" for _ in CANDIDATES) + " |"]
+        for on in VALIDATED_ON:
+            for key, label, scale, fmt in ROWS:
+                cells = [_cell(entry["validation"][on][c][key], scale, fmt) for c in CANDIDATES]
+                lines.append(f"| {on} | {label} | " + " | ".join(cells) + " |")
+        lines += ["", "| paired | e_r,p DSE-tuned / DSA-tuned | seeds within 20 % |"]
+        lines += ["| --- | --- | --- |"]
+        for on in VALIDATED_ON:
+            p = entry["paired"][on]
+            lines.append(
+                f"| on {on} | {_cell(p['ratio'], 1.0, '.3g')} | {p['within_20pct_share'] * 100:.0f} % |"
+            )
+        lines += ["", "| tuning on | filter-steps (median) | wall time (median) |"]
+        lines += ["| --- | --- | --- |"]
+        for d in ("DSE", "DSA"):
+            t = entry["tuning"][d]
+            lines.append(f"| {d} | {t['filter_steps'] / 1e6:.0f} M | {t['wall_s']:.0f} s |")
+        lines += ["", "### The paper's claims", ""]
+        lines.append(claims_table(claims(entry, SensorConfig.parse(cfg), seeds, samples)))
+    return "\n".join(lines) + "\n"
+
+
+def write_compare_report(out: Path, report: dict, samples: dict) -> Path:
+    return write_text_atomic(Path(out) / "compare.md", compare_markdown(report, samples))
+
+
+def dataset_samples(cases: dict) -> dict:
+    """{dataset: samples over its test cases} (cases: {dataset: [Drive]})."""
+    return {d: int(sum(len(c.t) for c in cs)) for d, cs in cases.items()}
