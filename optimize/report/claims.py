@@ -106,8 +106,8 @@ def claims(entry: dict, config: SensorConfig, seeds: int, samples: dict) -> list
             f"data size {size * 100:.0f} %",
             REPRODUCED if close else NOT_REPRODUCED,
             f"a {saving * 100:.0f} % saving; it is the datasets' size ratio "
-            f"({samples['DSE']} against {samples['DSA']} samples), an input of the dataset design rather than a finding "
-            "of the tuning (PSO runs every case in every iteration)",
+            f"({samples['DSE']} against {samples['DSA']} samples), an input of the dataset "
+            "design rather than a finding of the tuning (PSO runs every case in every iteration)",
         )
     )
     dse_on_dsa = entry["validation"]["DSA"]["DSE-tuned"]

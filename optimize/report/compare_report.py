@@ -48,9 +48,8 @@ def compare_markdown(report: dict, samples: dict) -> str:
         lines += ["| --- | --- | --- |"]
         for on in VALIDATED_ON:
             p = entry["paired"][on]
-            lines.append(
-                f"| on {on} | {_cell(p['ratio'], 1.0, '.3g')} | {p['within_20pct_share'] * 100:.0f} % |"
-            )
+            share = p["within_20pct_share"] * 100
+            lines.append(f"| on {on} | {_cell(p['ratio'], 1.0, '.3g')} | {share:.0f} % |")
         lines += ["", "| tuning on | filter-steps (median) | wall time (median) |"]
         lines += ["| --- | --- | --- |"]
         for d in ("DSE", "DSA"):
