@@ -7,9 +7,10 @@ Parts: sim (MuJoCo real-time factor on one core), tyre (the tyre rig: measured c
 slip stiffness, friction limit and relaxation length against the parameters; with --figures
 DIR also DIR/tyre_curves.png), sensors (corruption throughput for a
 10-minute Drive and 32 repetitions), ukf (filter-steps per second on one core against filterpy,
-and the peak memory of a tuning-sized call), datasets (DSA + DSE from a cold cache), sweep
-(cells per hour on a LocalCluster with 1 and 2 workers).
-Timings are the best of --repeat runs.
+and the peak memory of a tuning-sized call), tune (one PSO iteration as tune() makes it, on one
+core and on all), datasets (DSA + DSE from a cold cache), sweep (cells per hour at the default
+budget on a LocalCluster with 1 and 2 workers, 4 real cells end to end: ~10 minutes).
+Timings are the best of --repeat runs (sweep: one run).
 """
 
 import json
@@ -294,40 +295,42 @@ def bench_datasets(repeat: int) -> dict:
     }
 
 
+SWEEP_BENCH_CELLS = {"wheel": (5,), "steer": (2,), "gyro": (3, 4, 5, 6)}
+
+
 def bench_sweep(repeat: int) -> dict:
-    """Sweep throughput on a LocalCluster with 1 and 2 workers: 4 cells (gyro 3–6), the
-    default swarm (16 particles, 8 repetitions) but 2 PSO iterations; the default budget's
-    20 iterations cost about 10× the tuning part (reported as an estimate)."""
+    """Sweep throughput at the default budget (``SweepSpec``'s: 16 particles × 20 iterations
+    × 8 repetitions, tuned on DSE, with each cell's untuned validation) on a LocalCluster of 1
+    and 2 single-threaded workers: 4 real cells (W5-S2, gyro 3–6), measured end to end, once
+    per worker count (``repeat`` is not used: one pass takes minutes)."""
     import tempfile
 
     from odobench.optimize.tuning.sweep import SweepSpec, connect, run_sweep
 
-    spec = SweepSpec(wheel=(5,), steer=(2,), gyro=(3, 4, 5, 6), particles=16, iterations=2, reps=8)
+    spec = SweepSpec(**SWEEP_BENCH_CELLS)
     out = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as d, connect(None, workers) as client:
             start = time.perf_counter()
             summary = run_sweep(spec, Path(d), client=client)
             wall = time.perf_counter() - start
-            results = [json.loads(p.read_text()) for p in (Path(d) / "tasks").glob("*.DSE.json")]
-        tune_s = sum(r["tuning"]["wall_s"] for r in results)
         cells = len(spec.cells)
-        # per cell: the measured wall, with its tuning part scaled from 2 to 20 iterations
-        estimate = (wall + 9 * tune_s / workers) / cells
         out[str(workers)] = {
             "cells": cells,
             "wall_s": round(wall, 1),
             "tasks_ran": summary["ran"],
-            "cells_per_hour_2_iters": round(3600 * cells / wall, 1),
-            "est_cells_per_hour_default_budget": round(3600 / estimate, 1),
+            "cells_per_hour": round(3600 * cells / wall, 1),
         }
-    per_core = out["1"]["est_cells_per_hour_default_budget"]
     return {
-        "sweep": out,
-        "sweep_est_full_200_cells_h": {
-            "2_cores": round(200 / out["2"]["est_cells_per_hour_default_budget"], 1),
-            "64_cores": round(200 / (64 * per_core), 2),
+        "sweep_budget": {
+            "particles": spec.particles,
+            "iterations": spec.iterations,
+            "reps": spec.reps,
+            "tune_on": list(spec.tune_on),
         },
+        "sweep": out,
+        "sweep_scaling_1_to_2_workers": round(out["1"]["wall_s"] / out["2"]["wall_s"], 2),
+        "sweep_full_200_cells_h_2_workers": round(200 / out["2"]["cells_per_hour"], 2),
     }
 
 
