@@ -820,6 +820,24 @@ def _array(name, value, shape, dtype=np.float64):
     return a
 
 
+def compile_kernel() -> None:
+    """Compile the kernel (or load it from numba's cache) with one tiny call: ~90 s and
+    ~2.5 GB once per machine and source folder, then a second. Run it once before starting
+    processes that share this machine's cache (a sweep's local workers), so that they load
+    the kernel instead of compiling it side by side."""
+    zeros = np.zeros((1, 2, M))
+    zeros[..., :4] = 1.0  # a moving vehicle: a well-posed first step
+    run_filters(
+        zeros,
+        rows=np.zeros(1, np.int64),
+        q_diag=np.ones((1, N)),
+        r_diag=np.ones((1, M)),
+        start_poses=np.zeros((1, 3)),
+        r_xy=np.ones((4, 2)),
+        dt=conventions.SAMPLE_TIME,
+    )
+
+
 def run_filters(
     measurements: np.ndarray,
     *,

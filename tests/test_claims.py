@@ -52,7 +52,8 @@ def test_dse_tuned_as_good_on_dsa_follows_the_ratio_interval(ratio, verdict):
 
 
 def test_outside_the_claims_sensor_classes_the_first_claim_is_not_tested():
-    assert in_claim_range(SensorConfig.parse("real-um7"))
+    assert in_claim_range(SensorConfig.parse("real-um7"))  # the paper's YRS 4
+    assert not in_claim_range(SensorConfig.parse("real-bno055"))  # "comparable to No. 3"
     assert in_claim_range(SensorConfig.parse("W2-S1-G4"))
     assert not in_claim_range(SensorConfig.parse("W1-S5-G8"))  # wheel class 1
     assert not in_claim_range(SensorConfig.parse("W5-S5-G3"))  # gyro class 3
@@ -75,3 +76,10 @@ def test_the_effort_claim_is_the_data_size_ratio():
     assert row.verdict == NOT_REPRODUCED and "30 %" in row.reason and "70 against 100" in row.reason
     table = claims_table(claims(base, SensorConfig.parse("real-um7"), 5, SAMPLES))
     assert table.count("\n") == 5 and "**reproduced**" in table
+
+
+def test_a_tie_on_dse_is_no_advantage_and_an_effort_interval_across_the_band_is_open():
+    tie = entry(interval(1, 0.9, 1.1), interval(1.0, 1.0, 1.0), steps=interval(0.5, 0.45, 0.55))
+    rows = claims(tie, SensorConfig.parse("real-um7"), 5, SAMPLES)
+    assert rows[1].verdict == NOT_REPRODUCED  # all ratios exactly 1: DSA-tuned not worse
+    assert rows[2].verdict == INCONCLUSIVE  # a saving of 45–55 % straddles the 50 % edge

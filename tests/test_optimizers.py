@@ -268,11 +268,15 @@ def test_steps_to_within_five_percent_of_the_best_is_read_off_the_trajectory():
     assert summary["pso"]["steps_to_within_5pct_of_best"]["per_seed"] == [200, None]
     assert summary["cmaes"]["steps_to_within_5pct_of_best"]["per_seed"] == [None, 300]
     assert summary["pso"]["steps_to_within_5pct_of_best"]["reached_share"] == 0.5
+    assert summary["pso"]["evaluations_to_within_5pct_of_best"]["per_seed"] == [2, None]
     assert summary["pso"]["tuning_criterion_to_best"]["per_seed"] == [1.0, 2.0]
     assert summary["cmaes"]["paired_to_reference"]["tuning"]["ratios"] == [1.1, 0.5]
     assert summary["pso"]["paired_to_reference"]["DSA"]["ratio"]["median"] == 1.0
     report = study.to_json()
     assert OptimizerStudyResult.from_json(json.loads(json.dumps(report))).to_json() == report
+    del report["sensors"]["real-um7"]["per_seed"][1]["optimizers"]["cmaes"]
+    with pytest.raises(OdobenchError, match="every seed must hold the optimizers"):
+        OptimizerStudyResult.from_json(report)
 
 
 def test_optimizer_study_small_real_run(tmp_path, drive_cache, datasets, odobench_cli, monkeypatch):

@@ -105,6 +105,35 @@ def test_each_filter_of_a_batch_gets_exactly_its_solo_result(circle_meas, vehicl
         np.testing.assert_array_equal(batch.poses[k], solo.poses[0])
 
 
+def test_threads_change_nothing_and_one_signature_serves_every_call(circle_meas, vehicle):
+    """Chunks on 1 or 2 threads give the same bits (lanes never mix, chunks write their own
+    rows); read-only inputs and compile_kernel's tiny call reuse the one compiled signature."""
+    import numba
+
+    from odobench.estimator import ukf
+
+    _, meas = circle_meas
+    r_xy = vehicle.geometry.r_xy
+    tuned = TABLE1.tuned() * 10 ** np.random.default_rng(8).uniform(-1, 1, (130, 7))
+    q, r = noise_diagonals(tuned)  # 130 filters: three chunks
+    rows = np.arange(130) % 4
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        serial = run(meas[:, :400], q, r, r_xy, rows=rows)
+        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        frozen = meas[:, :400].copy()
+        frozen.flags.writeable = False
+        threaded = run(frozen, q, r, r_xy, rows=rows)
+    finally:
+        numba.set_num_threads(threads)
+    np.testing.assert_array_equal(serial.poses, threaded.poses)
+    np.testing.assert_array_equal(serial.diverged_at, threaded.diverged_at)
+    assert serial.filter_steps == threaded.filter_steps
+    ukf.compile_kernel()
+    assert len(ukf._filter_chunk.signatures) == 1
+
+
 def test_shared_measurements_through_rows(circle_meas, vehicle):
     """Particles × repetitions read repetition series by index: the same as copying them."""
     _, meas = circle_meas

@@ -7,12 +7,14 @@ seeds and sensor configurations, on the same tuning noise per seed.
         [--particles 16 --iters 20 --reps 8 --seed 0] [--json] [--cache DIR]
 
 Per configuration and seed k (a tuning seed and its noise streams): tune on DSE with each
-optimizer (particles points per iteration, iterations, reps: the same filter-steps), then
-validate all their σ's together on the seed's validation noise of DSA and DSE.
+optimizer (particles points per iteration × iterations: the same cost evaluations, at reps
+repetitions), then validate all their σ's together on the seed's validation noise of DSA and
+DSE.
 Reported per configuration and optimizer: the median and 90 % interval over seeds of the
 final tuning criterion (also relative to the best any optimizer found on that seed) and of
-the validated e_rp, their paired ratios to PSO's, and the filter-steps each needed to come
-within 5 % of the seed's best (over the seeds where it did, and their share).
+the validated e_rp, their paired ratios to PSO's, and the filter-steps and evaluations each
+needed to come within 5 % of the seed's best (over the seeds where it did, and their share).
+Filter-steps differ a little at equal evaluations: lost or diverged filters stop early.
 
 Default configurations: real-um7 and, at middle wheel and steering classes, a poor gyro
 (W3-S3-G2, ARW 5 °/√h) and a good one (W3-S3-G7, ARW 0.1 °/√h).
@@ -151,7 +153,7 @@ def main(argv=None) -> int:
         for name, o in entry["optimizers"].items():
             reach = o["steps_to_within_5pct_of_best"]
             to_best = (
-                f"{reach['median'] / 1e6:.0f} M steps to within 5 % of best "
+                f"{reach['median'] / 1e6:.3g} M steps to within 5 % of best "
                 f"({reach['reached_share']:.0%} of seeds)"
                 if reach["median"] is not None
                 else "never within 5 % of best"

@@ -9,7 +9,7 @@ bench does not have).
 
 from dataclasses import dataclass
 
-from odobench.sim.sensors.config import GYRO_CLASSES, WHEEL_PPR, SensorConfig, deg_per_sqrt_h
+from odobench.sim.sensors.config import SensorConfig
 
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE, NOT_TESTABLE = (
     "reproduced",
@@ -39,18 +39,33 @@ def _percent(v: dict) -> str:
     return f"{v['median'] * 100:.0f} % [{v['lo'] * 100:.0f}, {v['hi'] * 100:.0f}] %"
 
 
-def _side(v: dict, threshold: float) -> str:
-    """REPRODUCED if the whole interval is ≤ threshold, NOT_REPRODUCED if it is above."""
-    if v["hi"] <= threshold:
+def _side(v: dict, threshold: float, strict: bool = False) -> str:
+    """REPRODUCED if the whole interval is ≤ threshold (< with ``strict``), NOT_REPRODUCED if
+    it lies above, INCONCLUSIVE if it straddles it."""
+    if v["hi"] < threshold or (not strict and v["hi"] == threshold):
         return REPRODUCED
-    if v["lo"] > threshold:
+    if v["lo"] > threshold or (strict and v["lo"] == threshold):
         return NOT_REPRODUCED
     return INCONCLUSIVE
 
 
+# The paper's own placing of its real IMUs among the yaw-rate classes of Table 4 (section
+# VII.B: the UM7 results resemble "Fig. 18 YRS 4", the BNO055 is "comparable to ... No.3"); the
+# encoders (3840 PPR) are wheel class 5.
+PRESET_CLASSES = {"real-um7": (5, 4), "real-bno055": (5, 3)}  # (wheel, yaw-rate)
+
+
+def sensor_classes(config: SensorConfig) -> tuple[int, int] | None:
+    """(wheel, yaw-rate) class of a class combination or of a preset the paper places."""
+    if config.classes is not None:
+        return config.classes[0], config.classes[2]
+    return PRESET_CLASSES.get(config.name)
+
+
 def in_claim_range(config: SensorConfig) -> bool:
     """Wheel sensor better than class 1 and yaw-rate sensor better than class 3 (Fig. 18)."""
-    return config.wheel.ppr > WHEEL_PPR[1] and config.gyro.arw < deg_per_sqrt_h(GYRO_CLASSES[3][0])
+    classes = sensor_classes(config)
+    return classes is not None and classes[0] > 1 and classes[1] > 3
 
 
 def claims(entry: dict, config: SensorConfig, seeds: int, samples: dict) -> list[Claim]:
@@ -79,7 +94,7 @@ def claims(entry: dict, config: SensorConfig, seeds: int, samples: dict) -> list
             reason,
         )
     )
-    verdict = _side(on_dse["ratio"], 1.0)
+    verdict = _side(on_dse["ratio"], 1.0, strict=True)  # a tie is no advantage
     out.append(
         Claim(
             "DSA-tuned worse than DSE-tuned, validated on DSE",
@@ -88,7 +103,7 @@ def claims(entry: dict, config: SensorConfig, seeds: int, samples: dict) -> list
             verdict,
             {
                 REPRODUCED: "the whole interval of the ratio lies below 1",
-                NOT_REPRODUCED: "the whole interval of the ratio lies above 1",
+                NOT_REPRODUCED: "the whole interval of the ratio lies at or above 1",
                 INCONCLUSIVE: "the interval of the ratio straddles 1",
             }[verdict],
         )
@@ -96,18 +111,26 @@ def claims(entry: dict, config: SensorConfig, seeds: int, samples: dict) -> list
     steps = entry["effort_ratio_DSE_to_DSA"]["filter_steps"]
     wall = entry["effort_ratio_DSE_to_DSA"]["wall_s"]
     size = samples["DSE"] / samples["DSA"]
-    saving = 1.0 - steps["median"]
-    close = abs(saving - PAPER_SAVING) <= SAVING_TOLERANCE
+    saving = {"median": 1.0 - steps["median"], "lo": 1.0 - steps["hi"], "hi": 1.0 - steps["lo"]}
+    low, high = PAPER_SAVING - SAVING_TOLERANCE, PAPER_SAVING + SAVING_TOLERANCE
+    if low <= saving["lo"] and saving["hi"] <= high:
+        verdict = REPRODUCED
+    elif saving["hi"] < low or saving["lo"] > high:
+        verdict = NOT_REPRODUCED
+    else:
+        verdict = INCONCLUSIVE
     out.append(
         Claim(
             "DSE cuts the tuning effort",
             "by approximately 60 % without losing accuracy",
             f"DSE / DSA: filter-steps {_percent(steps)}, wall time {_percent(wall)}; "
             f"data size {size * 100:.0f} %",
-            REPRODUCED if close else NOT_REPRODUCED,
-            f"a {saving * 100:.0f} % saving; it is the datasets' size ratio "
-            f"({samples['DSE']} against {samples['DSA']} samples), an input of the dataset "
-            "design rather than a finding of the tuning (PSO runs every case in every iteration)",
+            verdict,
+            f"a saving of {_percent(saving)} in filter-steps against the paper's 50–70 %; by "
+            f"construction: it is the datasets' size ratio ({samples['DSE']} against "
+            f"{samples['DSA']} samples; the optimizer runs every case in every iteration), an "
+            'input of the dataset design rather than a finding of the tuning. "Without losing '
+            'accuracy" is the first claim',
         )
     )
     dse_on_dsa = entry["validation"]["DSA"]["DSE-tuned"]

@@ -406,12 +406,23 @@ class BudgetStudyResult:
 CLOSE_TO_BEST = 0.05  # "within 5 % of the best found"
 
 
-def steps_to_reach(trajectory, target: float) -> int | None:
-    """Filter-steps after the first iteration whose best criterion is ≤ target (None: never)."""
+def steps_to_reach(trajectory, target: float, key: str = "filter_steps") -> int | None:
+    """``key`` (filter_steps or iteration) at the first iteration whose best criterion is
+    ≤ target (None: never)."""
     for t in trajectory:
         if t["best_cost"] <= target:
-            return int(t["filter_steps"])
+            return int(t[key])
     return None
+
+
+def _reach_summary(reach: list) -> dict:
+    reached = [v for v in reach if v is not None]
+    stats = (
+        {k: v for k, v in over_seeds(reached).items() if k != "per_seed"}
+        if reached
+        else {"median": None, "lo": None, "hi": None}
+    )
+    return {"reached_share": len(reached) / len(reach), "per_seed": reach, **stats}
 
 
 @dataclass(frozen=True)
@@ -421,9 +432,11 @@ class OptimizerStudyResult:
     row}, trajectory [{iteration, best_cost, filter_steps, wall_s}]}}}, every optimizer of a
     seed on the same tuning and validation noise. The JSON adds per cfg and optimizer the
     median and interval over seeds of the tuning criterion and the validated e_rp, their
-    paired ratios to ``reference``'s (PSO), and the filter-steps to come within
-    ``CLOSE_TO_BEST`` of the best criterion any optimizer found on that seed (over the
-    seeds that got there, with their share)."""
+    paired ratios to ``reference``'s (PSO), and the filter-steps and cost evaluations to come
+    within ``CLOSE_TO_BEST`` of the best criterion any optimizer found on that seed (over the
+    seeds that got there, with their share). Every optimizer gets the same evaluations
+    (particles × iterations); the filter-steps differ a little, as filters that are lost or
+    diverge stop early."""
 
     budget: dict  # particles, iterations, reps, seed
     optimizers: tuple[str, ...]
@@ -442,11 +455,14 @@ class OptimizerStudyResult:
         for name in self.optimizers:
             per = [r["optimizers"][name] for r in runs]
             ref = [r["optimizers"][self.reference] for r in runs]
-            reach = [
-                steps_to_reach(o["trajectory"], (1.0 + CLOSE_TO_BEST) * b)
-                for o, b in zip(per, best, strict=True)
+            targets = [(1.0 + CLOSE_TO_BEST) * b for b in best]
+            steps = [steps_to_reach(o["trajectory"], t) for o, t in zip(per, targets, strict=True)]
+            iters = [
+                steps_to_reach(o["trajectory"], t, "iteration")
+                for o, t in zip(per, targets, strict=True)
             ]
-            reached = [s for s in reach if s is not None]
+            particles = self.budget["particles"]
+            evaluations = [None if i is None else i * particles for i in iters]
             out[name] = {
                 "tuning_criterion": over_seeds([o["tuning_criterion"] for o in per]),
                 "tuning_criterion_to_best": over_seeds(
@@ -471,15 +487,8 @@ class OptimizerStudyResult:
                     on: {"e_rp": over_seeds([o["validation"][on]["e_rp"] for o in per])}
                     for on in VALIDATED_ON
                 },
-                "steps_to_within_5pct_of_best": {
-                    "reached_share": len(reached) / len(reach),
-                    "per_seed": reach,
-                    **(
-                        {k: v for k, v in over_seeds(reached).items() if k != "per_seed"}
-                        if reached
-                        else {"median": None, "lo": None, "hi": None}
-                    ),
-                },
+                "steps_to_within_5pct_of_best": _reach_summary(steps),
+                "evaluations_to_within_5pct_of_best": _reach_summary(evaluations),
                 "filter_steps": over_seeds([o["filter_steps"] for o in per]),
                 "wall_s": over_seeds([o["wall_s"] for o in per]),
             }
@@ -505,14 +514,25 @@ class OptimizerStudyResult:
         sensors = _get(payload, "sensors", cls.KIND, source)
         if not isinstance(sensors, dict):
             raise OdobenchError(f'{source}: "sensors" must be an object')
+        names = tuple(_get(payload, "optimizers", cls.KIND, source))
+        reference = _get(payload, "reference", cls.KIND, source)
+        if reference not in names:
+            raise OdobenchError(f"{source}: the reference {reference!r} is not among {names}")
+        runs = {
+            cfg: tuple(_get(entry, "per_seed", cls.KIND, source)) for cfg, entry in sensors.items()
+        }
+        for cfg, seeds in runs.items():
+            for run in seeds:
+                got = run.get("optimizers") if isinstance(run, dict) else None
+                if not isinstance(got, dict) or set(got) != set(names):
+                    raise OdobenchError(
+                        f"{source}: {cfg}: every seed must hold the optimizers {list(names)}"
+                    )
         return cls(
             budget=_get(payload, "budget", cls.KIND, source),
-            optimizers=tuple(_get(payload, "optimizers", cls.KIND, source)),
-            runs={
-                cfg: tuple(_get(entry, "per_seed", cls.KIND, source))
-                for cfg, entry in sensors.items()
-            },
-            reference=_get(payload, "reference", cls.KIND, source),
+            optimizers=names,
+            runs=runs,
+            reference=reference,
         )
 
 

@@ -318,6 +318,11 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
     else:
         from distributed import as_completed
 
+        from odobench.estimator.ukf import compile_kernel
+
+        # local workers share this machine's kernel cache: compile once here, not once per
+        # worker side by side (each compile needs ~2.5 GB); remote workers compile their own
+        compile_kernel()
         futures = {
             client.submit(task_fn, t, key=f"odobench-{t.name}", pure=False, retries=2): t.name
             for t in todo
