@@ -573,6 +573,8 @@ def test_budget_study_small_real_run(tmp_path, drive_cache, datasets, odobench_c
         for run in ("tune-iters-x2", "tune-reps-half", "tune-reps-x2"):
             assert (out / f"seed-{seed}" / run / "result.json").exists()
     assert (out / "convergence.png").exists() and (out / "budget.png").exists()
+    md = (out / "budget.md").read_text()
+    assert all(f"| {name} |" in md for name in BUDGETS) and "budget.png" in md
 
 
 @pytest.mark.parametrize(

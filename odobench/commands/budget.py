@@ -16,8 +16,9 @@ Reported per budget: the median and 90 % interval over seeds of the validated e_
 filter-steps and wall time the tuning took (up to that iteration), and the paired ratio of
 e_rp to the default budget's.
 
-Writes DIR/budget.json, DIR/convergence.png (best tuning criterion against iteration and
-filter-steps, per seed and median), DIR/budget.png and each tuning run under
+Writes DIR/budget.json, DIR/budget.md (the table), DIR/convergence.png (best tuning criterion
+against iteration and filter-steps, per seed and median), DIR/budget.png and each tuning run
+under
 DIR/seed-K/tune-iters-x2|tune-reps-half|tune-reps-x2/result.json.
 """
 
@@ -38,6 +39,7 @@ from odobench.commands.common import (
 )
 from odobench.errors import OdobenchError
 from odobench.optimize.report.compare_figures import budget_figure, convergence_figure
+from odobench.optimize.report.compare_report import write_budget_report
 from odobench.optimize.tuning.results import VALIDATED_ON, BudgetStudyResult
 from odobench.optimize.tuning.studies import study_seed
 from odobench.optimize.tuning.tune import MAX_ITERATIONS, MAX_REPS
@@ -107,6 +109,7 @@ def main(argv=None) -> int:
     budget_figure(
         report["budgets"], out / "budget.png", f"{config.name}: tuned on DSE, {len(seeds)} seeds"
     )
+    write_budget_report(out, report)
     if args.json:
         print(json.dumps(report, indent=2))
         return 0

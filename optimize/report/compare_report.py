@@ -1,6 +1,7 @@
-"""``odobench compare``'s report (DIR/compare.md): per sensor configuration the figure, the
-validated criteria over seeds, the paired DSE/DSA ratios, the tuning cost and the paper's
-claims with verdicts (``claims``)."""
+"""The reports of ``odobench compare`` (DIR/compare.md: per sensor configuration the figure,
+the validated criteria over seeds, the paired DSE/DSA ratios, the tuning cost and the paper's
+claims with verdicts, ``claims``) and ``odobench budget`` (DIR/budget.md: each budget's cost
+and validated e_r,p against the default's)."""
 
 from pathlib import Path
 
@@ -67,3 +68,41 @@ def write_compare_report(out: Path, report: dict, samples: dict) -> Path:
 def dataset_samples(cases: dict) -> dict:
     """{dataset: samples over its test cases} (cases: {dataset: [Drive]})."""
     return {d: int(sum(len(c.t) for c in cs)) for d, cs in cases.items()}
+
+
+def budget_markdown(report: dict) -> str:
+    """report: ``budget.json``."""
+    b = report["budget"]
+    seeds = report["seeds"]
+    lines = [
+        f"# Tuning budget: {report['sensors']}, tuned on DSE",
+        "",
+        f"Default: {b['optimizer']}, {b['particles']} particles × {b['iterations']} iterations × "
+        f"{b['reps']} repetitions; {seeds} seeds from {b['seed']}. Each budget's σ's validated "
+        "on the seed's held-out noise; cells: the median over seeds and its 90 % interval; the "
+        "ratio to the default budget is paired per seed.",
+        "",
+        "![convergence](convergence.png)",
+        "",
+        "![budgets](budget.png)",
+        "",
+        "| budget | iterations × reps | filter-steps | wall | e_r,p on DSA | × default on DSA "
+        "| e_r,p on DSE | × default on DSE |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, x in report["budgets"].items():
+        cells = []
+        for on in ("DSA", "DSE"):
+            cells.append(_cell(x["validation"][on]["e_rp"], 1.0, ".3g"))
+            cells.append(_cell(x["paired_to_default"][on]["ratio"], 1.0, ".3g"))
+        lines.append(
+            f"| {name} | {x['iterations']} × {x['reps']} | "
+            f"{x['filter_steps']['median'] / 1e6:.0f} M | {x['wall_s']['median']:.0f} s | "
+            + " | ".join(cells)
+            + " |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def write_budget_report(out: Path, report: dict) -> Path:
+    return write_text_atomic(Path(out) / "budget.md", budget_markdown(report))
