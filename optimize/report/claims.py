@@ -31,7 +31,8 @@ class Claim:
     reason: str
 
 
-def _interval(v: dict, fmt: str = ".3g", scale: float = 1.0) -> str:
+def interval_text(v: dict, fmt: str = ".3g", scale: float = 1.0) -> str:
+    """'median [lo, hi]' of an interval's JSON, scaled and formatted."""
     return f"{v['median'] * scale:{fmt}} [{v['lo'] * scale:{fmt}}, {v['hi'] * scale:{fmt}}]"
 
 
@@ -88,7 +89,7 @@ def claims(entry: dict, config: SensorConfig, seeds: int, samples: dict) -> list
             "DSE-tuned ≈ DSA-tuned, validated on DSA",
             "almost the same accuracy when the wheel sensor is better than class 1 and the "
             "yaw-rate sensor better than class 3 (Fig. 18)",
-            f"e_r,p DSE-tuned / DSA-tuned {_interval(on_dsa['ratio'])}, within 20 % in "
+            f"e_r,p DSE-tuned / DSA-tuned {interval_text(on_dsa['ratio'])}, within 20 % in "
             f"{on_dsa['within_20pct_share'] * 100:.0f} % of {n}",
             verdict,
             reason,
@@ -99,7 +100,7 @@ def claims(entry: dict, config: SensorConfig, seeds: int, samples: dict) -> list
         Claim(
             "DSA-tuned worse than DSE-tuned, validated on DSE",
             "the DSA-tuned odometry cannot reach the same accuracy in almost all cases (Fig. 19)",
-            f"e_r,p DSE-tuned / DSA-tuned {_interval(on_dse['ratio'])}, {n}",
+            f"e_r,p DSE-tuned / DSA-tuned {interval_text(on_dse['ratio'])}, {n}",
             verdict,
             {
                 REPRODUCED: "the whole interval of the ratio lies below 1",
@@ -139,8 +140,8 @@ def claims(entry: dict, config: SensorConfig, seeds: int, samples: dict) -> list
             "End errors of the tuned odometry",
             "the real vehicle's mean end error 11 cm and 0.4°",
             f"simulated, DSE-tuned on DSA: mean end position "
-            f"{_interval(dse_on_dsa['end_pos_mean_m'], '.2g', 100)} cm, orientation "
-            f"{_interval(dse_on_dsa['end_yaw_mean_deg'], '.2g')}°",
+            f"{interval_text(dse_on_dsa['end_pos_mean_m'], '.2g', 100)} cm, orientation "
+            f"{interval_text(dse_on_dsa['end_yaw_mean_deg'], '.2g')}°",
             NOT_TESTABLE,
             "no real vehicle here: the simulation's truth has none of the real drive's "
             "unmodelled errors (ground, tyre wear, marks measured by hand)",

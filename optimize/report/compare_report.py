@@ -5,7 +5,7 @@ and validated e_r,p against the default's)."""
 
 from pathlib import Path
 
-from odobench.optimize.report.claims import claims, claims_table
+from odobench.optimize.report.claims import claims, claims_table, interval_text
 from odobench.optimize.tuning.results import CANDIDATES, VALIDATED_ON
 from odobench.sim.files import write_text_atomic
 from odobench.sim.sensors.config import SensorConfig
@@ -18,10 +18,6 @@ ROWS = (  # metric, label, scale, format
     ("end_yaw_mean_deg", "end orientation mean (°)", 1.0, ".3g"),
     ("lost_share", "lost share", 1.0, ".3g"),
 )
-
-
-def _cell(v: dict, scale: float, fmt: str) -> str:
-    return f"{v['median'] * scale:{fmt}} [{v['lo'] * scale:{fmt}}, {v['hi'] * scale:{fmt}}]"
 
 
 def compare_markdown(report: dict, samples: dict) -> str:
@@ -43,14 +39,16 @@ def compare_markdown(report: dict, samples: dict) -> str:
         lines += ["| --- | --- | " + " | ".join("---" for _ in CANDIDATES) + " |"]
         for on in VALIDATED_ON:
             for key, label, scale, fmt in ROWS:
-                cells = [_cell(entry["validation"][on][c][key], scale, fmt) for c in CANDIDATES]
+                cells = [
+                    interval_text(entry["validation"][on][c][key], fmt, scale) for c in CANDIDATES
+                ]
                 lines.append(f"| {on} | {label} | " + " | ".join(cells) + " |")
         lines += ["", "| paired | e_r,p DSE-tuned / DSA-tuned | seeds within 20 % |"]
         lines += ["| --- | --- | --- |"]
         for on in VALIDATED_ON:
             p = entry["paired"][on]
             share = p["within_20pct_share"] * 100
-            lines.append(f"| on {on} | {_cell(p['ratio'], 1.0, '.3g')} | {share:.0f} % |")
+            lines.append(f"| on {on} | {interval_text(p['ratio'], '.3g', 1.0)} | {share:.0f} % |")
         lines += ["", "| tuning on | filter-steps (median) | wall time (median) |"]
         lines += ["| --- | --- | --- |"]
         for d in ("DSE", "DSA"):
@@ -93,8 +91,8 @@ def budget_markdown(report: dict) -> str:
     for name, x in report["budgets"].items():
         cells = []
         for on in ("DSA", "DSE"):
-            cells.append(_cell(x["validation"][on]["e_rp"], 1.0, ".3g"))
-            cells.append(_cell(x["paired_to_default"][on]["ratio"], 1.0, ".3g"))
+            cells.append(interval_text(x["validation"][on]["e_rp"], ".3g", 1.0))
+            cells.append(interval_text(x["paired_to_default"][on]["ratio"], ".3g", 1.0))
         lines.append(
             f"| {name} | {x['iterations']} × {x['reps']} | "
             f"{x['filter_steps']['median'] / 1e6:.0f} M | {x['wall_s']['median']:.0f} s | "
