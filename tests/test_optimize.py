@@ -63,6 +63,23 @@ def test_quantile_line_uses_only_cases_that_reach_the_distance():
         quantile_line(errors, np.zeros_like(reached))
 
 
+def test_quantile_line_equals_numpys_nanpercentile_of_the_masked_errors_bit_for_bit():
+    """The oracle: np.nanpercentile over the cases that reach each grid point, per configuration
+    (cases of different lengths reach nested sets of grid points, as in DSA and DSE)."""
+    rng = np.random.default_rng(3)
+    grid = np.arange(40)
+    case_ends = np.append(rng.integers(5, 39, 6), 39)  # 7 cases × 3 repetitions, shuffled
+    reached = np.repeat(grid[None, :] <= case_ends[:, None], 3, axis=0)[rng.permutation(21)]
+    reached[:, 0] = True
+    errors = np.cumsum(rng.random((4, 21, 40)), axis=-1)  # 4 configurations
+    for q in (50.0, 95.0, 99.0):
+        oracle = np.nanpercentile(np.where(reached, errors, np.nan), q, axis=-2)
+        np.testing.assert_array_equal(quantile_line(errors, reached, q), oracle)
+    errors[1, np.argmax(reached[:, 3]), 3] = np.nan
+    with pytest.raises(OdobenchError, match="NaN error"):
+        quantile_line(errors, reached)
+
+
 def test_quantile_line_is_monotone_in_the_quantile():
     rng = np.random.default_rng(0)
     errors = np.cumsum(rng.random((50, 40)), axis=1)
@@ -131,6 +148,18 @@ def test_common_random_numbers_a_particle_scores_the_same_in_any_swarm(evaluator
     assert in_swarm[0] == in_swarm[2] != alone
 
 
+def test_a_tuners_evaluation_without_the_nees_scores_the_same_bits(evaluator):
+    """The NEES is a read-out against the truth: skipping it (as tune's cost does) leaves
+    every pose and criterion as they were, and only nees_mean becomes NaN."""
+    sigmas = np.stack([TABLE1.tuned(), TABLE1.tuned() * 3])
+    full = evaluator.evaluate_sigmas(sigmas)
+    bare = evaluator.evaluate_sigmas(sigmas, nees=False)
+    np.testing.assert_array_equal(bare.poses, full.poses)
+    for key in ("e_rp", "e_rtheta_deg_per_m", "nis_mean", "lost_share", "end_pos_p95_m"):
+        np.testing.assert_array_equal(getattr(bare.criteria, key), getattr(full.criteria, key))
+    assert np.all(full.criteria.nees_mean > 0) and np.all(np.isnan(bare.criteria.nees_mean))
+
+
 def test_tuning_and_validation_noise_differ(small_cases, vehicle):
     r_xy = vehicle.geometry.r_xy
     tune_ev = Evaluator(small_cases, UM7, reps=2, seed=0, purpose="tune", r_xy=r_xy)
@@ -197,7 +226,7 @@ class BandByReps:
         self.line = line
         return self
 
-    def evaluate_sigmas(self, sigmas):
+    def evaluate_sigmas(self, sigmas, *, nees=True):
         np.testing.assert_array_equal(sigmas, TABLE1.tuned())  # the band of Table 1
         return SimpleNamespace(criteria=SimpleNamespace(pos_line=self.line[None]))
 

@@ -236,12 +236,12 @@ def bench_tune(repeat: int) -> dict:
         out = {}
         for n_threads in sorted({1, threads}):
             numba.set_num_threads(n_threads)
-            ev.evaluate_sigmas(swarm[:2])  # compiled, caches warm
+            ev.evaluate_sigmas(swarm[:2], nees=False)  # compiled, caches warm
             best = (float("inf"), 0.0, 0)
             for _ in range(repeat):
                 kernel_s[0] = 0.0
                 start = time.perf_counter()
-                steps = ev.evaluate_sigmas(swarm).filter_steps
+                steps = ev.evaluate_sigmas(swarm, nees=False).filter_steps
                 wall = time.perf_counter() - start
                 best = min(best, (wall, kernel_s[0], steps))
             wall, kern, steps = best

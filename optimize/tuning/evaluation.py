@@ -149,8 +149,10 @@ class Evaluator:
         """Filter-steps one configuration costs (every case × repetition)."""
         return int((self.lengths - 1).sum())
 
-    def evaluate(self, q_diag: np.ndarray, r_diag: np.ndarray) -> Evaluation:
-        """Score P configurations given by Q, R diagonals (P, 10), (P, 9)."""
+    def evaluate(self, q_diag: np.ndarray, r_diag: np.ndarray, *, nees: bool = True) -> Evaluation:
+        """Score P configurations given by Q, R diagonals (P, 10), (P, 9); nees=False skips the
+        NEES against the truth (nees_mean NaN: a tuner's cost does not read it, and the kernel's
+        per-step check against the truth is scalar code)."""
         n_conf, n_series = len(q_diag), len(self.lengths)
         # poses and errors on the grid, several arrays of (P, K, G+1, 3)
         grid_bytes = n_conf * n_series * self.record_at.shape[1] * 3 * 8 * 6
@@ -170,7 +172,7 @@ class Evaluator:
             dt=self.dt,
             lengths=self.lengths,
             record_at=self.record_at,
-            truth=self.twist,
+            truth=self.twist if nees else None,
         )
         poses = np.empty((n_conf, n_series, result.poses.shape[1], 3))
         poses[:, by_length] = result.poses.reshape(n_series, n_conf, -1, 3).transpose(1, 0, 2, 3)
@@ -214,7 +216,7 @@ class Evaluator:
         )
         return result.poses.reshape(n_series, n_conf, -1, 3).transpose(1, 0, 2, 3)
 
-    def evaluate_sigmas(self, sigmas: np.ndarray) -> Evaluation:
-        """Score P configurations of the 7 tuned σ's (P, 7)."""
+    def evaluate_sigmas(self, sigmas: np.ndarray, *, nees: bool = True) -> Evaluation:
+        """Score P configurations of the 7 tuned σ's (P, 7) (nees: as ``evaluate``)."""
         q, r = noise_diagonals(np.atleast_2d(sigmas))
-        return self.evaluate(q, r)
+        return self.evaluate(q, r, nees=nees)

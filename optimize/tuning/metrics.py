@@ -63,8 +63,19 @@ def quantile_line(errors: np.ndarray, reached: np.ndarray, q: float = QUANTILE) 
     over those that reach each grid point."""
     if not np.all(reached.any(axis=0)):
         raise OdobenchError("quantile line: a grid point that no test case reaches")
-    masked = np.where(reached, errors, np.nan)
-    return np.nanpercentile(masked, q, axis=-2, method="linear")
+    if np.isnan(errors[..., reached]).any():
+        raise OdobenchError("quantile line: a NaN error where its case reaches the distance")
+    # Grid points that the same cases reach form one block, percentiles of which are one
+    # vectorized call: as many calls as distinct case lengths, not one per grid point and
+    # configuration (np.nanpercentile's way, 5 % of a tuning's time); the same numbers.
+    patterns, block = np.unique(reached.T, axis=0, return_inverse=True)
+    line = np.empty(errors.shape[:-2] + errors.shape[-1:])
+    for b, rows in enumerate(patterns):
+        cols = np.flatnonzero(block.ravel() == b)
+        line[..., cols] = np.percentile(
+            errors[..., rows, :][..., cols], q, axis=-2, method="linear"
+        )
+    return line
 
 
 def relative_criterion(line: np.ndarray, grid: np.ndarray) -> np.ndarray:

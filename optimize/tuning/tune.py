@@ -96,13 +96,13 @@ def choose_reps(
     trace, n = [], REPS_START
     line = (
         Evaluator(cases, config, reps=n, seed=seed, purpose="tune", r_xy=r_xy)
-        .evaluate_sigmas(TABLE1.tuned())
+        .evaluate_sigmas(TABLE1.tuned(), nees=False)
         .criteria.pos_line[0]
     )
     while n < REPS_MAX:
         wider = (
             Evaluator(cases, config, reps=2 * n, seed=seed, purpose="tune", r_xy=r_xy)
-            .evaluate_sigmas(TABLE1.tuned())
+            .evaluate_sigmas(TABLE1.tuned(), nees=False)
             .criteria.pos_line[0]
         )
         change = float(np.abs(wider - line).max() / max(wider.max(), 1e-12))
@@ -152,7 +152,7 @@ def tune(
 
     def cost(x: np.ndarray) -> np.ndarray:
         nonlocal steps
-        ev = evaluator.evaluate_sigmas(10.0**x)
+        ev = evaluator.evaluate_sigmas(10.0**x, nees=False)
         steps += ev.filter_steps
         return ev.criteria.e_rp
 
