@@ -100,6 +100,18 @@ def _drop_stale_kernels(folder: Path | None = None) -> None:
 _drop_stale_kernels()
 
 
+# Python's max and min are calls that keep LLVM from vectorizing a loop over lanes; these
+# selects return what they return (the first argument unless the second is larger / smaller).
+@numba.njit(inline="always", **JIT)
+def _max(a, b):
+    return b if b > a else a
+
+
+@numba.njit(inline="always", **JIT)
+def _min(a, b):
+    return b if b < a else a
+
+
 @numba.njit(inline="always", **JIT)
 def _wrap_half_pi(a):
     return a - math.pi * math.floor(a / math.pi + 0.5)
@@ -168,7 +180,8 @@ def _upper_factor(a, out, scale, floor_from, floor, ok, tmp, inv):
         j = N - 1 - jr
         jj = (j * (j + 1) // 2 + j) * C
         for i in range(C):
-            tmp[i] = max(a[jj + i] * scale, floor * scale) if j >= floor_from else a[jj + i] * scale
+            v = a[jj + i] * scale
+            tmp[i] = _max(v, floor * scale) if j >= floor_from else v
         for k in range(j + 1, N):
             kj = (k * (k + 1) // 2 + j) * C
             for i in range(C):
@@ -198,14 +211,14 @@ def _shares(x, z, g, wb, we):
     we (C,) the encoder gate of ε (each sigma point's own contact speed scales it further)."""
     h2 = model.HOLD_SPEED * model.HOLD_SPEED
     for i in range(C):
-        zw = max(max(abs(z[i]), abs(z[C + i])), max(abs(z[2 * C + i]), abs(z[3 * C + i])))
+        zw = _max(_max(abs(z[i]), abs(z[C + i])), _max(abs(z[2 * C + i]), abs(z[3 * C + i])))
         we[i] = zw * zw / (zw * zw + h2)
         s0, c0 = sincos(x[6 * C + i])
         s1, c1 = sincos(x[7 * C + i])
         s2, c2 = sincos(x[8 * C + i])
         s3, c3 = sincos(x[9 * C + i])
         _, gap = _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g)
-        u = min(max((gap - BETA_LO) / (BETA_HI - BETA_LO), 0.0), 1.0)
+        u = _min(_max((gap - BETA_LO) / (BETA_HI - BETA_LO), 0.0), 1.0)
         wb[i] = u * u * (3.0 - 2.0 * u)
 
 
@@ -475,7 +488,7 @@ def _cross_covariance(chol, dz, pxz):
             for i in range(C):
                 acc = 0.0
                 for k in range(3, N):  # U[a, k] = 0 for k < a
-                    u = chol[(k * (k + 1) // 2 + min(a, k)) * C + i] if k >= a else 0.0
+                    u = chol[(k * (k + 1) // 2 + a) * C + i] if k >= a else 0.0
                     acc += u * dz[((1 + k) * M + m) * C + i]
                 pxz[am + i] = WC[1] * acc
 
@@ -602,7 +615,7 @@ def _nees(x, p, i, v, w, b):
 @numba.njit(inline="always", **JIT)
 def _out_of_bounds(x, x_old, z, i, dt):
     """model.out_of_bounds for lane i: the state leaves what its wheels and gyro allow."""
-    zw = max(max(abs(z[i]), abs(z[C + i])), max(abs(z[2 * C + i]), abs(z[3 * C + i])))
+    zw = _max(_max(abs(z[i]), abs(z[C + i])), _max(abs(z[2 * C + i]), abs(z[3 * C + i])))
     speed = model.LOST_FACTOR * zw + model.LOST_SPEED
     rate = model.LOST_FACTOR * abs(z[4 * C + i]) + model.LOST_RATE
     dx, dy = x[i] - x_old[i], x[C + i] - x_old[C + i]
