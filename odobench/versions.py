@@ -21,3 +21,50 @@ def versions(packages: tuple[str, ...] = PACKAGES) -> dict[str, str]:
     """{package: installed version, or "unknown"} for ``packages``, in their order (a new dict
     each call; looked up once per process)."""
     return dict(_lookup(tuple(packages)))
+
+
+def machine() -> dict[str, object]:
+    """The machine a result was computed on: CPU model (Linux's /proc/cpuinfo, else the
+    platform's name for it), logical cores, OS and Python."""
+    import os
+    import platform
+
+    cpu = platform.processor() or "unknown"
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            cpu = next(
+                (line.split(":", 1)[1].strip() for line in f if line.startswith("model name")),
+                cpu,
+            )
+    except OSError:
+        pass
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+    }
+
+
+def code_version() -> str:
+    """The source's git commit (short; '-dirty' with uncommitted changes), or 'unknown'
+    outside a git checkout."""
+    import subprocess
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True, text=True
+        )
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=here,
+            capture_output=True,
+            text=True,
+        )
+    except OSError:
+        return "unknown"
+    if commit.returncode != 0:
+        return "unknown"
+    return commit.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")

@@ -387,3 +387,18 @@ def test_the_optimizer_is_part_of_a_sweeps_and_a_tasks_identity(tmp_path):
         SweepDir(out, cma)
     with pytest.raises(OdobenchError, match="optimizer must be one of"):
         SweepSpec(wheel=(5,), steer=(2,), gyro=(3,), optimizer="nope")
+
+
+def test_a_cell_of_two_sweeps_has_two_dask_keys():
+    """One client runs the grid and the seed-band subset of `odobench sensitivity`: the same
+    cell at another sweep seed (or budget) is another task and must not share its key."""
+    from dataclasses import replace
+
+    from odobench.optimize.tuning.sweep import task_key
+
+    a = SMALL.tasks()[1]
+    b = replace(SMALL, seed=SMALL.seed + 1).tasks()[1]
+    c = replace(SMALL, iterations=2).tasks()[1]
+    assert a.name == b.name == c.name
+    assert len({task_key(a), task_key(b), task_key(c)}) == 3
+    assert task_key(a) == task_key(SMALL.tasks()[1])

@@ -14,6 +14,10 @@ COMMANDS = {
     "budget": ("budget", "the budget study: convergence over seeds, half and twice the budget"),
     "optimizers": ("optimizers", "PSO, CMA-ES and random search at equal budget over seeds"),
     "sweep": ("sweep", "the sensitivity analysis over sensor classes (Dask)"),
+    "sensitivity": (
+        "sensitivity",
+        "the full sensitivity analysis: both tunings, seed band, report",
+    ),
     "view": ("view", "write a rerun recording of test cases and their estimates"),
     "realdrive": ("realdrive", "run the odometry on a logged real drive"),
     "example-log": ("example_log", "write the example real-drive log from a simulated run"),

@@ -21,6 +21,7 @@ run code, so give only the address of a cluster you control (preferably over ``t
 """
 
 import csv
+import hashlib
 import json
 import math
 import os
@@ -165,6 +166,11 @@ def task_problem(payload, task: SweepTask) -> str | None:
 
 def _finite(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def task_key(task: SweepTask) -> str:
+    """The task's Dask key: its name and a digest of everything that defines it."""
+    return f"odobench-{task.name}-{hashlib.sha1(repr(task).encode()).hexdigest()[:12]}"
 
 
 def task_name(cell, tuned_on: str) -> str:
@@ -323,9 +329,10 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
         # local workers share this machine's kernel cache: compile once here, not once per
         # worker side by side (each compile needs ~2.5 GB); remote workers compile their own
         compile_kernel()
+        # a key names the whole task (a cell of another sweep seed or budget is another task:
+        # one key for both would hand the second the first's result)
         futures = {
-            client.submit(task_fn, t, key=f"odobench-{t.name}", pure=False, retries=2): t.name
-            for t in todo
+            client.submit(task_fn, t, key=task_key(t), pure=False, retries=2): t.name for t in todo
         }
         for future in as_completed(futures):
             name = futures[future]

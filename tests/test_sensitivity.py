@@ -1,0 +1,163 @@
+"""The sensitivity report: the paper's findings on tables with known answers, the seed band,
+the cheapest classes, and the command end to end on a tiny real sweep."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from odobench.optimize.report.claims import INCONCLUSIVE, NOT_REPRODUCED, REPRODUCED
+from odobench.optimize.report.sensitivity import (
+    SeedBand,
+    cheapest,
+    dsa_worse_on_dse,
+    dse_as_good_on_dsa,
+    gyro_dominates,
+    seed_band,
+    tuning_can_hurt_poor_gyros,
+    variance_shares,
+    wheel_stops_mattering,
+)
+
+WHEELS, STEERS, GYROS = (1, 2, 3), (1, 2), (1, 2, 3, 4, 5)
+
+
+def table(dse_over_none_poor: float = 1.5, tuned_wheel_1: float = 1.0) -> list[dict]:
+    """A sweep table with known answers: untuned e_r,p falls with the gyro class and the
+    wheel class; tuned (on either dataset) it depends on the gyro alone (wheel class 1 times
+    ``tuned_wheel_1``); DSA-tuned is 5 % better on DSA and 30 % worse on DSE than DSE-tuned;
+    on DSE, DSE-tuning makes gyro classes 1–2 worse than untuned by ``dse_over_none_poor``."""
+    rows = []
+    for w in WHEELS:
+        for s in STEERS:
+            for g in GYROS:
+                none = 0.02 * 2.0**-g * (1 + 2.0 / w)
+                tuned = 0.01 * 2.0**-g * (tuned_wheel_1 if w == 1 else 1.0)
+                values = {
+                    ("none", "DSA"): none,
+                    ("none", "DSE"): none,
+                    ("DSE", "DSA"): tuned,
+                    ("DSA", "DSA"): tuned / 1.05,
+                    ("DSE", "DSE"): none * dse_over_none_poor if g <= 2 else tuned,
+                }
+                values[("DSA", "DSE")] = values[("DSE", "DSE")] * 1.3
+                for (t, on), e in values.items():
+                    rows.append(
+                        {
+                            "wheel": w,
+                            "steer": s,
+                            "gyro": g,
+                            "tuned_on": t,
+                            "validated_on": on,
+                            "e_rp": e,
+                            "e_rtheta_deg_per_m": 10 * e,
+                        }
+                    )
+    return rows
+
+
+def test_variance_shares_of_a_table_that_one_factor_explains():
+    rows = table()
+    tuned = variance_shares(rows, "DSA", "DSA", "e_rp")
+    untuned = variance_shares(rows, "none", "DSA", "e_rp")
+    assert tuned["steer"] == pytest.approx(0, abs=1e-12)
+    assert tuned["gyro"] == pytest.approx(1.0) and 0.05 < untuned["wheel"] < 0.2
+    assert untuned["steer"] == pytest.approx(0, abs=1e-12)
+
+
+def test_findings_a_to_d_on_a_known_table():
+    rows = table()
+    band = SeedBand(single=1.1, paired=1.2, n=10, n_paired=10)
+    assert gyro_dominates(rows).verdict == REPRODUCED
+    b = wheel_stops_mattering(rows, band)  # tuned, the wheel class does not matter at all
+    assert b.verdict == REPRODUCED and "DSE-tuned on DSA: 1.00×" in b.ours
+    assert wheel_stops_mattering(rows, None).verdict == INCONCLUSIVE
+    assert wheel_stops_mattering(table(tuned_wheel_1=2.0), band).verdict == NOT_REPRODUCED
+    c = dse_as_good_on_dsa(rows)  # ratio exactly 1.05 in every cell with w > 1, g > 3
+    assert c.verdict == REPRODUCED and "1.05 [1.05, 1.05]" in c.ours
+    d = dsa_worse_on_dse(rows, band)
+    assert d.verdict == REPRODUCED and "100 % of 30 cells" in d.ours
+    assert "1.3" in d.ours
+
+
+def test_finding_e_by_the_seed_band():
+    band = SeedBand(single=1.1, paired=1.2, n=10, n_paired=10)
+    assert tuning_can_hurt_poor_gyros(table(1.5), band).verdict == REPRODUCED
+    assert tuning_can_hurt_poor_gyros(table(1.1), band).verdict == INCONCLUSIVE
+    assert tuning_can_hurt_poor_gyros(table(0.5), band).verdict == NOT_REPRODUCED
+
+
+def test_seed_band_of_known_ratios():
+    a = table()
+    b = [dict(r) for r in a]
+    for r in b:  # half the cells 10 % up, the others down to 1/1.2, every row of a cell alike
+        up = (r["wheel"] + r["steer"] + r["gyro"]) % 2 == 0
+        r["e_rp"] *= 1.1 if up else 1 / 1.2
+    band = seed_band(a, b)
+    assert band.single == pytest.approx(1.2)
+    assert band.paired == pytest.approx(1.0)  # a cell scaled alike keeps its paired ratios
+    assert band.n == len(a) and band.n_paired == 30 * 2 * 2  # cells × validations × 2 pairs
+
+
+def test_the_cheapest_classes_are_the_pareto_minimal_ones():
+    rows = table()
+    assert cheapest(rows, 0.0026) == [(1, 1, 2)]  # DSE-tuned on DSA: 0.01 · 2^-g
+    rows = table(tuned_wheel_1=1.5)  # wheel class 1 costs a factor 1.5
+    # 0.0026: wheel 1 needs gyro 3 (0.00188), wheels 2–3 gyro 2 (0.0025): two ways to reach it
+    assert cheapest(rows, 0.0026) == [(1, 1, 3), (2, 1, 2)]
+    assert cheapest(rows, 0.0004) == [(2, 1, 5)]  # 0.00031; wheel 1's 0.00047 misses it
+    assert cheapest(rows, 1e-9) == []
+
+
+def test_the_command_end_to_end_on_a_tiny_real_sweep(tmp_path, datasets, odobench_cli):
+    out = tmp_path / "sens"
+    args = (
+        "--out", out, "--wheel", "5", "--steer", "2", "--gyro", "3", "--subset", "W5-S2",
+        "--particles", "2", "--iters", "1", "--reps", "1", "--workers", "1", "--json",
+    )  # fmt: skip
+    r = odobench_cli("sensitivity", *args)
+    assert r.returncode == 0, r.stderr
+    result = json.loads(r.stdout)
+    assert result["progress"] == {
+        "grid_tasks": 3,
+        "grid_tasks_done": 3,
+        "subset_tasks": 3,
+        "subset_tasks_done": 3,
+    }
+    assert result["complete_cells"] == 1 and result["seed_band"]["n"] == 6
+    assert [c["claim"][:3] for c in result["findings"]][:5] == ["(a)", "(b)", "(c)", "(d)", "(e)"]
+    with (out / "results.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 6 and all(float(r["e_rp"]) > 0 for r in rows)
+    assert "lost_share" in rows[0]
+    with (out / "seed_variation.csv").open() as f:
+        seeds = sorted({r["seed"] for r in csv.DictReader(f)})
+    assert seeds == ["0", "1"]
+    report = (out / "report.md").read_text()
+    for text in ("## The paper's findings and ours", "sweep_DSA.png", "Seed band", "0.1 %"):
+        assert text in report
+    assert (out / "sweep_DSE.png").stat().st_size > 10_000
+    runs = json.loads((out / "sensitivity-runs.json").read_text())
+    assert len(runs) == 1 and runs[0]["grid_ran"] == 3 and runs[0]["wall_s"] > 0
+    # a report from the results there runs nothing and says the same
+    again = odobench_cli("sensitivity", *args, "--report-only")
+    assert again.returncode == 0, again.stderr
+    assert json.loads(again.stdout)["findings"] == result["findings"]
+    assert len(json.loads((out / "sensitivity-runs.json").read_text())) == 1
+    assert np.isfinite(result["wall"]["tuning_summed_over_tasks_s"])
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        (("--subset", "W3S3"), "--subset must look like W3-S3"),
+        (("--subset", "W9-S3"), "no such wheel or steering class"),
+        (("--second-seed", "0"), "--second-seed must differ"),
+        (("--wheel", "5"), "not among the grid's classes"),
+    ],
+)
+def test_bad_arguments_fail_before_any_work(tmp_path, odobench_cli, extra, match):
+    r = odobench_cli("sensitivity", "--out", tmp_path / "x", *extra)
+    assert r.returncode == 2 and match in r.stderr
+    assert not (tmp_path / "x").exists()
