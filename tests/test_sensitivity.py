@@ -135,7 +135,7 @@ def test_the_command_end_to_end_on_a_tiny_real_sweep(tmp_path, datasets, odobenc
         seeds = sorted({r["seed"] for r in csv.DictReader(f)})
     assert seeds == ["0", "1"]
     report = (out / "report.md").read_text()
-    for text in ("## The paper's findings and ours", "sweep_DSA.png", "Seed band", "0.1 %"):
+    for text in ("## The paper's findings and ours", "sweep_DSA.png", "Seed band", "classes_DSA"):
         assert text in report
     assert (out / "sweep_DSE.png").stat().st_size > 10_000
     runs = json.loads((out / "sensitivity-runs.json").read_text())

@@ -385,6 +385,59 @@ def shares_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def class_map_figure(rows: list[dict], path: Path, tuned_on: str = "DSE", on: str = "DSA"):
+    """Which classes reach which accuracy: per steering class, e_r,p (log colour scale) over
+    wheel × gyro class after tuning on ``tuned_on``, validated on ``on``; each cell marked
+    with the finest target it reaches (●: 0.1 %, ◐: 0.3 %, ○: 1 %). None if no such rows."""
+    from odobench.sim.figures import pyplot
+    from odobench.sim.files import save_figure
+
+    table = index(rows)
+    grid = cells(rows)
+    if not any((*c, tuned_on, on) in table for c in grid):
+        return None
+    wheels = sorted({c[0] for c in grid})
+    steers = sorted({c[1] for c in grid})
+    gyros = sorted({c[2] for c in grid})
+    values = np.full((len(steers), len(wheels), len(gyros)), np.nan)
+    for w, st, g in grid:
+        row = table.get((w, st, g, tuned_on, on))
+        if row is not None:
+            values[steers.index(st), wheels.index(w), gyros.index(g)] = np.log10(row["e_rp"])
+    plt = pyplot()
+    fig, axes = plt.subplots(
+        1, len(steers), figsize=(2.2 + 2.1 * len(steers), 3.6), sharey=True, squeeze=False
+    )
+    lo, hi = np.nanmin(values), np.nanmax(values)
+    marks = ((TARGETS[2], "●"), (TARGETS[1], "◐"), (TARGETS[0], "○"))
+    for k, ax in enumerate(axes[0]):
+        image = ax.imshow(
+            values[k], origin="lower", cmap="viridis_r", vmin=lo, vmax=hi, aspect="auto"
+        )
+        for i in range(len(wheels)):
+            for j in range(len(gyros)):
+                v = values[k, i, j]
+                mark = next((m for t, m in marks if np.isfinite(v) and 10**v <= t), "")
+                light = np.isfinite(v) and (v - lo) < 0.4 * (hi - lo)  # yellow end of the map
+                colour = "k" if light else "w"
+                ax.text(j, i, mark, ha="center", va="center", color=colour, fontsize=9)
+        ax.set_xticks(range(len(gyros)), [str(g) for g in gyros])
+        ax.set_xlabel("gyro class")
+        ax.set_title(f"steering class {steers[k]}", fontsize=9)
+    axes[0][0].set_yticks(range(len(wheels)), [str(w) for w in wheels])
+    axes[0][0].set_ylabel("wheel class")
+    fig.subplots_adjust(bottom=0.17, top=0.84)
+    bar = fig.colorbar(image, ax=axes[0].tolist(), shrink=0.9)
+    bar.set_label("log10 e_r,p (m/m)")
+    fig.suptitle(
+        f"{tuned_on}-tuned, validated on {on}: ● ≤ 0.1 %, ◐ ≤ 0.3 %, ○ ≤ 1 % of the distance",
+        fontsize=10,
+    )
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _tuning_wall_s(sweep) -> float:
     """Tuning wall time summed over a sweep's finished tasks (s)."""
     total = 0.0
@@ -415,7 +468,6 @@ def _spec_text(spec) -> str:
 def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]) -> dict:
     """From the grid's and the subset's sweep directories (``SweepDir``) write the results
     under ``out`` (see ``odobench sensitivity``) and return what sensitivity.json holds."""
-    from odobench.optimize.report.claims import claims_table
     from odobench.optimize.report.sweep_report import sweep_figures
     from odobench.versions import code_version, machine, versions
 
@@ -446,6 +498,7 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
     seed_table += [{"seed": subset.spec.seed, **r} for r in seed_rows]
     _write_rows(out / "seed_variation.csv", seed_table, extra=("seed",))
     figures = sweep_figures(rows, out) if rows else []
+    class_map = class_map_figure(rows, out / "classes_DSA.png") if rows else None
     result = {
         "command": command,
         "code": code_version(),
@@ -474,11 +527,13 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
         },
     }
     write_json_atomic(out / "sensitivity.json", result)
-    write_text_atomic(out / "report.md", _report(result, rows, findings, figures, claims_table))
+    write_text_atomic(out / "report.md", _report(result, rows, findings, figures, class_map))
     return result
 
 
-def _report(result: dict, rows, findings, figures, claims_table) -> str:
+def _report(result: dict, rows, findings, figures, class_map: Path | None) -> str:
+    from odobench.optimize.report.claims import claims_table
+
     p, w = result["progress"], result["wall"]
     partial = p["grid_tasks_done"] < p["grid_tasks"] or p["subset_tasks_done"] < p["subset_tasks"]
     band = result["seed_band"]
@@ -524,6 +579,8 @@ def _report(result: dict, rows, findings, figures, claims_table) -> str:
         cheapest_table(rows),
         "",
     ]
+    if class_map is not None:
+        lines += [f"![which classes reach which accuracy]({class_map.name})", ""]
     lines += ["## Figures", ""] + [f"![{f.stem}]({f.name})" for f in figures]
     lines += [
         "",
