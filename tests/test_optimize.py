@@ -622,6 +622,7 @@ def test_budget_study_small_real_run(tmp_path, drive_cache, datasets, odobench_c
         (("compare", "--out", "X", "--seeds", 0), "--seeds must be an integer in 1..100"),
         (("compare", "--out", "X", "--seeds", 101), "--seeds must be an integer in 1..100"),
         (("compare", "--out", "X", "--sensors", "real-um7", "--sensors", "W9-S1-G1"), "wheel"),
+        (("compare", "--out", "X", "--sensors", "W1-S1-G1", "--sensors", "W1-S1-G1"), "twice"),
         (("compare", "--out", "X", "--seed", 2**32 - 1, "--seeds", 2), "seed must be"),
         (("budget", "--out", "X", "--seeds", 0), "--seeds must be"),
         (

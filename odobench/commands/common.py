@@ -36,9 +36,12 @@ def reps_arg(text: str) -> int | str:
         raise argparse.ArgumentTypeError(f"expected an integer or 'auto', got {text!r}") from None
 
 
-def add_tuning_args(p: argparse.ArgumentParser, reps_auto: bool = True) -> None:
+def add_tuning_args(
+    p: argparse.ArgumentParser, reps_auto: bool = True, optimizer: bool = True
+) -> None:
     """--particles, --iters, --optimizer, --reps, --seed; ``reps_auto`` False where a fixed
-    count is needed (the sweep, the budget study)."""
+    count is needed (the sweep, the budget study), ``optimizer`` False where the command
+    takes its optimizers otherwise (the optimizer study)."""
     p.add_argument(
         "--particles",
         type=int,
@@ -48,12 +51,13 @@ def add_tuning_args(p: argparse.ArgumentParser, reps_auto: bool = True) -> None:
     p.add_argument(
         "--iters", type=int, default=TuneSettings.iterations, help="optimizer iterations"
     )
-    p.add_argument(
-        "--optimizer",
-        choices=list(OPTIMIZERS),
-        default=TuneSettings.optimizer,
-        help="tuning optimizer (pso is the paper's)",
-    )
+    if optimizer:
+        p.add_argument(
+            "--optimizer",
+            choices=list(OPTIMIZERS),
+            default=TuneSettings.optimizer,
+            help="tuning optimizer (pso is the paper's)",
+        )
     if reps_auto:
         p.add_argument("--reps", type=reps_arg, default=TuneSettings.reps, help=REPS_HELP)
     else:
@@ -61,6 +65,27 @@ def add_tuning_args(p: argparse.ArgumentParser, reps_auto: bool = True) -> None:
             "--reps", type=int, default=TuneSettings.reps, help="noise repetitions per test case"
         )
     p.add_argument("--seed", type=int, default=TuneSettings.seed, help="experiment seed")
+
+
+def add_sensors_arg(p: argparse.ArgumentParser, defaults: tuple[str, ...]) -> None:
+    """``--sensors CFG``, repeatable; read it with ``sensor_configs``."""
+    p.add_argument(
+        "--sensors",
+        action="append",
+        metavar="CFG",
+        help=f"sensor configuration (repeatable; default: {', '.join(defaults)})",
+    )
+
+
+def sensor_configs(given: list[str] | None, defaults: tuple[str, ...]) -> list:
+    """The SensorConfigs of ``--sensors`` (or the defaults); one named twice is refused."""
+    from odobench.sim.sensors.config import SensorConfig
+
+    names = list(given or defaults)
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise OdobenchError(f"--sensors: {', '.join(twice)} named twice")
+    return [SensorConfig.parse(n) for n in names]
 
 
 def add_reps_arg(p: argparse.ArgumentParser, default: int = 8, help: str = REPS_HELP) -> None:

@@ -29,10 +29,12 @@ from odobench.commands.common import (
     add_json_arg,
     add_out_arg,
     add_seeds_arg,
+    add_sensors_arg,
     add_tuning_args,
     format_interval,
     output_dir,
     seed_list,
+    sensor_configs,
     settings_from_args,
 )
 from odobench.optimize.report.compare_figures import comparison_figure
@@ -49,27 +51,20 @@ from odobench.progress import progress
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.files import write_json_atomic
-from odobench.sim.sensors.config import SensorConfig
 
 DEFAULT_SENSORS = ("real-um7", "real-bno055")
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__)
-    p.add_argument(
-        "--sensors",
-        action="append",
-        metavar="CFG",
-        help=f"sensor configuration (repeatable; default: {' and '.join(DEFAULT_SENSORS)})",
-    )
+    add_sensors_arg(p, DEFAULT_SENSORS)
     add_seeds_arg(p)
     add_out_arg(p)
     add_json_arg(p)
     add_cache_arg(p)
     add_tuning_args(p)
     args = p.parse_args(argv)
-    names = list(dict.fromkeys(args.sensors or DEFAULT_SENSORS))
-    configs = [SensorConfig.parse(name) for name in names]
+    configs = sensor_configs(args.sensors, DEFAULT_SENSORS)
     settings = settings_from_args(args)
     seeds = seed_list(args)
     out = output_dir(args.out)

@@ -32,9 +32,12 @@ from odobench.commands.common import (
     add_json_arg,
     add_out_arg,
     add_seeds_arg,
+    add_sensors_arg,
+    add_tuning_args,
     format_interval,
     output_dir,
     seed_list,
+    sensor_configs,
     settings_from_args,
 )
 from odobench.errors import OdobenchError
@@ -46,12 +49,10 @@ from odobench.optimize.tuning.results import (
     OptimizerStudyResult,
 )
 from odobench.optimize.tuning.studies import optimizer_seed
-from odobench.optimize.tuning.tune import TuneSettings
 from odobench.progress import progress
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.files import write_json_atomic
-from odobench.sim.sensors.config import SensorConfig
 
 DEFAULT_SENSORS = ("real-um7", "W3-S3-G2", "W3-S3-G7")
 REFERENCE = "pso"
@@ -72,12 +73,7 @@ def optimizer_list(text: str) -> tuple[str, ...]:
 
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__)
-    p.add_argument(
-        "--sensors",
-        action="append",
-        metavar="CFG",
-        help=f"sensor configuration (repeatable; default: {', '.join(DEFAULT_SENSORS)})",
-    )
+    add_sensors_arg(p, DEFAULT_SENSORS)
     add_seeds_arg(p)
     p.add_argument(
         "--optimizers", default=",".join(OPTIMIZERS), help="comma-separated, pso among them"
@@ -85,24 +81,11 @@ def main(argv=None) -> int:
     add_out_arg(p)
     add_json_arg(p)
     add_cache_arg(p)
-    p.add_argument(
-        "--particles",
-        type=int,
-        default=TuneSettings.particles,
-        help="points per iteration (the same for every optimizer)",
-    )
-    p.add_argument("--iters", type=int, default=TuneSettings.iterations, help="iterations")
-    p.add_argument(
-        "--reps", type=int, default=TuneSettings.reps, help="noise repetitions per test case"
-    )
-    p.add_argument("--seed", type=int, default=TuneSettings.seed, help="experiment seed")
+    add_tuning_args(p, reps_auto=False, optimizer=False)
     args = p.parse_args(argv)
     args.optimizer = REFERENCE  # settings_from_args reads it; each run replaces it
     names = optimizer_list(args.optimizers)
-    cfgs = args.sensors or list(DEFAULT_SENSORS)
-    if len(set(cfgs)) != len(cfgs):
-        raise OdobenchError(f"--sensors: {', '.join(cfgs)} names one twice")
-    configs = [SensorConfig.parse(c) for c in cfgs]
+    configs = sensor_configs(args.sensors, DEFAULT_SENSORS)
     settings = settings_from_args(args)
     for name in names:  # each optimizer's own checks (CMA-ES needs 2 particles) before work
         replace(settings, optimizer=name)
