@@ -326,9 +326,11 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
 
         from odobench.estimator.ukf import compile_kernel
 
-        # local workers share this machine's kernel cache: compile once here, not once per
-        # worker side by side (each compile needs ~2.5 GB); remote workers compile their own
-        compile_kernel()
+        # a LocalCluster's workers share this machine's kernel cache: compile once here, not
+        # once per worker side by side (each compile needs ~2.5 GB); a scheduler's workers
+        # (client.cluster None) compile their own, wherever they run
+        if getattr(client, "cluster", None) is not None:
+            compile_kernel()
         # a key names the whole task (a cell of another sweep seed or budget is another task:
         # one key for both would hand the second the first's result)
         futures = {
