@@ -9,11 +9,13 @@ import pytest
 
 from odobench.optimize.report.claims import INCONCLUSIVE, NOT_REPRODUCED, REPRODUCED
 from odobench.optimize.report.sensitivity import (
+    PENDING,
     SeedBand,
     cheapest,
     dsa_worse_on_dse,
     dse_as_good_on_dsa,
     gyro_dominates,
+    paper_findings,
     seed_band,
     tuning_can_hurt_poor_gyros,
     variance_shares,
@@ -86,6 +88,15 @@ def test_finding_e_by_the_seed_band():
     assert tuning_can_hurt_poor_gyros(table(1.5), band).verdict == REPRODUCED
     assert tuning_can_hurt_poor_gyros(table(1.1), band).verdict == INCONCLUSIVE
     assert tuning_can_hurt_poor_gyros(table(0.5), band).verdict == NOT_REPRODUCED
+    unweighed = tuning_can_hurt_poor_gyros(table(1.5), None)
+    assert unweighed.verdict == INCONCLUSIVE and "no seed band yet" in unweighed.ours
+
+
+def test_a_partial_runs_findings_are_pending_with_their_numbers():
+    band = SeedBand(single=1.1, paired=1.2, n=10, n_paired=10)
+    full, partial = paper_findings(table(), band), paper_findings(table(), band, complete=False)
+    assert {c.verdict for c in partial} == {PENDING}
+    assert [c.ours for c in partial] == [c.ours for c in full]
 
 
 def test_seed_band_of_known_ratios():

@@ -10,11 +10,12 @@ that 90 % of the |log ratios| between the two seeds stay within. A difference be
 numbers of one table counts only where it exceeds that band.
 
 Verdicts are those of ``claims`` plus *partly reproduced* for a finding with two parts of which
-one holds.
+one holds, and *pending* for every finding of a partial run (its cells are not a balanced
+design yet: shares and medians over them mislead).
 """
 
 import csv
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,7 @@ from odobench.optimize.tuning.seeds import median_interval
 from odobench.sim.files import atomic_target, write_json_atomic, write_text_atomic
 
 PARTLY = "partly reproduced"
+PENDING = "pending"  # a partial run: the verdicts wait for the whole grid
 FACTORS = ("wheel", "steer", "gyro")
 FACTOR_NAMES = {"wheel": "wheel speed sensor", "steer": "steering angle sensor", "gyro": "gyro"}
 METRICS = {"e_rp": "e_r,p", "e_rtheta_deg_per_m": "e_r,θ"}
@@ -278,14 +280,21 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], band: SeedBand | None) -> Claim
     good = np.asarray(_ratios(rows, "DSE", "none", "DSE", lambda w, s, g: g > 2))
     if poor.size == 0:
         return Claim(claim, paper, "no cells with gyro class 1–2", INCONCLUSIVE, "no data")
-    limit = band.paired if band is not None and np.isfinite(band.paired) else 1.0
+    has_band = band is not None and np.isfinite(band.paired)
+    limit = band.paired if has_band else 1.0
+    beyond = (
+        f"{int(np.sum(poor > limit))} beyond the seed band {limit:.2f}×"
+        if has_band
+        else "no seed band yet"
+    )
     ours = (
         f"DSE-tuned worse than untuned in {int(np.sum(poor > 1))} of {poor.size} cells with "
-        f"gyro 1–2 ({int(np.sum(poor > limit))} beyond the seed band {limit:.2f}×), in "
-        f"{int(np.sum(good > 1))} of {good.size} with gyro 3–8; worst ratio "
-        f"{poor.max():.3g} (gyro 1–2)"
+        f"gyro 1–2 ({beyond}), in {int(np.sum(good > 1))} of {good.size} with gyro 3–8; "
+        f"worst ratio {poor.max():.3g} (gyro 1–2)"
     )
-    if np.any(poor > limit):
+    if not has_band and np.any(poor > 1):
+        verdict, reason = INCONCLUSIVE, "such cells exist; no seed band to weigh them"
+    elif np.any(poor > limit):
         verdict, reason = REPRODUCED, "such cells exist beyond the seed band"
     elif np.any(poor > 1):
         verdict, reason = INCONCLUSIVE, "such cells exist, but within the seed band"
@@ -313,8 +322,10 @@ def steering_share(rows: list[dict]) -> Claim:
     )
 
 
-def paper_findings(rows: list[dict], band: SeedBand | None) -> list[Claim]:
-    return [
+def paper_findings(rows: list[dict], band: SeedBand | None, complete: bool = True) -> list[Claim]:
+    """Findings (a)–(e) and the steering share; ``complete`` False (a partial run) turns
+    every verdict into *pending*, the numbers stay for a first look."""
+    found = [
         gyro_dominates(rows),
         wheel_stops_mattering(rows, band),
         dse_as_good_on_dsa(rows),
@@ -322,6 +333,9 @@ def paper_findings(rows: list[dict], band: SeedBand | None) -> list[Claim]:
         tuning_can_hurt_poor_gyros(rows, band),
         steering_share(rows),
     ]
+    if complete:
+        return found
+    return [replace(c, verdict=PENDING, reason="a partial run") for c in found]
 
 
 def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "DSA") -> list[Cell]:
@@ -476,13 +490,17 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
     subset_cells = {tuple(c) for c in subset.spec.cells}
     base_rows = [r for r in rows if (r["wheel"], r["steer"], r["gyro"]) in subset_cells]
     band = seed_band(base_rows, seed_rows) if base_rows and seed_rows else None
-    findings = paper_findings(rows, band) if rows else []
     progress = {
         "grid_tasks": len(grid.spec.tasks()),
         "grid_tasks_done": sum(grid.done(t) for t in grid.spec.tasks()),
         "subset_tasks": len(subset.spec.tasks()),
         "subset_tasks_done": sum(subset.done(t) for t in subset.spec.tasks()),
     }
+    done = (
+        progress["grid_tasks_done"] == progress["grid_tasks"]
+        and progress["subset_tasks_done"] == progress["subset_tasks"]
+    )
+    findings = paper_findings(rows, band, complete=done) if rows else []
     complete_cells = [
         c
         for c in cells(rows)
