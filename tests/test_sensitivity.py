@@ -7,8 +7,10 @@ import json
 import numpy as np
 import pytest
 
+from odobench.errors import OdobenchError
 from odobench.optimize.report.claims import INCONCLUSIVE, NOT_REPRODUCED, REPRODUCED
 from odobench.optimize.report.sensitivity import (
+    PARTLY,
     PENDING,
     SeedBand,
     cheapest,
@@ -23,19 +25,24 @@ from odobench.optimize.report.sensitivity import (
 )
 
 WHEELS, STEERS, GYROS = (1, 2, 3), (1, 2), (1, 2, 3, 4, 5)
+BAND = SeedBand(single=1.1, tunings=1.2, untuned=1.2, n_single=10, n_tunings=10, n_untuned=10)
 
 
-def table(dse_over_none_poor: float = 1.5, tuned_wheel_1: float = 1.0) -> list[dict]:
-    """A sweep table with known answers: untuned e_r,p falls with the gyro class and the
-    wheel class; tuned (on either dataset) it depends on the gyro alone (wheel class 1 times
+def table(
+    dse_over_none_poor: float = 1.5, tuned_wheel_1: float = 1.0, tuned_gyro_gap: float = 1.0
+) -> list[dict]:
+    """A sweep table with known answers: untuned e_r,p falls with the gyro class (2× per
+    class) and, from gyro class 3 on, with the wheel class; tuned (on either dataset) it
+    depends on the gyro alone (by 2 · ``tuned_gyro_gap`` per class; wheel class 1 times
     ``tuned_wheel_1``); DSA-tuned is 5 % better on DSA and 30 % worse on DSE than DSE-tuned;
     on DSE, DSE-tuning makes gyro classes 1–2 worse than untuned by ``dse_over_none_poor``."""
     rows = []
     for w in WHEELS:
         for s in STEERS:
             for g in GYROS:
-                none = 0.02 * 2.0**-g * (1 + 2.0 / w)
-                tuned = 0.01 * 2.0**-g * (tuned_wheel_1 if w == 1 else 1.0)
+                none = 0.02 * 2.0**-g * ((1 + 2.0 / w) if g > 2 else 5 / 3)
+                tuned = 0.01 * (2.0 * tuned_gyro_gap) ** -(g - 1) / 2
+                tuned *= tuned_wheel_1 if w == 1 else 1.0
                 values = {
                     ("none", "DSA"): none,
                     ("none", "DSE"): none,
@@ -64,27 +71,34 @@ def test_variance_shares_of_a_table_that_one_factor_explains():
     tuned = variance_shares(rows, "DSA", "DSA", "e_rp")
     untuned = variance_shares(rows, "none", "DSA", "e_rp")
     assert tuned["steer"] == pytest.approx(0, abs=1e-12)
-    assert tuned["gyro"] == pytest.approx(1.0) and 0.05 < untuned["wheel"] < 0.2
+    assert tuned["gyro"] == pytest.approx(1.0) and 0.01 < untuned["wheel"] < 0.2
     assert untuned["steer"] == pytest.approx(0, abs=1e-12)
 
 
 def test_findings_a_to_d_on_a_known_table():
     rows = table()
-    band = SeedBand(single=1.1, paired=1.2, n=10, n_paired=10)
-    assert gyro_dominates(rows).verdict == REPRODUCED
-    b = wheel_stops_mattering(rows, band)  # tuned, the wheel class does not matter at all
-    assert b.verdict == REPRODUCED and "DSE-tuned on DSA: 1.00×" in b.ours
-    assert wheel_stops_mattering(rows, None).verdict == INCONCLUSIVE
-    assert wheel_stops_mattering(table(tuned_wheel_1=2.0), band).verdict == NOT_REPRODUCED
+    band = BAND
+    # gyro classes 1 and 5 lie 13.3× apart untuned (wheel class 2's factor 2 at gyro 5),
+    # 16× tuned: the gap widens
+    a = gyro_dominates(rows)
+    assert a.verdict == REPRODUCED and "13.3× untuned, 16× DSE-tuned" in a.ours
+    narrower = gyro_dominates(table(tuned_gyro_gap=0.8))  # 1.6⁴ = 6.55× tuned: it narrows
+    assert narrower.verdict == PARTLY and "6.55× DSE-tuned" in narrower.ours
+    b = wheel_stops_mattering(rows)  # tuned, the wheel class does not matter at all
+    assert b.verdict == REPRODUCED and "DSE-tuned on DSA 1 [1, 1]" in b.ours
+    assert "untuned on DSA 1.8" in b.ours  # (1 + 2/1) / (1 + 2/3): it mattered untuned
+    assert wheel_stops_mattering(table(tuned_wheel_1=2.0)).verdict == NOT_REPRODUCED
+    assert wheel_stops_mattering(table(tuned_wheel_1=1.15)).verdict == REPRODUCED
     c = dse_as_good_on_dsa(rows)  # ratio exactly 1.05 in every cell with w > 1, g > 3
     assert c.verdict == REPRODUCED and "1.05 [1.05, 1.05]" in c.ours
-    d = dsa_worse_on_dse(rows, band)
-    assert d.verdict == REPRODUCED and "100 % of 30 cells" in d.ours
-    assert "1.3" in d.ours
+    assert "100 % of the cells within 20 %" in c.ours
+    d = dsa_worse_on_dse(rows, band)  # 1.3 everywhere: above 1 and above the band 1.2
+    assert d.verdict == REPRODUCED and "> 1 in 100 % of 30 cells" in d.ours
+    assert "beyond the seed band 1.20× in 100 %" in d.ours and "median ratio 1.3" in d.ours
 
 
 def test_finding_e_by_the_seed_band():
-    band = SeedBand(single=1.1, paired=1.2, n=10, n_paired=10)
+    band = BAND
     assert tuning_can_hurt_poor_gyros(table(1.5), band).verdict == REPRODUCED
     assert tuning_can_hurt_poor_gyros(table(1.1), band).verdict == INCONCLUSIVE
     assert tuning_can_hurt_poor_gyros(table(0.5), band).verdict == NOT_REPRODUCED
@@ -93,8 +107,7 @@ def test_finding_e_by_the_seed_band():
 
 
 def test_a_partial_runs_findings_are_pending_with_their_numbers():
-    band = SeedBand(single=1.1, paired=1.2, n=10, n_paired=10)
-    full, partial = paper_findings(table(), band), paper_findings(table(), band, complete=False)
+    full, partial = paper_findings(table(), BAND), paper_findings(table(), BAND, complete=False)
     assert {c.verdict for c in partial} == {PENDING}
     assert [c.ours for c in partial] == [c.ours for c in full]
 
@@ -107,8 +120,31 @@ def test_seed_band_of_known_ratios():
         r["e_rp"] *= 1.1 if up else 1 / 1.2
     band = seed_band(a, b)
     assert band.single == pytest.approx(1.2)
-    assert band.paired == pytest.approx(1.0)  # a cell scaled alike keeps its paired ratios
-    assert band.n == len(a) and band.n_paired == 30 * 2 * 2  # cells × validations × 2 pairs
+    assert band.tunings == pytest.approx(1.0)  # a cell scaled alike keeps its paired ratios
+    assert band.untuned == pytest.approx(1.0)
+    assert band.n_single == len(a) and band.n_tunings == band.n_untuned == 30 * 2
+    for r in b:  # now the DSA-tuned rows alone move, by 1.5: only that pair's band sees it
+        if r["tuned_on"] == "DSA":
+            r["e_rp"] *= 1.5
+    band = seed_band(a, b)
+    assert band.tunings == pytest.approx(1.5) and band.untuned == pytest.approx(1.0)
+
+
+def test_zero_or_nan_errors_are_refused_by_name():
+    rows = table()
+    rows[7]["e_rp"] = 0.0
+    with pytest.raises(OdobenchError, match=r"W1-S1-G2\.none on DSE: e_rp = 0\.0"):
+        paper_findings(rows, BAND)
+    rows[7]["e_rp"] = float("nan")
+    with pytest.raises(OdobenchError, match="e_rp = nan"):
+        seed_band(rows, table())
+
+
+def test_a_grid_with_one_class_of_a_sensor_is_inconclusive_not_a_verdict():
+    one_wheel = [r for r in table() if r["wheel"] == 3]
+    assert wheel_stops_mattering(one_wheel).verdict == INCONCLUSIVE
+    one_gyro = [r for r in table() if r["gyro"] == 4]
+    assert gyro_dominates(one_gyro).verdict == INCONCLUSIVE
 
 
 def test_the_cheapest_classes_are_the_pareto_minimal_ones():
@@ -136,7 +172,7 @@ def test_the_command_end_to_end_on_a_tiny_real_sweep(tmp_path, datasets, odobenc
         "subset_tasks": 3,
         "subset_tasks_done": 3,
     }
-    assert result["complete_cells"] == 1 and result["seed_band"]["n"] == 6
+    assert result["complete_cells"] == 1 and result["seed_band"]["n_single"] == 6
     assert [c["claim"][:3] for c in result["findings"]][:5] == ["(a)", "(b)", "(c)", "(d)", "(e)"]
     with (out / "results.csv").open() as f:
         rows = list(csv.DictReader(f))
@@ -150,7 +186,10 @@ def test_the_command_end_to_end_on_a_tiny_real_sweep(tmp_path, datasets, odobenc
         assert text in report
     assert (out / "sweep_DSE.png").stat().st_size > 10_000
     runs = json.loads((out / "sensitivity-runs.json").read_text())
-    assert len(runs) == 1 and runs[0]["grid_ran"] == 3 and runs[0]["wall_s"] > 0
+    assert len(runs) == 1 and runs[0]["completed"] and runs[0]["wall_s"] > 0
+    verdicts = [c["verdict"] for c in result["findings"]]
+    # one cell: no sensor has two classes, there is no gyro 1–2 cell and none with gyro > 3
+    assert verdicts[0] == verdicts[1] == verdicts[2] == verdicts[4] == INCONCLUSIVE
     # a report from the results there runs nothing and says the same
     again = odobench_cli("sensitivity", *args, "--report-only")
     assert again.returncode == 0, again.stderr
@@ -172,3 +211,23 @@ def test_bad_arguments_fail_before_any_work(tmp_path, odobench_cli, extra, match
     r = odobench_cli("sensitivity", "--out", tmp_path / "x", *extra)
     assert r.returncode == 2 and match in r.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_a_run_cut_short_keeps_its_wall_time_and_says_it_did_not_complete(
+    tmp_path, monkeypatch, odobench_cli
+):
+    import contextlib
+
+    from odobench.commands import sensitivity as command
+    from odobench.errors import OdobenchError as Error
+
+    def cut_short(*args, **kwargs):
+        raise Error("cut short")
+
+    monkeypatch.setattr(command, "connect", lambda *a: contextlib.nullcontext(None))
+    monkeypatch.setattr(command, "run_sweep", cut_short)
+    out = tmp_path / "sens"
+    r = odobench_cli("sensitivity", "--out", out, "--gyro", "3")
+    assert r.returncode == 2 and "cut short" in r.stderr
+    (run,) = json.loads((out / "sensitivity-runs.json").read_text())
+    assert run["completed"] is False and run["wall_s"] >= 0

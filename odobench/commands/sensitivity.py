@@ -20,6 +20,7 @@ versions and the machine). --report-only writes them without running anything.
 """
 
 import json
+import os
 import re
 import sys
 import time
@@ -43,7 +44,7 @@ from odobench.optimize.tuning.sweep import (
     run_sweep,
 )
 from odobench.progress import say
-from odobench.sim.files import write_json_atomic
+from odobench.sim.files import lock_directory, write_json_atomic
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
 SUBSET = re.compile(r"W(\d{1,2})-S(\d{1,2})")
@@ -118,36 +119,9 @@ def main(argv=None) -> int:
         raise OdobenchError(f"--out '{args.out}' exists and is not a directory")
     args.out.mkdir(parents=True, exist_ok=True)
     history_path = args.out / "sensitivity-runs.json"
-    history = _history(history_path)
     if not args.report_only:
-        start = time.perf_counter()
-        history.append({"started": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "wall_s": None})
-        write_json_atomic(history_path, history)  # a run cut short keeps its start
-        with connect(args.scheduler, args.workers) as client:
-            link = dashboard_link(client)
-            if link:
-                say(f"Dask dashboard: {link}", file=sys.stderr)
-            # the subset's cells first, at both seeds: they give the seed band that the
-            # findings need (the grid's part is the same sweep, so its results count there)
-            summaries = {
-                name: run_sweep(spec, dirs[where], client=client, progress=True)
-                for name, spec, where in (
-                    ("grid_band", replace(grid, wheel=subset.wheel, steer=subset.steer), "grid"),
-                    ("subset", subset, "subset"),
-                    ("grid", grid, "grid"),
-                )
-            }
-        history[-1].update(
-            {
-                "wall_s": round(time.perf_counter() - start, 1),
-                "workers": args.workers,
-                "scheduler": bool(args.scheduler),
-                "grid_ran": summaries["grid_band"]["ran"] + summaries["grid"]["ran"],
-                "subset_ran": summaries["subset"]["ran"],
-                "failed": sorted(f for v in summaries.values() for f in v["failed"]),
-            }
-        )
-        write_json_atomic(history_path, history)
+        _run(args, grid, subset, dirs, history_path)
+    history = _history(history_path)
     command = "odobench sensitivity " + " ".join(argv if argv is not None else sys.argv[1:])
     result = write_publication(
         args.out,
@@ -167,7 +141,51 @@ def main(argv=None) -> int:
         for claim in result["findings"]:
             print(f"- {claim['claim']}: {claim['verdict']}")
         say(f"wrote {args.out}/report.md")
-    failed = history[-1]["failed"] if history and not args.report_only else []
+    # what a run leaves undone failed (Dask retried it twice; the next run tries again)
+    failed = (
+        []
+        if args.report_only
+        else sorted(
+            t.name
+            for spec, d in ((grid, dirs["grid"]), (subset, dirs["subset"]))
+            for t in spec.tasks()
+            if not SweepDir(d, spec).done(t)
+        )
+    )
     for name in failed:
         print(f"failed: {name}", file=sys.stderr)
     return 1 if failed else 0
+
+
+def _run(args, grid: SweepSpec, subset: SweepSpec, dirs: dict, history_path) -> None:
+    """Run the missing tasks, the subset's cells first at both seeds (they give the seed
+    band that the findings need; the grid's part of them is the grid's own sweep), and
+    record the run in the history, its wall time also when it is cut short. One run at a
+    time holds the directory."""
+    fd = lock_directory(args.out, "--out")
+    try:
+        history = _history(history_path)
+        record = {
+            "started": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+            "wall_s": None,
+            "completed": False,
+            "workers": args.workers,
+            "scheduler": bool(args.scheduler),
+        }
+        history.append(record)
+        write_json_atomic(history_path, history)
+        start = time.perf_counter()
+        try:
+            with connect(args.scheduler, args.workers) as client:
+                link = dashboard_link(client)
+                if link:
+                    say(f"Dask dashboard: {link}", file=sys.stderr)
+                band_cells = replace(grid, wheel=subset.wheel, steer=subset.steer)
+                for spec, where in ((band_cells, "grid"), (subset, "subset"), (grid, "grid")):
+                    run_sweep(spec, dirs[where], client=client, progress=True)
+            record["completed"] = True
+        finally:
+            record["wall_s"] = round(time.perf_counter() - start, 1)
+            write_json_atomic(history_path, history)
+    finally:
+        os.close(fd)

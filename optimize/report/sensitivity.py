@@ -6,20 +6,25 @@ Rows are ``SweepDir.rows()`` dicts: wheel, steer, gyro, tuned_on ("none", "DSE",
 validated_on ("DSA", "DSE") and the criteria (e_rp in m/m, e_rtheta_deg_per_m, lost_share …).
 Every cell has one seed in the main table; the *seed band* comes from a second seed on a
 subset of cells (the same cells, tunings and validations with another sweep seed): the factor
-that 90 % of the |log ratios| between the two seeds stay within. A difference between two
-numbers of one table counts only where it exceeds that band.
+that 90 % of the |log ratios| between the two seeds stay within, for single numbers and for
+each kind of paired ratio. A per-cell difference counts only where it exceeds its band; a
+statement over many cells rests on the median over them (with its bootstrap interval) or on
+how consistently a ratio keeps its sign (noise alone would flip about half the cells).
 
 Verdicts are those of ``claims`` plus *partly reproduced* for a finding with two parts of which
 one holds, and *pending* for every finding of a partial run (its cells are not a balanced
-design yet: shares and medians over them mislead).
+design yet: shares and medians over them mislead). A finding that needs two classes of a
+sensor where the grid has one is *inconclusive* and says so.
 """
 
 import csv
+import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
+from odobench.errors import OdobenchError
 from odobench.optimize.report.claims import (
     INCONCLUSIVE,
     NOT_REPRODUCED,
@@ -34,15 +39,34 @@ from odobench.sim.files import atomic_target, write_json_atomic, write_text_atom
 PARTLY = "partly reproduced"
 PENDING = "pending"  # a partial run: the verdicts wait for the whole grid
 FACTORS = ("wheel", "steer", "gyro")
-FACTOR_NAMES = {"wheel": "wheel speed sensor", "steer": "steering angle sensor", "gyro": "gyro"}
 METRICS = {"e_rp": "e_r,p", "e_rtheta_deg_per_m": "e_r,θ"}
 TUNED = ("DSE", "DSA")
 ALMOST_ALL = 0.9  # finding (d)'s "almost all cells"
+MOST = 0.8  # finding (c)'s "almost the same": this share of cells within SAME_WITHIN
 BAND_QUANTILE = 90.0
 TARGETS = (0.01, 0.003, 0.001)  # e_r,p of 1 %, 0.3 %, 0.1 % of the distance
 
 
 Cell = tuple[int, int, int]
+
+
+def cell_name(cell: Cell) -> str:
+    return f"W{cell[0]}-S{cell[1]}-G{cell[2]}"
+
+
+def check_rows(rows: list[dict]) -> None:
+    """Every criterion the findings read is a finite number > 0 (a filter's error is never
+    exactly 0; a 0 or NaN would be a defect upstream, not a result)."""
+    for r in rows:
+        for key in METRICS:
+            v = r.get(key)
+            number = isinstance(v, (int, float)) and not isinstance(v, bool)
+            if not (number and math.isfinite(v) and v > 0):
+                where = f"{cell_name((r['wheel'], r['steer'], r['gyro']))}.{r['tuned_on']}"
+                raise OdobenchError(
+                    f"sensitivity: {where} on {r['validated_on']}: {key} = {v!r} "
+                    "(a finite number > 0 expected)"
+                )
 
 
 def index(rows: list[dict]) -> dict[tuple, dict]:
@@ -54,29 +78,47 @@ def cells(rows: list[dict]) -> list[Cell]:
     return sorted({(r["wheel"], r["steer"], r["gyro"]) for r in rows})
 
 
+def classes(rows: list[dict], factor: str) -> list[int]:
+    return sorted({r[factor] for r in rows})
+
+
+def _select(rows: list[dict], tuned_on: str, on: str) -> list[dict]:
+    return [r for r in rows if r["tuned_on"] == tuned_on and r["validated_on"] == on]
+
+
+def _has(rows: list[dict], tuned_on: str, on: str) -> bool:
+    return any(r["tuned_on"] == tuned_on and r["validated_on"] == on for r in rows)
+
+
+def _how(tuned_on: str) -> str:
+    return "untuned" if tuned_on == "none" else f"{tuned_on}-tuned"
+
+
 def variance_shares(rows: list[dict], tuned_on: str, on: str, key: str) -> dict[str, float]:
     """Share of the variance of log10 ``key`` over the cells that each sensor's class explains
-    (its main effect: the variance of the class means over the total variance)."""
-    sel = [r for r in rows if r["tuned_on"] == tuned_on and r["validated_on"] == on]
-    if len(sel) < 2:
-        return dict.fromkeys(FACTORS, float("nan"))
-    y = np.log10([max(r[key], 1e-12) for r in sel])
-    total = y.var()
+    (its main effect: the variance of the class means over the total variance); NaN for a
+    sensor with one class in the table."""
+    sel = _select(rows, tuned_on, on)
+    y = np.log10([r[key] for r in sel]) if sel else np.zeros(0)
+    total = y.var() if y.size > 1 else 0.0
     shares = {}
     for f in FACTORS:
         levels = np.array([r[f] for r in sel])
+        if len(set(levels.tolist())) < 2:
+            shares[f] = float("nan")
+            continue
         means = {lv: y[levels == lv].mean() for lv in set(levels.tolist())}
         between = np.mean([(means[lv] - y.mean()) ** 2 for lv in levels])
         shares[f] = float(between / total) if total > 0 else 0.0
     return shares
 
 
-def class_effect(rows: list[dict], factor: str, tuned_on: str, on: str) -> float:
-    """Median e_r,p over the cells of the factor's worst class over that of its best (≥ 1)."""
-    sel = [r for r in rows if r["tuned_on"] == tuned_on and r["validated_on"] == on]
-    by = {}
-    for r in sel:
-        by.setdefault(r[factor], []).append(r["e_rp"])
+def class_effect(rows: list[dict], factor: str, tuned_on: str, on: str, key="e_rp") -> float:
+    """The median ``key`` over the cells of the factor's worst class over that of its best
+    (≥ 1; NaN with one class): how far apart its classes lie."""
+    by: dict[int, list[float]] = {}
+    for r in _select(rows, tuned_on, on):
+        by.setdefault(r[factor], []).append(r[key])
     if len(by) < 2:
         return float("nan")
     med = [float(np.median(v)) for v in by.values()]
@@ -85,22 +127,23 @@ def class_effect(rows: list[dict], factor: str, tuned_on: str, on: str) -> float
 
 @dataclass(frozen=True)
 class SeedBand:
-    """How far a second seed moves the table's numbers: ``single`` the factor that 90 % of
-    the per-row ratios seed b / seed a stay within (both ways), ``paired`` the same for the
-    paired ratios of two tunings in one cell (DSE-tuned / DSA-tuned, DSE-tuned / untuned);
-    n the rows compared."""
+    """How far a second seed moves the table's numbers, each as the factor that 90 % of the
+    ratios seed b / seed a stay within (both ways): ``single`` a row's e_r,p, ``tunings`` the
+    paired ratio DSA-tuned / DSE-tuned of one cell and validation, ``untuned`` the paired
+    ratio DSE-tuned / untuned; n_* how many ratios each rests on."""
 
     single: float
-    paired: float
-    n: int
-    n_paired: int
+    tunings: float
+    untuned: float
+    n_single: int
+    n_tunings: int
+    n_untuned: int
 
     def to_json(self) -> dict:
+        """The fields, a band without ratios (NaN) as None."""
         return {
-            "single": self.single,
-            "paired": self.paired,
-            "n": self.n,
-            "n_paired": self.n_paired,
+            k: (None if isinstance(v, float) and math.isnan(v) else v)
+            for k, v in self.__dict__.items()
         }
 
 
@@ -110,107 +153,127 @@ def _band(ratios: list[float]) -> float:
     return float(10 ** np.percentile(np.abs(np.log10(ratios)), BAND_QUANTILE))
 
 
-def _pairs(table: dict) -> dict[tuple, float]:
-    """Per (cell, validation): the paired ratios DSE-tuned / DSA-tuned and DSE-tuned / untuned
-    of e_r,p, keyed (cell, on, which)."""
+def _paired(table: dict, a: str, b: str) -> dict[tuple, float]:
+    """{(cell, validation): e_r,p tuned on a / tuned on b} wherever both are there."""
     out = {}
     for w, s, g, tuned, on in table:
-        if tuned != "DSE":
-            continue
-        dse = table[(w, s, g, "DSE", on)]["e_rp"]
-        for other in ("DSA", "none"):
-            row = table.get((w, s, g, other, on))
-            if row is not None and row["e_rp"] > 0:
-                out[((w, s, g), on, other)] = dse / row["e_rp"]
+        if tuned == a and (w, s, g, b, on) in table:
+            out[((w, s, g), on)] = table[(w, s, g, a, on)]["e_rp"] / table[(w, s, g, b, on)]["e_rp"]
     return out
 
 
 def seed_band(rows_a: list[dict], rows_b: list[dict]) -> SeedBand:
     """The seed band from two sweeps with different seeds over (partly) the same cells."""
+    check_rows(rows_a)
+    check_rows(rows_b)
     a, b = index(rows_a), index(rows_b)
-    common = sorted(set(a) & set(b))
-    single = [b[k]["e_rp"] / a[k]["e_rp"] for k in common if a[k]["e_rp"] > 0 and b[k]["e_rp"] > 0]
-    pa, pb = _pairs(a), _pairs(b)
-    paired = [pb[k] / pa[k] for k in sorted(set(pa) & set(pb))]
-    return SeedBand(_band(single), _band(paired), len(single), len(paired))
+    single = [b[k]["e_rp"] / a[k]["e_rp"] for k in sorted(set(a) & set(b))]
+    bands = []
+    for x, y in (("DSA", "DSE"), ("DSE", "none")):
+        pa, pb = _paired(a, x, y), _paired(b, x, y)
+        bands.append([pb[k] / pa[k] for k in sorted(set(pa) & set(pb))])
+    return SeedBand(_band(single), _band(bands[0]), _band(bands[1]), len(single), *map(len, bands))
 
 
-def _shares_text(s: dict[str, float]) -> str:
-    return ", ".join(f"{f} {100 * s[f]:.0f} %" for f in FACTORS)
+def _finite(*values: float) -> bool:
+    return all(np.isfinite(v) for v in values)
 
 
 def gyro_dominates(rows: list[dict]) -> Claim:
     """(a) The yaw-rate sensor dominates position and orientation accuracy, more so after
-    tuning: the gyro's variance share is the largest of the three for both metrics, untuned
-    and tuned, and larger tuned than untuned."""
-    largest, grows, parts = True, True, []
+    tuning: its variance share is the largest of the three for both metrics, untuned and
+    tuned (dominates), and its classes lie further apart tuned than untuned (worst over best
+    class median, the gap that widens)."""
+    claim = (
+        "(a) the yaw-rate sensor dominates position and orientation accuracy, more so after tuning"
+    )
+    paper = "Fig. 18/19: accuracy follows the YRS class; tuning widens the gap"
+    dominates, widens, parts = True, True, []
     for key, name in METRICS.items():
         for on in ("DSA", "DSE"):
-            base = variance_shares(rows, "none", on, key)
-            tuned = [variance_shares(rows, t, on, key) for t in TUNED if _has(rows, t, on)]
-            for s in [base, *tuned]:
-                largest &= s["gyro"] >= max(s["wheel"], s["steer"])
-            if tuned:
-                grows &= all(s["gyro"] > base["gyro"] for s in tuned)
-                after = " / ".join(f"{100 * s['gyro']:.0f}" for s in tuned)
-                parts.append(
-                    f"{name} on {on}: gyro {100 * base['gyro']:.0f} % untuned, {after} % "
-                    f"{'/'.join(t for t in TUNED if _has(rows, t, on))}-tuned"
+            tunings = [t for t in TUNED if _has(rows, t, on)]
+            shares = {t: variance_shares(rows, t, on, key) for t in ("none", *tunings)}
+            gaps = {t: class_effect(rows, "gyro", t, on, key) for t in ("none", *tunings)}
+            others = [v for s in shares.values() for f, v in s.items() if f != "gyro"]
+            if not _finite(*(s["gyro"] for s in shares.values()), *gaps.values()) or all(
+                np.isnan(others)
+            ):
+                return Claim(
+                    claim,
+                    paper,
+                    "one class of the gyro, or of every other sensor",
+                    INCONCLUSIVE,
+                    "the grid cannot compare the sensors",
                 )
-    verdict = REPRODUCED if largest and grows else PARTLY if largest else NOT_REPRODUCED
+            dominates &= all(
+                s["gyro"] >= max(v for f, v in s.items() if f != "gyro" and np.isfinite(v))
+                for s in shares.values()
+            )
+            widens &= all(gaps[t] > gaps["none"] for t in tunings)
+            parts.append(
+                f"{name} on {on}: gyro share "
+                + ", ".join(f"{100 * shares[t]['gyro']:.0f} % {_how(t)}" for t in shares)
+                + "; worst/best gyro class "
+                + ", ".join(f"{gaps[t]:.3g}× {_how(t)}" for t in gaps)
+            )
+    verdict = REPRODUCED if dominates and widens else PARTLY if dominates else NOT_REPRODUCED
     reason = {
-        REPRODUCED: "the gyro's share is the largest everywhere and grows with tuning",
-        PARTLY: "the gyro's share is the largest everywhere but does not grow with tuning "
-        "everywhere",
+        REPRODUCED: "the gyro's share is the largest everywhere and its classes lie further "
+        "apart after tuning",
+        PARTLY: "the gyro's share is the largest everywhere, but tuning does not widen the "
+        "gap between its classes everywhere",
         NOT_REPRODUCED: "another sensor's share exceeds the gyro's somewhere",
     }[verdict]
-    return Claim(
-        "(a) the yaw-rate sensor dominates position and orientation accuracy, more so after tuning",
-        "Fig. 18/19: accuracy follows the YRS class; tuning widens the gap",
-        "variance of log error explained: " + "; ".join(parts),
-        verdict,
-        reason,
+    return Claim(claim, paper, "; ".join(parts), verdict, reason)
+
+
+def _class_pairs(rows: list[dict], factor: str, tuned_on: str, on: str) -> list[float]:
+    """Per combination of the other sensors' classes: e_r,p with the factor's lowest class
+    over that with its highest (the two extremes of one sensor, all else equal)."""
+    table = index(rows)
+    lo, hi = classes(rows, factor)[0], classes(rows, factor)[-1]
+    out = []
+    for c in cells(rows):
+        if c[FACTORS.index(factor)] != lo:
+            continue
+        other = list(c)
+        other[FACTORS.index(factor)] = hi
+        a, b = table.get((*c, tuned_on, on)), table.get((*other, tuned_on, on))
+        if a is not None and b is not None:
+            out.append(a["e_rp"] / b["e_rp"])
+    return out
+
+
+def wheel_stops_mattering(rows: list[dict]) -> Claim:
+    """(b) After tuning the wheel sensor's PPR no longer matters: per steering and gyro class,
+    e_r,p with the coarsest encoder over that with the finest; reproduced where, after both
+    tunings on both datasets, the median over cells lies within ``SAME_WITHIN`` either way
+    with its whole interval."""
+    claim = "(b) after tuning, the wheel sensor's PPR stops mattering"
+    paper = "Fig. 18/19: the wheel markers coincide after optimization"
+    wheels = classes(rows, "wheel")
+    if len(wheels) < 2:
+        return Claim(claim, paper, "one wheel class in the grid", INCONCLUSIVE, "no data")
+    found, parts = {}, []
+    for t in ("none", *TUNED):
+        for on in ("DSA", "DSE"):
+            r = _class_pairs(rows, "wheel", t, on)
+            if r:
+                found[(t, on)] = median_interval(r).to_json()
+                parts.append(f"{_how(t)} on {on} {interval_text(found[(t, on)])}")
+    ours = f"e_r,p with W{wheels[0]} over W{wheels[-1]}, median [90 % interval]: " + "; ".join(
+        parts
     )
-
-
-def _has(rows: list[dict], tuned_on: str, on: str) -> bool:
-    return any(r["tuned_on"] == tuned_on and r["validated_on"] == on for r in rows)
-
-
-def wheel_stops_mattering(rows: list[dict], band: SeedBand | None) -> Claim:
-    """(b) After tuning the wheel sensor's PPR no longer matters: its class effect (worst over
-    best class median e_r,p) after tuning is within the seed band."""
-    effects = {
-        (t, on): class_effect(rows, "wheel", t, on)
-        for t in ("none", *TUNED)
-        for on in ("DSA", "DSE")
-        if _has(rows, t, on)
-    }
-    shares = {k: variance_shares(rows, *k, "e_rp")["wheel"] for k in effects}
-    tuned = {k: v for k, v in effects.items() if k[0] != "none"}
-    ours = "; ".join(
-        f"{'untuned' if t == 'none' else t + '-tuned'} on {on}: {v:.2f}× "
-        f"({100 * shares[(t, on)]:.0f} % of the variance)"
-        for (t, on), v in effects.items()
-    )
-    if band is None or not np.isfinite(band.single) or not tuned:
-        verdict, reason = INCONCLUSIVE, "no seed band to tell a class effect from noise"
-    elif all(v <= band.single for v in tuned.values()):
-        verdict = REPRODUCED
-        reason = f"every tuned wheel-class effect is within the seed band ({band.single:.2f}×)"
-    elif all(v > band.single for v in tuned.values()):
-        verdict = NOT_REPRODUCED
-        reason = f"every tuned wheel-class effect exceeds the seed band ({band.single:.2f}×)"
+    tuned = [v for (t, _), v in found.items() if t != "none"]
+    if not tuned:
+        return Claim(claim, paper, ours, INCONCLUSIVE, "no tuned cells")
+    if all(1 / SAME_WITHIN <= v["lo"] and v["hi"] <= SAME_WITHIN for v in tuned):
+        verdict, reason = REPRODUCED, f"every tuned interval lies within {SAME_WITHIN}× either way"
+    elif any(v["lo"] > SAME_WITHIN or v["hi"] < 1 / SAME_WITHIN for v in tuned):
+        verdict, reason = NOT_REPRODUCED, f"a tuned interval lies beyond {SAME_WITHIN}×"
     else:
-        verdict = PARTLY
-        reason = f"some tuned wheel-class effects exceed the seed band ({band.single:.2f}×)"
-    return Claim(
-        "(b) after tuning, the wheel sensor's PPR stops mattering",
-        "Fig. 18/19: the wheel markers coincide after optimization",
-        "median e_r,p of the worst wheel class over the best: " + ours,
-        verdict,
-        reason,
-    )
+        verdict, reason = INCONCLUSIVE, f"a tuned interval straddles {SAME_WITHIN}×"
+    return Claim(claim, paper, ours, verdict, reason)
 
 
 def _ratios(rows: list[dict], a: str, b: str, on: str, keep) -> list[float]:
@@ -220,15 +283,16 @@ def _ratios(rows: list[dict], a: str, b: str, on: str, keep) -> list[float]:
         if not keep(w, s, g):
             continue
         ra, rb = table.get((w, s, g, a, on)), table.get((w, s, g, b, on))
-        if ra is not None and rb is not None and rb["e_rp"] > 0:
+        if ra is not None and rb is not None:
             out.append(ra["e_rp"] / rb["e_rp"])
     return out
 
 
 def dse_as_good_on_dsa(rows: list[dict]) -> Claim:
     """(c) DSE-tuned ≈ DSA-tuned on DSA where the wheel sensor is better than class 1 and the
-    gyro better than class 3: the median over those cells of the paired ratio, with its
-    interval over cells, against ``SAME_WITHIN``."""
+    gyro better than class 3: reproduced if at least ``MOST`` of those cells are within
+    ``SAME_WITHIN``; not reproduced if the median over them (the whole bootstrap interval of
+    the median) is beyond it."""
     inside = _ratios(rows, "DSE", "DSA", "DSA", lambda w, s, g: w > 1 and g > 3)
     outside = _ratios(rows, "DSE", "DSA", "DSA", lambda w, s, g: not (w > 1 and g > 3))
     claim = "(c) DSE-tuned ≈ DSA-tuned on DSA with wheel class > 1 and gyro class > 3"
@@ -238,23 +302,25 @@ def dse_as_good_on_dsa(rows: list[dict]) -> Claim:
     iv = median_interval(inside).to_json()
     within = float(np.mean(np.asarray(inside) <= SAME_WITHIN))
     ours = (
-        f"DSE-tuned / DSA-tuned e_r,p over {len(inside)} cells: {interval_text(iv)} "
-        f"(median [90 % interval over cells]), {100 * within:.0f} % of cells within "
+        f"DSE-tuned / DSA-tuned e_r,p in {len(inside)} cells: median {interval_text(iv)} "
+        f"[90 % bootstrap interval of the median]; {100 * within:.0f} % of the cells within "
         f"{100 * (SAME_WITHIN - 1):.0f} %"
     )
     if outside:
         ours += f"; the other {len(outside)} cells: median {np.median(outside):.3g}"
-    if iv["hi"] <= SAME_WITHIN:
-        verdict, reason = REPRODUCED, f"the whole interval is ≤ {SAME_WITHIN}"
+    if within >= MOST:
+        verdict, reason = REPRODUCED, f"at least {MOST:.0%} of the cells within it"
     elif iv["lo"] > SAME_WITHIN:
-        verdict, reason = NOT_REPRODUCED, f"the whole interval is > {SAME_WITHIN}"
+        verdict, reason = NOT_REPRODUCED, f"the median's whole interval is > {SAME_WITHIN}"
     else:
-        verdict, reason = INCONCLUSIVE, f"the interval straddles {SAME_WITHIN}"
+        verdict, reason = INCONCLUSIVE, f"fewer than {MOST:.0%} within, the median not beyond"
     return Claim(claim, paper, ours, verdict, reason)
 
 
 def dsa_worse_on_dse(rows: list[dict], band: SeedBand | None) -> Claim:
-    """(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells."""
+    """(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells: decided by the
+    sign of the paired ratio over the cells (at least ``ALMOST_ALL`` above 1: without an
+    effect noise would put half of them below), with the share beyond the seed band shown."""
     r = np.asarray(_ratios(rows, "DSA", "DSE", "DSE", lambda w, s, g: True))
     claim = "(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells"
     paper = "Fig. 19: in almost all cases"
@@ -262,9 +328,11 @@ def dsa_worse_on_dse(rows: list[dict], band: SeedBand | None) -> Claim:
         return Claim(claim, paper, "no cells tuned both ways", INCONCLUSIVE, "no data")
     worse = float(np.mean(r > 1.0))
     ours = f"DSA-tuned / DSE-tuned e_r,p > 1 in {100 * worse:.0f} % of {r.size} cells"
-    if band is not None and np.isfinite(band.paired):
-        ours += f", by more than the seed band ({band.paired:.2f}×) in "
-        ours += f"{100 * np.mean(r > band.paired):.0f} %"
+    if band is not None and np.isfinite(band.tunings):
+        ours += (
+            f" (beyond the seed band {band.tunings:.2f}× in "
+            f"{100 * np.mean(r > band.tunings):.0f} %)"
+        )
     ours += f"; median ratio {np.median(r):.3g}"
     verdict = REPRODUCED if worse >= ALMOST_ALL else NOT_REPRODUCED
     reason = f"{'at least' if verdict == REPRODUCED else 'fewer than'} {ALMOST_ALL:.0%} of cells"
@@ -272,16 +340,19 @@ def dsa_worse_on_dse(rows: list[dict], band: SeedBand | None) -> Claim:
 
 
 def tuning_can_hurt_poor_gyros(rows: list[dict], band: SeedBand | None) -> Claim:
-    """(e) With gyro classes 1–2 the DSE-tuned filter can be worse than the untuned one on
-    DSE: the cells where it is, beyond the seed band, in classes 1–2 and in the others."""
+    """(e) With gyro classes 1–2 the DSE-tuned filter can be worse than the untuned one on DSE:
+    reproduced where such cells exist beyond the seed band and make a larger share of the
+    gyro 1–2 cells than of the others (the control group: noise alone would hit both)."""
     claim = "(e) with gyro classes 1–2, DSE-tuned can be worse than untuned on DSE"
     paper = "Fig. 19: outliers with YRS 1 and 2 above the unoptimized odometry"
     poor = np.asarray(_ratios(rows, "DSE", "none", "DSE", lambda w, s, g: g <= 2))
     good = np.asarray(_ratios(rows, "DSE", "none", "DSE", lambda w, s, g: g > 2))
     if poor.size == 0:
         return Claim(claim, paper, "no cells with gyro class 1–2", INCONCLUSIVE, "no data")
-    has_band = band is not None and np.isfinite(band.paired)
-    limit = band.paired if has_band else 1.0
+    has_band = band is not None and np.isfinite(band.untuned)
+    limit = band.untuned if has_band else 1.0
+    poor_share = float(np.mean(poor > limit))
+    good_share = float(np.mean(good > limit)) if good.size else 0.0
     beyond = (
         f"{int(np.sum(poor > limit))} beyond the seed band {limit:.2f}×"
         if has_band
@@ -289,17 +360,20 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], band: SeedBand | None) -> Claim
     )
     ours = (
         f"DSE-tuned worse than untuned in {int(np.sum(poor > 1))} of {poor.size} cells with "
-        f"gyro 1–2 ({beyond}), in {int(np.sum(good > 1))} of {good.size} with gyro 3–8; "
-        f"worst ratio {poor.max():.3g} (gyro 1–2)"
+        f"gyro 1–2 ({beyond}), in {int(np.sum(good > 1))} of {good.size} with gyro 3–8"
+        + (f" ({int(np.sum(good > limit))} beyond)" if has_band else "")
+        + f"; worst ratio {poor.max():.3g} (gyro 1–2)"
     )
-    if not has_band and np.any(poor > 1):
-        verdict, reason = INCONCLUSIVE, "such cells exist; no seed band to weigh them"
-    elif np.any(poor > limit):
-        verdict, reason = REPRODUCED, "such cells exist beyond the seed band"
-    elif np.any(poor > 1):
-        verdict, reason = INCONCLUSIVE, "such cells exist, but within the seed band"
-    else:
+    if not np.any(poor > 1):
         verdict, reason = NOT_REPRODUCED, "tuning helps in every cell with gyro 1–2"
+    elif not has_band:
+        verdict, reason = INCONCLUSIVE, "such cells exist; no seed band to weigh them"
+    elif poor_share > 0 and poor_share > good_share:
+        verdict, reason = REPRODUCED, "beyond the seed band, and more often than with gyro 3–8"
+    elif poor_share > 0:
+        verdict, reason = NOT_REPRODUCED, "as often beyond the band with gyro 3–8: not theirs"
+    else:
+        verdict, reason = INCONCLUSIVE, "such cells exist, but within the seed band"
     return Claim(claim, paper, ours, verdict, reason)
 
 
@@ -311,12 +385,14 @@ def steering_share(rows: list[dict]) -> Claim:
             if _has(rows, t, on):
                 s = variance_shares(rows, t, on, "e_rp")["steer"]
                 e = class_effect(rows, "steer", t, on)
-                how = "untuned" if t == "none" else f"{t}-tuned"
-                parts.append(f"{how} on {on}: {100 * s:.0f} %, {e:.2f}×")
+                parts.append(f"{_how(t)} on {on}: {100 * s:.0f} %, {e:.3g}×")
+    ours = "variance share of log e_r,p and worst/best class median: " + "; ".join(parts)
+    if len(classes(rows, "steer")) < 2:
+        ours = "one steering class in the grid"
     return Claim(
         "the steering angle sensor's share",
         "not stated (the x-axis of Fig. 18/19)",
-        "variance share of log e_r,p and worst/best class median: " + "; ".join(parts),
+        ours,
         "—",
         "no claim to check; for the record",
     )
@@ -325,9 +401,10 @@ def steering_share(rows: list[dict]) -> Claim:
 def paper_findings(rows: list[dict], band: SeedBand | None, complete: bool = True) -> list[Claim]:
     """Findings (a)–(e) and the steering share; ``complete`` False (a partial run) turns
     every verdict into *pending*, the numbers stay for a first look."""
+    check_rows(rows)
     found = [
         gyro_dominates(rows),
-        wheel_stops_mattering(rows, band),
+        wheel_stops_mattering(rows),
         dse_as_good_on_dsa(rows),
         dsa_worse_on_dse(rows, band),
         tuning_can_hurt_poor_gyros(rows, band),
@@ -354,10 +431,6 @@ def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "
         for c in reach
         if not any(o != c and all(x <= y for x, y in zip(o, c, strict=True)) for o in reach)
     ]
-
-
-def cell_name(cell: Cell) -> str:
-    return f"W{cell[0]}-S{cell[1]}-G{cell[2]}"
 
 
 def cheapest_table(rows: list[dict], targets=TARGETS) -> str:
@@ -487,6 +560,8 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
 
     out.mkdir(parents=True, exist_ok=True)
     rows, seed_rows = grid.rows(), subset.rows()
+    check_rows(rows)
+    check_rows(seed_rows)
     subset_cells = {tuple(c) for c in subset.spec.cells}
     base_rows = [r for r in rows if (r["wheel"], r["steer"], r["gyro"]) in subset_cells]
     band = seed_band(base_rows, seed_rows) if base_rows and seed_rows else None
@@ -508,6 +583,7 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
     ]
     wall = {
         "runs_s": sum(r["wall_s"] for r in runs if r.get("wall_s") is not None),
+        "runs_without_wall_time": sum(r.get("wall_s") is None for r in runs),
         "runs": len(runs),
         "tuning_summed_over_tasks_s": round(_tuning_wall_s(grid) + _tuning_wall_s(subset), 1),
     }
@@ -537,9 +613,12 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
             }
             for c in findings
         ],
-        "cheapest": {
+        "cheapest": {  # None: that tuning has no rows yet
             f"{t:g}": {
-                tuned: [cell_name(c) for c in cheapest(rows, t, tuned, "DSA")] for tuned in TUNED
+                tuned: [cell_name(c) for c in cheapest(rows, t, tuned, "DSA")]
+                if _has(rows, tuned, "DSA")
+                else None
+                for tuned in TUNED
             }
             for t in TARGETS
         },
@@ -566,8 +645,13 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
         f"Budget: {result['budget']}. Progress: {p['grid_tasks_done']} of {p['grid_tasks']} "
         f"grid tasks ({result['complete_cells']} complete cells), {p['subset_tasks_done']} of "
         f"{p['subset_tasks']} seed-band tasks. Wall time: {w['runs_s'] / 3600:.2f} h over "
-        f"{w['runs']} runs (tuning summed over tasks: {w['tuning_summed_over_tasks_s'] / 3600:.2f}"
-        " h).",
+        f"{w['runs']} runs"
+        + (
+            f" ({w['runs_without_wall_time']} cut short unrecorded)"
+            if w["runs_without_wall_time"]
+            else ""
+        )
+        + f" (tuning summed over tasks: {w['tuning_summed_over_tasks_s'] / 3600:.2f} h).",
         "",
     ]
     if partial:
@@ -579,10 +663,11 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
         lines += [
             "## Seed band",
             "",
-            f"A second seed on the subset's cells moves a single e_r,p by up to "
-            f"{band['single']:.2f}× (90 % of {band['n']} rows) and a paired ratio of two tunings "
-            f"by up to {band['paired']:.2f}× (90 % of {band['n_paired']}): differences inside "
-            "these factors are not findings.",
+            "A second seed on the subset's cells moves (90 % of the ratios within): a single "
+            f"e_r,p by {band['single']:.3g}× ({band['n_single']} rows), the paired ratio "
+            f"DSA-tuned / DSE-tuned of a cell by {band['tunings']:.3g}× ({band['n_tunings']}), "
+            f"DSE-tuned / untuned by {band['untuned']:.3g}× ({band['n_untuned']}). A cell's "
+            "difference inside its factor is not a finding.",
             "",
         ]
     lines += ["## The paper's findings and ours", "", claims_table(findings), ""]
