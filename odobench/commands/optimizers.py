@@ -19,7 +19,9 @@ Filter-steps differ a little at equal evaluations: lost or diverged filters stop
 Default configurations: real-um7 and, at middle wheel and steering classes, a poor gyro
 (W3-S3-G2, ARW 5 °/√h) and a good one (W3-S3-G7, ARW 0.1 °/√h).
 
-Writes DIR/optimizers.json, DIR/optimizers.png (criterion against filter-steps) and each
+Writes DIR/optimizers.json, DIR/optimizers.md (the tables and which optimizer to use: one
+that beats PSO on DSA in every configuration, the whole interval of the paired ratio below 1),
+DIR/optimizers.png (criterion against filter-steps) and each
 tuning run under DIR/CFG/seed-K/tune-OPTIMIZER/result.json.
 """
 
@@ -42,6 +44,7 @@ from odobench.commands.common import (
 )
 from odobench.errors import OdobenchError
 from odobench.optimize.report.compare_figures import optimizer_figure
+from odobench.optimize.report.compare_report import write_optimizers_report
 from odobench.optimize.tuning.optimizers import OPTIMIZERS
 from odobench.optimize.tuning.results import (
     CLOSE_TO_BEST,
@@ -121,6 +124,7 @@ def main(argv=None) -> int:
     )
     report = result.to_json()
     write_json_atomic(out / "optimizers.json", report)
+    write_optimizers_report(out, report)
     optimizer_figure(
         report,
         out / "optimizers.png",

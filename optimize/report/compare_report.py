@@ -104,3 +104,74 @@ def budget_markdown(report: dict) -> str:
 
 def write_budget_report(out: Path, report: dict) -> Path:
     return write_text_atomic(Path(out) / "budget.md", budget_markdown(report))
+
+
+def clearly_better(report: dict, name: str) -> bool:
+    """An optimizer is clearly better than the reference when, for every configuration, its
+    σ's validated on DSA (the parking maneuvers the tuning is for) beat the reference's on the
+    same noise with the whole 90 % interval of the paired ratio below 1."""
+    return all(
+        entry["optimizers"][name]["paired_to_reference"]["DSA"]["ratio"]["hi"] < 1.0
+        for entry in report["sensors"].values()
+    )
+
+
+def optimizers_markdown(report: dict) -> str:
+    """report: ``optimizers.json``."""
+    b, ref = report["budget"], report["reference"]
+    lines = [
+        "# Optimizers at equal budget, tuned on DSE",
+        "",
+        f"{', '.join(report['optimizers'])} with {b['particles']} points × {b['iterations']} "
+        f"iterations × {b['reps']} repetitions each, on the same tuning noise per seed; "
+        f"{report['seeds']} seeds from {b['seed']}. Cells: the median over seeds and its 90 % "
+        f"interval; ratios to {ref} paired per seed (validated on the seed's held-out noise). "
+        "'Within 5 %': the filter-steps to come within 5 % of the best criterion any optimizer "
+        "found on that seed (median over the seeds that did; their share).",
+        "",
+        "![criterion against filter-steps](optimizers.png)",
+        "",
+    ]
+    for cfg, entry in report["sensors"].items():
+        lines += [
+            f"## {cfg}",
+            "",
+            f"| optimizer | tuning criterion | × {ref} | e_r,p on DSA | × {ref} | e_r,p on DSE "
+            f"| × {ref} | within 5 % of best |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        for name, o in entry["optimizers"].items():
+            paired = o["paired_to_reference"]
+            reach = o["steps_to_within_5pct_of_best"]
+            within = (
+                f"{reach['median'] / 1e6:.0f} M steps ({reach['reached_share']:.0%} of seeds)"
+                if reach["median"] is not None
+                else "never"
+            )
+            lines.append(
+                f"| {name} | {interval_text(o['tuning_criterion'])} | "
+                f"{interval_text(paired['tuning']['ratio'])} | "
+                f"{interval_text(o['validation']['DSA']['e_rp'])} | "
+                f"{interval_text(paired['DSA']['ratio'])} | "
+                f"{interval_text(o['validation']['DSE']['e_rp'])} | "
+                f"{interval_text(paired['DSE']['ratio'])} | {within} |"
+            )
+        lines.append("")
+    better = [n for n in report["optimizers"] if n != ref and clearly_better(report, n)]
+    lines += [
+        "## Which to use",
+        "",
+        (
+            f"{', '.join(better)} beat{'s' if len(better) == 1 else ''} {ref} on DSA in every "
+            "configuration (the whole interval of the paired ratio below 1)."
+            if better
+            else f"No optimizer beats {ref} on DSA in every configuration with the whole "
+            f"interval of its paired ratio below 1: {ref} stays the default."
+        ),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_optimizers_report(out: Path, report: dict) -> Path:
+    return write_text_atomic(Path(out) / "optimizers.md", optimizers_markdown(report))
