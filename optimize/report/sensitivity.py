@@ -466,7 +466,10 @@ def shares_table(rows: list[dict]) -> str:
                 s = variance_shares(rows, t, on, key)
                 lines.append(
                     f"| {'untuned' if t == 'none' else t} | {on} | {name} | "
-                    + " | ".join(f"{100 * s[f]:.0f} %" for f in FACTORS)
+                    + " | ".join(
+                        f"{100 * s[f]:.0f} %" if np.isfinite(s[f]) else "— (one class)"
+                        for f in FACTORS
+                    )
                     + " |"
                 )
     return "\n".join(lines)
