@@ -231,3 +231,25 @@ def test_a_run_cut_short_keeps_its_wall_time_and_says_it_did_not_complete(
     assert r.returncode == 2 and "cut short" in r.stderr
     (run,) = json.loads((out / "sensitivity-runs.json").read_text())
     assert run["completed"] is False and run["wall_s"] >= 0
+
+
+def test_a_killed_run_records_its_wall_time_too(tmp_path, monkeypatch, odobench_cli):
+    """SIGTERM (a plain kill) ends the run through the same bookkeeping as an error."""
+    import contextlib
+    import os
+    import signal
+
+    from odobench.commands import sensitivity as command
+
+    def killed(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    before = signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(command, "connect", lambda *a: contextlib.nullcontext(None))
+    monkeypatch.setattr(command, "run_sweep", killed)
+    out = tmp_path / "sens"
+    r = odobench_cli("sensitivity", "--out", out, "--gyro", "3")
+    assert r.returncode == 128 + signal.SIGTERM
+    (run,) = json.loads((out / "sensitivity-runs.json").read_text())
+    assert run["completed"] is False and run["wall_s"] >= 0
+    assert signal.getsignal(signal.SIGTERM) is before

@@ -22,6 +22,7 @@ versions and the machine). --report-only writes them without running anything.
 import json
 import os
 import re
+import signal
 import sys
 import time
 from dataclasses import replace
@@ -163,6 +164,8 @@ def _run(args, grid: SweepSpec, subset: SweepSpec, dirs: dict, history_path) -> 
     record the run in the history, its wall time also when it is cut short. One run at a
     time holds the directory."""
     fd = lock_directory(args.out, "--out")
+    # a plain kill (SIGTERM) ends the run through the finally below, as Ctrl-C does
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         history = _history(history_path)
         record = {
@@ -188,4 +191,9 @@ def _run(args, grid: SweepSpec, subset: SweepSpec, dirs: dict, history_path) -> 
             record["wall_s"] = round(time.perf_counter() - start, 1)
             write_json_atomic(history_path, history)
     finally:
+        signal.signal(signal.SIGTERM, previous)
         os.close(fd)
+
+
+def _terminate(signum, frame) -> None:
+    raise SystemExit(128 + signum)
