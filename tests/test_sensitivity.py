@@ -145,6 +145,9 @@ def test_a_grid_with_one_class_of_a_sensor_is_inconclusive_not_a_verdict():
     assert wheel_stops_mattering(one_wheel).verdict == INCONCLUSIVE
     one_gyro = [r for r in table() if r["gyro"] == 4]
     assert gyro_dominates(one_gyro).verdict == INCONCLUSIVE
+    # a partial run: DSA-tuned rows of one wheel and steering class only (every gyro)
+    partial = [r for r in table() if r["tuned_on"] != "DSA" or r["wheel"] == r["steer"] == 1]
+    assert gyro_dominates(partial).verdict == INCONCLUSIVE
 
 
 def test_the_cheapest_classes_are_the_pareto_minimal_ones():

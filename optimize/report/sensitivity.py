@@ -194,9 +194,13 @@ def gyro_dominates(rows: list[dict]) -> Claim:
             tunings = [t for t in TUNED if _has(rows, t, on)]
             shares = {t: variance_shares(rows, t, on, key) for t in ("none", *tunings)}
             gaps = {t: class_effect(rows, "gyro", t, on, key) for t in ("none", *tunings)}
-            others = [v for s in shares.values() for f, v in s.items() if f != "gyro"]
-            if not _finite(*(s["gyro"] for s in shares.values()), *gaps.values()) or all(
-                np.isnan(others)
+            # per tuning, the other sensors' shares that exist (a sensor with one class in
+            # that tuning's cells has none)
+            others = [
+                [v for f, v in s.items() if f != "gyro" and np.isfinite(v)] for s in shares.values()
+            ]
+            if not _finite(*(s["gyro"] for s in shares.values()), *gaps.values()) or not all(
+                others
             ):
                 return Claim(
                     claim,
@@ -206,8 +210,7 @@ def gyro_dominates(rows: list[dict]) -> Claim:
                     "the grid cannot compare the sensors",
                 )
             dominates &= all(
-                s["gyro"] >= max(v for f, v in s.items() if f != "gyro" and np.isfinite(v))
-                for s in shares.values()
+                s["gyro"] >= max(o) for s, o in zip(shares.values(), others, strict=True)
             )
             widens &= all(gaps[t] > gaps["none"] for t in tunings)
             parts.append(
