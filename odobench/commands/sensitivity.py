@@ -123,7 +123,11 @@ def main(argv=None) -> int:
     if not args.report_only:
         _run(args, grid, subset, dirs, history_path)
     history = _history(history_path)
-    command = "odobench sensitivity " + " ".join(argv if argv is not None else sys.argv[1:])
+    # the command that runs (and resumes) this analysis: without the output-only flags
+    given = [str(a) for a in (argv if argv is not None else sys.argv[1:])]
+    command = "odobench sensitivity " + " ".join(
+        a for a in given if a not in ("--report-only", "--json", "-q", "--quiet")
+    )
     result = write_publication(
         args.out,
         grid=SweepDir(dirs["grid"], grid),
