@@ -295,6 +295,8 @@ def test_optimizer_study_small_real_run(tmp_path, drive_cache, datasets, odobenc
     assert r.returncode == 0, r.stderr
     report = json.loads(r.stdout)
     assert report == json.loads((out / "optimizers.json").read_text())
+    md = (out / "optimizers.md").read_text()
+    assert "## real-um7" in md and "## W3-S3-G2" in md and "## Which to use" in md
     assert report["optimizers"] == NAMES and report["seeds"] == 2
     assert list(report["sensors"]) == ["real-um7", "W3-S3-G2"]
     for cfg, entry in report["sensors"].items():
@@ -339,3 +341,14 @@ def test_the_optimizer_study_refuses_bad_input_before_any_work(args, match, tmp_
     assert r.returncode == 2, r.stderr
     assert match in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_an_optimizer_is_clearly_better_only_with_every_dsa_interval_below_one():
+    from odobench.optimize.report.compare_report import clearly_better
+
+    def entry(hi):
+        return {"optimizers": {"cmaes": {"paired_to_reference": {"DSA": {"ratio": {"hi": hi}}}}}}
+
+    assert clearly_better({"sensors": {"a": entry(0.95), "b": entry(0.99)}}, "cmaes")
+    assert not clearly_better({"sensors": {"a": entry(0.95), "b": entry(1.0)}}, "cmaes")
+    assert not clearly_better({"sensors": {"a": entry(2.0), "b": entry(0.5)}}, "cmaes")
