@@ -99,7 +99,7 @@ def variance_shares(rows: list[dict], tuned_on: str, on: str, key: str) -> dict[
     (its main effect: the variance of the class means over the total variance); NaN for a
     sensor with one class in the table."""
     sel = _select(rows, tuned_on, on)
-    y = np.log10([r[key] for r in sel]) if sel else np.zeros(0)
+    y = np.log10([max(r[key], 1e-12) for r in sel]) if sel else np.zeros(0)  # sweeps allow 0
     total = y.var() if y.size > 1 else 0.0
     shares = {}
     for f in FACTORS:

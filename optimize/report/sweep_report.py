@@ -8,7 +8,6 @@ from odobench.optimize.report.views import EXPECTED
 from odobench.sim.figures import pyplot
 from odobench.sim.files import save_figure, write_text_atomic
 
-FACTORS = ("wheel", "steer", "gyro")
 TUNING_COLOURS = {"none": "tab:grey", "DSE": "tab:green", "DSA": "tab:pink"}
 WHEEL_MARKERS = {1: "v", 2: "s", 3: "D", 4: "^", 5: "o"}
 
@@ -75,21 +74,16 @@ def sweep_figures(rows: list[dict], out: Path) -> list[Path]:
 
 
 def variance_shares(rows: list[dict], key: str = "e_rp") -> dict:
-    """Share of the variance of log10 error explained by each sensor type (main effects: the
-    variance of the group means over the total variance), per tuning and validation set."""
+    """Share of the variance of log10 error explained by each sensor type (main effects,
+    ``sensitivity.variance_shares``), per tuning and validation set; a sensor with one class
+    in the table explains 0."""
+    from odobench.optimize.report.sensitivity import variance_shares as shares_of
+
     out = {}
     for tuned in sorted({r["tuned_on"] for r in rows}):
         for on in sorted({r["validated_on"] for r in rows}):
-            sel = [r for r in rows if r["tuned_on"] == tuned and r["validated_on"] == on]
-            y = np.log10([max(r[key], 1e-12) for r in sel])
-            total = y.var()
-            shares = {}
-            for f in FACTORS:
-                levels = np.array([r[f] for r in sel])
-                means = {lv: y[levels == lv].mean() for lv in set(levels)}
-                between = np.mean([(means[lv] - y.mean()) ** 2 for lv in levels])
-                shares[f] = float(between / total) if total > 0 else 0.0
-            out[f"{tuned}->{on}"] = shares
+            shares = shares_of(rows, tuned, on, key)
+            out[f"{tuned}->{on}"] = {f: 0.0 if np.isnan(v) else v for f, v in shares.items()}
     return out
 
 
