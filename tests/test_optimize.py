@@ -12,6 +12,7 @@ import pytest
 from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1, TUNED
 from odobench.optimize.tuning import tune as tune_module
+from odobench.optimize.tuning.attribution import attribute
 from odobench.optimize.tuning.evaluation import PENALTY_M, Evaluator, noise_seed, pose_errors
 from odobench.optimize.tuning.metrics import (
     criteria,
@@ -158,6 +159,61 @@ def test_a_tuners_evaluation_without_the_nees_scores_the_same_bits(evaluator):
     for key in ("e_rp", "e_rtheta_deg_per_m", "nis_mean", "lost_share", "end_pos_p95_m"):
         np.testing.assert_array_equal(getattr(bare.criteria, key), getattr(full.criteria, key))
     assert np.all(full.criteria.nees_mean > 0) and np.all(np.isnan(bare.criteria.nees_mean))
+
+
+def test_swapping_the_one_sigma_that_differs_gives_the_reference_bit_for_bit(
+    evaluator, small_cases, vehicle
+):
+    """attribute(): a reference that differs in σ k only — the swap of k is the reference
+    (the same bits: common random numbers), every other swap is the σ's themselves; each
+    case's end error is that of an evaluation of the case alone (its noise is its own)."""
+    sigmas = TABLE1.tuned()
+    k = TUNED.index("sigma_wheel_speed")
+    reference = sigmas.copy()
+    reference[k] *= 0.1
+    found = attribute(evaluator, sigmas, reference)
+    assert found.swapped[TUNED[k]] == found.e_rp_reference != found.e_rp
+    assert all(v == found.e_rp for name, v in found.swapped.items() if name != TUNED[k])
+    assert found.e_rp == evaluator.evaluate_sigmas(sigmas).criteria.e_rp[0]
+    gains = [c["end_pos_mean_m"] - c["end_pos_mean_m_reference"] for c in found.cases]
+    assert gains == sorted(gains, reverse=True) and len(gains) == len(small_cases)
+    first = next(c for c in small_cases if c.meta.maneuver == found.cases[0]["case"])
+    alone = Evaluator(
+        [first], UM7, reps=evaluator.reps, seed=0, purpose="tune", r_xy=vehicle.geometry.r_xy
+    )
+    both = alone.evaluate_sigmas(np.stack([sigmas, reference])).criteria.end_pos_mean_m
+    np.testing.assert_allclose(
+        [found.cases[0]["end_pos_mean_m"], found.cases[0]["end_pos_mean_m_reference"]],
+        both,
+        rtol=1e-12,
+    )
+    same = attribute(evaluator, sigmas, sigmas)
+    assert set(same.swapped.values()) == {same.e_rp == same.e_rp_reference and same.e_rp}
+
+
+def test_attribute_command_small_real_run(tmp_path, datasets, odobench_cli, monkeypatch):
+    from odobench.commands import attribute as attribute_command
+
+    few_cases(monkeypatch, attribute_command, datasets)
+    reference = tmp_path / "ref.json"
+    sigmas = TABLE1.tuned() * np.array([1, 1, 1, 1, 0.1, 1, 1])
+    write_json_atomic(reference, {"sigmas": dict(zip(TUNED, sigmas.tolist(), strict=True))})
+    args = (*ATTRIBUTE, "--against", reference, "--reps", 2, "--seed", 3)
+    r = odobench_cli(*args, "--json", "--out", tmp_path / "a")
+    assert r.returncode == 0, r.stderr
+    record = json.loads(r.stdout)
+    assert json.loads((tmp_path / "a" / "attribute.json").read_text()) == record
+    assert (record["sensors"], record["dataset"], record["seed"], record["reps"]) == (
+        "real-um7",
+        "DSE",
+        3,
+        2,
+    )
+    assert record["swapped"]["sigma_wheel_speed"] == record["e_rp_reference"]
+    assert record["swapped"]["sigma_v"] == record["e_rp"] and len(record["cases"]) == 2
+    text = odobench_cli(*args, "--cases", 1)
+    assert text.returncode == 0, text.stderr
+    assert "sigma_wheel_speed" in text.stdout and "the 1 test cases most worse" in text.stdout
 
 
 def test_tuning_and_validation_noise_differ(small_cases, vehicle):
@@ -441,7 +497,9 @@ def test_tune_and_validate_commands_small_real_run(
 def few_cases(monkeypatch, module, datasets, n={"DSE": 2, "DSA": 3}):  # noqa: B006
     """The command in ``module`` loads the first few cases of each dataset (fast runs)."""
     few = {d: SimpleNamespace(cases=datasets[d].cases[:k]) for d, k in n.items()}
-    monkeypatch.setattr(module, "load_dataset", lambda name, **kw: few[name.value])
+    monkeypatch.setattr(
+        module, "load_dataset", lambda name, **kw: few[getattr(name, "value", name)]
+    )
     return few
 
 
@@ -606,6 +664,9 @@ def test_budget_study_small_real_run(tmp_path, drive_cache, datasets, odobench_c
     assert all(f"| {name} |" in md for name in BUDGETS) and "budget.png" in md
 
 
+ATTRIBUTE = ("attribute", "--sensors", "real-um7", "--sigmas", "table1", "--dataset", "DSE")
+
+
 @pytest.mark.parametrize(
     ("args", "match"),
     [
@@ -630,6 +691,11 @@ def test_budget_study_small_real_run(tmp_path, drive_cache, datasets, odobench_c
             "--reps: invalid int value: 'auto'",
         ),  # a count
         (("budget", "--out", "X", "--sensors", "nope"), "sensor"),
+        (
+            (*ATTRIBUTE, "--against", "nope.json", "--out", "X"),
+            "--against: 'nope.json' is neither",
+        ),
+        ((*ATTRIBUTE, "--against", "table1", "--cases", -1, "--out", "X"), "--cases must be"),
     ],
 )
 def test_commands_refuse_bad_input(tmp_path, monkeypatch, odobench_cli, args, match):

@@ -10,6 +10,7 @@ COMMANDS = {
     "datasets": ("datasets", "build the DSA and DSE datasets (and their figures)"),
     "tune": ("tune", "tune the 7 σ's with an optimizer on a dataset"),
     "validate": ("validate", "score σ's on a dataset over noise repetitions"),
+    "attribute": ("attribute", "trace why one set of σ's validates worse than another"),
     "compare": ("compare", "tune on DSE and DSA over seeds, validate each on both, paired"),
     "budget": ("budget", "the budget study: convergence over seeds, half and twice the budget"),
     "optimizers": ("optimizers", "PSO, CMA-ES and random search at equal budget over seeds"),

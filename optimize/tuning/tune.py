@@ -227,42 +227,42 @@ def tune(
     return TuneOutcome(record, before, after, evaluator)
 
 
-def load_sigmas(spec: str) -> tuple[np.ndarray, str]:
-    """``table1`` or a tune result.json -> (7 σ's, label)."""
+def load_sigmas(spec: str, option: str = "--sigmas") -> tuple[np.ndarray, str]:
+    """``table1`` or a tune result.json -> (7 σ's, label); errors name ``option``."""
     if spec.lower() == "table1":
         return TABLE1.tuned(), "table1"
     path = Path(spec)
     if not path.is_file():
-        raise OdobenchError(f"--sigmas: '{spec}' is neither 'table1' nor a file")
+        raise OdobenchError(f"{option}: '{spec}' is neither 'table1' nor a file")
     try:
         record = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError, OSError) as e:
-        raise OdobenchError(f"--sigmas: '{spec}' is not a tune result.json ({e})") from None
+        raise OdobenchError(f"{option}: '{spec}' is not a tune result.json ({e})") from None
     if isinstance(record, dict) and record.get("format_version", FORMAT_VERSION) != FORMAT_VERSION:
         raise OdobenchError(
-            f"--sigmas: '{spec}' is a tune result of format_version "
+            f"{option}: '{spec}' is a tune result of format_version "
             f"{record['format_version']!r}; this odobench reads format_version {FORMAT_VERSION}"
         )
     sigmas = record.get("sigmas") if isinstance(record, dict) else None
     if not isinstance(sigmas, dict):
         raise OdobenchError(
-            f"--sigmas: '{spec}' is not a tune result.json: it needs an object \"sigmas\" "
+            f"{option}: '{spec}' is not a tune result.json: it needs an object \"sigmas\" "
             f"with {', '.join(TUNED)}"
         )
     missing = [name for name in TUNED if name not in sigmas]
     if missing:
-        raise OdobenchError(f"--sigmas: '{spec}': \"sigmas\" lacks {', '.join(missing)}")
+        raise OdobenchError(f"{option}: '{spec}': \"sigmas\" lacks {', '.join(missing)}")
     values = [sigmas[name] for name in TUNED]
     lo, hi = SIGMA_RANGE
     for name, value in zip(TUNED, values, strict=True):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise OdobenchError(f"--sigmas: '{spec}': {name} = {value!r} is not a number")
+            raise OdobenchError(f"{option}: '{spec}': {name} = {value!r} is not a number")
         # a huge integer holds no float: compare it as an integer
         inside = lo <= value <= hi if isinstance(value, int) else math.isfinite(value)
         if not (inside and lo <= value <= hi):
             shown = f"{value!r:.40}" + ("…" if len(repr(value)) > 40 else "")
             raise OdobenchError(
-                f"--sigmas: '{spec}': {name} = {shown} must be finite and in [{lo:g}, {hi:g}]"
+                f"{option}: '{spec}': {name} = {shown} must be finite and in [{lo:g}, {hi:g}]"
             )
     return np.array(values, dtype=float), str(path)
 
