@@ -17,7 +17,6 @@ design yet: shares and medians over them mislead). A finding that needs two clas
 sensor where the grid has one is *inconclusive* and says so.
 """
 
-import csv
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -34,7 +33,7 @@ from odobench.optimize.report.claims import (
     interval_text,
 )
 from odobench.optimize.tuning.seeds import median_interval
-from odobench.sim.files import atomic_target, write_json_atomic, write_text_atomic
+from odobench.sim.files import write_json_atomic, write_text_atomic
 
 PARTLY = "partly reproduced"
 PENDING = "pending"  # a partial run: the verdicts wait for the whole grid
@@ -541,15 +540,6 @@ def _tuning_wall_s(sweep) -> float:
     return total
 
 
-def _write_rows(path: Path, rows: list[dict], extra: tuple[str, ...] = ()) -> None:
-    from odobench.optimize.tuning.sweep import COLUMNS
-
-    with atomic_target(path) as tmp, tmp.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=(*extra, *COLUMNS), extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(rows)
-
-
 def _spec_text(spec) -> str:
     return (
         f"{spec.optimizer} {spec.particles} particles × {spec.iterations} iterations × "
@@ -562,6 +552,7 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
     """From the grid's and the subset's sweep directories (``SweepDir``) write the results
     under ``out`` (see ``odobench sensitivity``) and return what sensitivity.json holds."""
     from odobench.optimize.report.sweep_report import sweep_figures
+    from odobench.optimize.tuning.sweep import write_rows
     from odobench.versions import code_version, machine, versions
 
     out.mkdir(parents=True, exist_ok=True)
@@ -593,10 +584,10 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
         "runs": len(runs),
         "tuning_summed_over_tasks_s": round(_tuning_wall_s(grid) + _tuning_wall_s(subset), 1),
     }
-    _write_rows(out / "results.csv", rows)
+    write_rows(out / "results.csv", rows)
     seed_table = [{"seed": grid.spec.seed, **r} for r in base_rows]
     seed_table += [{"seed": subset.spec.seed, **r} for r in seed_rows]
-    _write_rows(out / "seed_variation.csv", seed_table, extra=("seed",))
+    write_rows(out / "seed_variation.csv", seed_table, extra=("seed",))
     figures = sweep_figures(rows, out) if rows else []
     class_map = class_map_figure(rows, out / "classes_DSA.png") if rows else None
     result = {

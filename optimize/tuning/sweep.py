@@ -279,12 +279,17 @@ class SweepDir:
 
     def write_table(self) -> Path:
         path = self.path / "results.csv"
-        rows = self.rows()
-        with atomic_target(path) as tmp, tmp.open("w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
-            writer.writeheader()
-            writer.writerows(rows)
+        write_rows(path, self.rows())
         return path
+
+
+def write_rows(path: Path, rows: list[dict], extra: tuple[str, ...] = ()) -> None:
+    """Rows of ``SweepDir.rows`` as a CSV of ``COLUMNS`` (after the ``extra`` columns),
+    written atomically."""
+    with atomic_target(path) as tmp, tmp.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=(*extra, *COLUMNS), extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def run_sweep(
