@@ -14,7 +14,15 @@ import pytest
 from odobench.errors import OdobenchError
 from odobench.optimize.report.sweep_report import consistency
 from odobench.optimize.tuning.results import FORMAT_VERSION, TaskResult
-from odobench.optimize.tuning.sweep import SweepDir, SweepSpec, connect, parse_classes, run_sweep
+from odobench.optimize.tuning.sweep import (
+    SweepDir,
+    SweepSpec,
+    connect,
+    parse_classes,
+    run_sweep,
+    spread_order,
+    task_name,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = dict(particles=2, iterations=1, reps=1, seed=3)
@@ -107,6 +115,31 @@ def test_resume_runs_only_what_is_missing(small, tmp_path):
     assert recompute.ran == [tasks[0].stem]
     assert all((out / "tasks" / n).stat().st_mtime_ns == t for n, t in kept.items())
     assert (out / "results.csv").read_text() == (small / "results.csv").read_text()
+
+
+def test_every_prefix_of_the_paper_grids_run_order_samples_each_class_evenly():
+    """spread_order on the 5 × 5 × 8 grid: a permutation in which, after any number of cells,
+    the counts of a factor's classes differ by at most 2 (1 for the steering classes), and the
+    first 40 cells hold every wheel and steering class 8 times and every gyro class 5 times."""
+    grid = SweepSpec(wheel=(1, 2, 3, 4, 5), steer=(1, 2, 3, 4, 5), gyro=tuple(range(1, 9)))
+    order = spread_order(grid.cells)
+    assert sorted(order) == sorted(grid.cells) and order == spread_order(grid.cells)
+    counts = [dict.fromkeys(v, 0) for v in (grid.wheel, grid.steer, grid.gyro)]
+    for n, cell in enumerate(order, 1):
+        for f, c in enumerate(cell):
+            counts[f][c] += 1
+        spreads = [max(k.values()) - min(k.values()) for k in counts]
+        assert spreads[0] <= 2 and spreads[1] <= 1 and spreads[2] <= 2, (n, spreads)
+        if n == 40:
+            assert [set(k.values()) for k in counts] == [{8}, {8}, {5}]
+
+
+def test_a_sweep_runs_its_cells_in_the_spread_order(serial, tmp_path):
+    recompute = replay(serial)
+    assert run_sweep(SPEC, tmp_path, task_fn=recompute)["ran"] == 16
+    expected = [task_name(c, t) for c in spread_order(SPEC.cells) for t in ("none", "DSE")]
+    assert recompute.ran == expected
+    assert (tmp_path / "results.csv").read_text() == (serial / "results.csv").read_text()
 
 
 def test_a_failing_task_is_retried_by_the_next_run(small, tmp_path):

@@ -313,9 +313,42 @@ def run_sweep(
         return _run_tasks(sweep, spec, client, progress, task_fn)
 
 
+def spread_order(cells: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
+    """The cells in an order whose every prefix samples each factor's classes evenly: each
+    next cell is the one whose classes (and pairs of classes) are the least used so far, ties
+    in the given order. A sweep cut short (or a report read during a run) then holds cells
+    across the whole grid, not the first wheel class's alone."""
+    left = list(cells)
+    single: dict[tuple[int, int], int] = {}
+    pair: dict[tuple[int, int, int, int], int] = {}
+    order = []
+    while left:
+
+        def use(cell):
+            s = [single.get((f, c), 0) for f, c in enumerate(cell)]
+            p = [
+                pair.get((f, cell[f], h, cell[h]), 0)
+                for f in range(len(cell))
+                for h in range(f + 1, len(cell))
+            ]
+            return max(s), sum(s), max(p, default=0), sum(p)
+
+        best = min(left, key=use)  # min keeps the first of equals
+        left.remove(best)
+        order.append(best)
+        for f, c in enumerate(best):
+            single[f, c] = single.get((f, c), 0) + 1
+            for h in range(f + 1, len(best)):
+                pair[f, c, h, best[h]] = pair.get((f, c, h, best[h]), 0) + 1
+    return order
+
+
 def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn) -> dict:
     sweep.start()
-    todo = [t for t in spec.tasks() if not sweep.done(t)]
+    rank = {cell: i for i, cell in enumerate(spread_order(spec.cells))}
+    todo = sorted(  # a cell's tasks stay together, in their order (sorted is stable)
+        (t for t in spec.tasks() if not sweep.done(t)), key=lambda t: rank[tuple(t.cell)]
+    )
     skipped = len(spec.tasks()) - len(todo)
     failed: dict[str, str] = {}
     bar = progress_bar(total=len(todo), desc="sweep tasks", unit="task", enabled=progress)
