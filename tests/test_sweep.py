@@ -134,12 +134,49 @@ def test_every_prefix_of_the_paper_grids_run_order_samples_each_class_evenly():
             assert [set(k.values()) for k in counts] == [{8}, {8}, {5}]
 
 
+def test_a_resumed_grid_fills_in_around_the_cells_it_has():
+    """With the seed band's cells W3-S3-G1…8 done (what ``odobench sensitivity`` runs first),
+    the order first takes cells of the other wheel and steering classes until the counts are
+    level (32 cells), and from there keeps every sensor's counts within 3."""
+    grid = SweepSpec(wheel=(1, 2, 3, 4, 5), steer=(1, 2, 3, 4, 5), gyro=tuple(range(1, 9)))
+    band = [(3, 3, g) for g in range(1, 9)]
+    order = spread_order([c for c in grid.cells if c not in band], done=band)
+    assert sorted(order + band) == sorted(grid.cells)
+    assert all(w != 3 and s != 3 for w, s, _ in order[:32])
+    counts = [dict.fromkeys(v, 0) for v in (grid.wheel, grid.steer, grid.gyro)]
+    for cell in band:
+        for f, c in enumerate(cell):
+            counts[f][c] += 1
+    for n, cell in enumerate(order, 1):
+        for f, c in enumerate(cell):
+            counts[f][c] += 1
+        if n >= 32:
+            assert all(max(k.values()) - min(k.values()) <= 3 for k in counts), n
+
+
 def test_a_sweep_runs_its_cells_in_the_spread_order(serial, tmp_path):
     recompute = replay(serial)
     assert run_sweep(SPEC, tmp_path, task_fn=recompute)["ran"] == 16
     expected = [task_name(c, t) for c in spread_order(SPEC.cells) for t in ("none", "DSE")]
     assert recompute.ran == expected
     assert (tmp_path / "results.csv").read_text() == (serial / "results.csv").read_text()
+    # resumed: a begun cell's missing task first, then the rest spread around what is done
+    resumed = tmp_path / "resumed"
+    shutil.copytree(tmp_path, resumed, ignore=shutil.ignore_patterns("*.lock"))
+    whole, begun = spread_order(SPEC.cells)[-1], spread_order(SPEC.cells)[-2]
+    for path in (resumed / "tasks").iterdir():
+        if path.stem not in (
+            *(task_name(whole, t) for t in ("none", "DSE")),
+            task_name(begun, "none"),
+        ):
+            path.unlink()
+    recompute = replay(serial)
+    run_sweep(SPEC, resumed, task_fn=recompute)
+    rest = [c for c in SPEC.cells if c not in (whole, begun)]
+    expected = [task_name(begun, "DSE")] + [
+        task_name(c, t) for c in spread_order(rest, done=[whole, begun]) for t in ("none", "DSE")
+    ]
+    assert recompute.ran == expected
 
 
 def test_a_failing_task_is_retried_by_the_next_run(small, tmp_path):

@@ -5,11 +5,12 @@
         --against GOOD/result.json --dataset DSA [--seed 1] [--reps 8]
         [--cases 6] [--out DIR] [--json] [--cache DIR]
 
-Scores --sigmas, --against and --sigmas with the --against value of each σ in turn (seven
+Scores --sigmas, --against and --sigmas with the --against value of each σ in turn (nine
 rows), all in one call on the same held-out noise of the dataset (validation seed --seed,
-common random numbers: two rows differ by their σ's only), and lists the test cases with the
-largest difference in mean end error. A swap that brings --sigmas to --against's e_r,p names
-the σ that makes the difference; when two swaps each do, it is their combination.
+common random numbers: two rows differ by their σ's only), and lists the test cases where
+--sigmas' mean end error is most worse than --against's. A swap that brings --sigmas to
+--against's e_r,p names the σ that makes the difference; when two swaps each do, it is their
+combination.
 --out DIR writes the JSON to DIR/attribute.json.
 """
 

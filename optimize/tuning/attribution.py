@@ -18,7 +18,8 @@ from odobench.optimize.tuning.evaluation import Evaluator, pose_errors
 class Attribution:
     """e_rp (m/m) of ``sigmas``, of ``reference`` and of ``sigmas`` with the reference's
     value of one σ (``swapped``: σ name -> e_rp); ``cases``: per test case its name and mean
-    end position error (m, over the repetitions) under both, the largest difference first."""
+    end position error (m, over the repetitions) under both, the case where ``sigmas`` is
+    most worse than the reference first (where it is better: last)."""
 
     e_rp: float
     e_rp_reference: float

@@ -313,43 +313,57 @@ def run_sweep(
         return _run_tasks(sweep, spec, client, progress, task_fn)
 
 
-def spread_order(cells: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
+def spread_order(
+    cells: list[tuple[int, ...]], done: Iterable[tuple[int, ...]] = ()
+) -> list[tuple[int, ...]]:
     """The cells in an order whose every prefix samples each factor's classes evenly: each
     next cell is the one whose classes (and pairs of classes) are the least used so far, ties
-    in the given order. A sweep cut short (or a report read during a run) then holds cells
-    across the whole grid, not the first wheel class's alone."""
-    left = list(cells)
+    in the given order; the cells ``done`` count as used from the start (a resumed sweep
+    fills in around what it has). A sweep cut short (or a report read during a run) then
+    holds cells across the whole grid, not the first wheel class's alone."""
     single: dict[tuple[int, int], int] = {}
     pair: dict[tuple[int, int, int, int], int] = {}
-    order = []
+
+    def count(cell) -> None:
+        for f, c in enumerate(cell):
+            single[f, c] = single.get((f, c), 0) + 1
+            for h in range(f + 1, len(cell)):
+                pair[f, c, h, cell[h]] = pair.get((f, c, h, cell[h]), 0) + 1
+
+    def use(cell) -> tuple[int, int, int, int]:
+        s = [single.get((f, c), 0) for f, c in enumerate(cell)]
+        p = [
+            pair.get((f, cell[f], h, cell[h]), 0)
+            for f in range(len(cell))
+            for h in range(f + 1, len(cell))
+        ]
+        return max(s), sum(s), max(p, default=0), sum(p)
+
+    for cell in done:
+        count(cell)
+    left, order = list(cells), []
     while left:
-
-        def use(cell):
-            s = [single.get((f, c), 0) for f, c in enumerate(cell)]
-            p = [
-                pair.get((f, cell[f], h, cell[h]), 0)
-                for f in range(len(cell))
-                for h in range(f + 1, len(cell))
-            ]
-            return max(s), sum(s), max(p, default=0), sum(p)
-
         best = min(left, key=use)  # min keeps the first of equals
         left.remove(best)
         order.append(best)
-        for f, c in enumerate(best):
-            single[f, c] = single.get((f, c), 0) + 1
-            for h in range(f + 1, len(best)):
-                pair[f, c, h, best[h]] = pair.get((f, c, h, best[h]), 0) + 1
+        count(best)
     return order
 
 
 def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn) -> dict:
     sweep.start()
-    rank = {cell: i for i, cell in enumerate(spread_order(spec.cells))}
-    todo = sorted(  # a cell's tasks stay together, in their order (sorted is stable)
-        (t for t in spec.tasks() if not sweep.done(t)), key=lambda t: rank[tuple(t.cell)]
-    )
-    skipped = len(spec.tasks()) - len(todo)
+    tasks = spec.tasks()
+    finished = {t.name for t in tasks if sweep.done(t)}
+    todo = [t for t in tasks if t.name not in finished]
+    skipped = len(tasks) - len(todo)
+    # cells begun first (their other tasks), then the untouched ones spread around the rest
+    waiting = {tuple(t.cell) for t in todo}
+    begun = {tuple(t.cell) for t in tasks if t.name in finished} & waiting
+    fresh = [c for c in spec.cells if c in waiting and c not in begun]
+    used = [c for c in spec.cells if c not in waiting or c in begun]
+    order = [c for c in spec.cells if c in begun] + spread_order(fresh, done=used)
+    rank = {cell: i for i, cell in enumerate(order)}
+    todo.sort(key=lambda t: rank[tuple(t.cell)])  # a cell's tasks stay together, in order
     failed: dict[str, str] = {}
     bar = progress_bar(total=len(todo), desc="sweep tasks", unit="task", enabled=progress)
     if client is None:
