@@ -19,6 +19,7 @@ from odobench.optimize.report.sensitivity import (
     gyro_dominates,
     paper_findings,
     seed_band,
+    standing_out,
     tuning_can_hurt_poor_gyros,
     variance_shares,
     wheel_stops_mattering,
@@ -104,6 +105,25 @@ def test_finding_e_by_the_seed_band():
     assert tuning_can_hurt_poor_gyros(table(0.5), band).verdict == NOT_REPRODUCED
     unweighed = tuning_can_hurt_poor_gyros(table(1.5), None)
     assert unweighed.verdict == INCONCLUSIVE and "no seed band yet" in unweighed.ours
+
+
+def test_the_cells_beyond_the_seed_band_and_the_commands_that_trace_them(tmp_path):
+    """The known table against a band of 1.2: DSA-tuned / DSE-tuned on DSE is 1.3 in all 30
+    cells, DSE-tuned / untuned on DSE 1.5 in the 12 cells with gyro 1–2 (further beyond:
+    listed first); the others stay inside. Each names the attribute command of its cell."""
+    from odobench.optimize.tuning.sweep import cell_seed
+
+    found = standing_out(table(), BAND, tmp_path / "tasks", seed=7)
+    assert len(found) == 42 and standing_out(table(), None, tmp_path, seed=7) == []
+    assert {o["ratio"] for o in found[:12]} == {"DSE-tuned / untuned on DSE"}
+    assert {o["ratio"] for o in found[12:]} == {"DSA-tuned / DSE-tuned on DSE"}
+    assert [o["value"] for o in found] == pytest.approx([1.5] * 12 + [1.3] * 30)
+    first = found[0]
+    assert first["cell"] == "W1-S1-G1" and first["band"] == 1.2
+    assert first["trace"] == (
+        f"odobench attribute --sensors W1-S1-G1 --sigmas {tmp_path}/tasks/W1-S1-G1.DSE.json "
+        f"--against table1 --dataset DSE --seed {cell_seed(7, (1, 1, 1))}"
+    )
 
 
 def test_a_partial_runs_findings_are_pending_with_their_numbers():

@@ -156,13 +156,14 @@ def test_a_resumed_grid_fills_in_around_the_cells_it_has():
 
 def test_a_sweep_runs_its_cells_in_the_spread_order(serial, tmp_path):
     recompute = replay(serial)
-    assert run_sweep(SPEC, tmp_path, task_fn=recompute)["ran"] == 16
+    first = tmp_path / "first"
+    assert run_sweep(SPEC, first, task_fn=recompute)["ran"] == 16
     expected = [task_name(c, t) for c in spread_order(SPEC.cells) for t in ("none", "DSE")]
     assert recompute.ran == expected
-    assert (tmp_path / "results.csv").read_text() == (serial / "results.csv").read_text()
+    assert (first / "results.csv").read_text() == (serial / "results.csv").read_text()
     # resumed: a begun cell's missing task first, then the rest spread around what is done
     resumed = tmp_path / "resumed"
-    shutil.copytree(tmp_path, resumed, ignore=shutil.ignore_patterns("*.lock"))
+    shutil.copytree(first, resumed)
     whole, begun = spread_order(SPEC.cells)[-1], spread_order(SPEC.cells)[-2]
     for path in (resumed / "tasks").iterdir():
         if path.stem not in (

@@ -18,6 +18,7 @@ sensor where the grid has one is *inconclusive* and says so.
 """
 
 import math
+import os
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -44,6 +45,7 @@ ALMOST_ALL = 0.9  # finding (d)'s "almost all cells"
 MOST = 0.8  # finding (c)'s "almost the same": this share of cells within SAME_WITHIN
 BAND_QUANTILE = 90.0
 TARGETS = (0.01, 0.003, 0.001)  # e_r,p of 1 %, 0.3 %, 0.1 % of the distance
+SHOWN_OUTLIERS = 10  # cells beyond the seed band listed in report.md (all in the JSON)
 
 
 Cell = tuple[int, int, int]
@@ -417,6 +419,53 @@ def paper_findings(rows: list[dict], band: SeedBand | None, complete: bool = Tru
     return [replace(c, verdict=PENDING, reason="a partial run") for c in found]
 
 
+# paired ratios whose cells stand out beyond the seed band: (numerator tuning, denominator
+# tuning, validated on, which band factor)
+STAND_OUT = (
+    ("DSA", "DSE", "DSE", "tunings"),  # (d): DSA's σ's on DSE
+    ("DSE", "DSA", "DSA", "tunings"),  # (c): DSE's σ's on DSA, the tuning the paper proposes
+    ("DSE", "none", "DSE", "untuned"),  # (e): tuning worse than none on its own dataset
+    ("DSA", "none", "DSA", "untuned"),
+)
+
+
+def standing_out(rows: list[dict], band: SeedBand | None, tasks: Path, seed: int) -> list[dict]:
+    """The cells whose paired ratio e_rp(a) / e_rp(b) on a dataset exceeds its seed band
+    (``STAND_OUT``; DSA-tuned / untuned is weighed by the DSE-tuned / untuned band, the only
+    one measured), the furthest beyond first, each with the ``odobench attribute`` command
+    that traces it (σ's swapped one at a time on the cell's validation noise; ``tasks``: the
+    grid's task folder, whose files hold the σ's; ``seed``: the grid's sweep seed)."""
+    from odobench.optimize.tuning.sweep import cell_seed, task_name
+
+    if band is None:
+        return []
+    table, out = index(rows), []
+    for a, b, on, kind in STAND_OUT:
+        limit = getattr(band, kind)
+        if not np.isfinite(limit):
+            continue
+        for cell in cells(rows):
+            ra, rb = table.get((*cell, a, on)), table.get((*cell, b, on))
+            if ra is None or rb is None or ra["e_rp"] / rb["e_rp"] <= limit:
+                continue
+            sigmas = [
+                str(tasks / f"{task_name(cell, t)}.json") if t != "none" else "table1"
+                for t in (a, b)
+            ]
+            out.append(
+                {
+                    "cell": cell_name(cell),
+                    "ratio": f"{_how(a)} / {_how(b)} on {on}",
+                    "value": ra["e_rp"] / rb["e_rp"],
+                    "band": limit,
+                    "trace": f"odobench attribute --sensors {cell_name(cell)} --sigmas "
+                    f"{sigmas[0]} --against {sigmas[1]} --dataset {on} "
+                    f"--seed {cell_seed(seed, cell)}",
+                }
+            )
+    return sorted(out, key=lambda r: -r["value"] / r["band"])
+
+
 def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "DSA") -> list[Cell]:
     """The class combinations that reach e_r,p ≤ ``target`` after tuning on ``tuned_on``
     (validated on ``on``) and that no other reaching combination undercuts: none with every
@@ -610,6 +659,10 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
             }
             for c in findings
         ],
+        # the trace commands name the task files as seen from the report's folder
+        "standing_out": standing_out(
+            rows, band, Path(os.path.relpath(grid.path / "tasks", out)), grid.spec.seed
+        ),
         "cheapest": {  # None: that tuning has no rows yet
             f"{t:g}": {
                 tuned: [cell_name(c) for c in cheapest(rows, t, tuned, "DSA")]
@@ -668,6 +721,24 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
             "",
         ]
     lines += ["## The paper's findings and ours", "", claims_table(findings), ""]
+    if result["standing_out"]:
+        shown = result["standing_out"][:SHOWN_OUTLIERS]
+        lines += [
+            "## Cells beyond the seed band",
+            "",
+            f"{len(result['standing_out'])} paired ratios of a cell exceed their seed band; "
+            f"the {len(shown)} furthest beyond it, each with the command that traces it (run "
+            "it in this folder: one σ swapped at a time on the cell's validation noise; every "
+            "one in sensitivity.json):",
+            "",
+            "| cell | ratio | value | band | trace it with |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        lines += [
+            f"| {o['cell']} | {o['ratio']} | {o['value']:.3g} | {o['band']:.3g}× | `{o['trace']}` |"
+            for o in shown
+        ]
+        lines += [""]
     lines += ["## What explains the errors", "", shares_table(rows), ""]
     lines += [
         "## Which sensors reach a target",
