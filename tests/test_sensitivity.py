@@ -219,6 +219,11 @@ def test_the_command_end_to_end_on_a_tiny_real_sweep(tmp_path, datasets, odobenc
     assert json.loads(again.stdout)["findings"] == result["findings"]
     assert len(json.loads((out / "sensitivity-runs.json").read_text())) == 1
     assert np.isfinite(result["wall"]["tuning_summed_over_tasks_s"])
+    assert set(result["cheapest"]["0.01"]) == {"DSE-tuned on DSA", "DSA-tuned on DSA"}
+    for entry in result["standing_out"]:  # (when any) each names the task files as seen from DIR
+        assert entry["trace"].startswith("odobench attribute --sensors W5-S2-G3 --sigmas ")
+        for word in entry["trace"].split():
+            assert not word.endswith(".json") or (out / word).is_file()
 
 
 @pytest.mark.parametrize(

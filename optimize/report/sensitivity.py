@@ -663,9 +663,9 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
         "standing_out": standing_out(
             rows, band, Path(os.path.relpath(grid.path / "tasks", out)), grid.spec.seed
         ),
-        "cheapest": {  # None: that tuning has no rows yet
+        "cheapest": {  # target e_rp -> "DSE-tuned on DSA" -> cells; None: no such rows yet
             f"{t:g}": {
-                tuned: [cell_name(c) for c in cheapest(rows, t, tuned, "DSA")]
+                f"{_how(tuned)} on DSA": [cell_name(c) for c in cheapest(rows, t, tuned, "DSA")]
                 if _has(rows, tuned, "DSA")
                 else None
                 for tuned in TUNED
