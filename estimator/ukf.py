@@ -15,7 +15,8 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
   finite, is marked diverged at that step; its lane is reset to a harmless state and its
   remaining outputs stay NaN, while the other lanes are computed exactly as alone (lanes never
   mix, and the only floating-point flag used — FMA contraction — is the same in vector and
-  scalar code);
+  scalar code); a lane whose filter ends (diverged, lost, or at its series' end) takes the
+  next filter waiting, so a chunk computes no parked filter while others wait;
 - poses are written only at requested sample indices (e.g. a travelled-distance grid), so
   memory is O(filters × grid), not O(filters × samples).
 """
@@ -541,42 +542,41 @@ def _correct(xm, u, schol, dinv, z, zm, x, p, y, tmp):
 
 
 @numba.njit(inline="always", **JIT)
-def _initial(meas, rows, start, qt, rt, g, x, p):
-    """model.initial_state / initial_covariance for every lane."""
-    for i in range(C):
-        z = meas[rows[i], 0]
-        sn = np.empty(4)
-        cs = np.empty(4)
-        for k in range(4):
-            sn[k], cs[k] = sincos(z[5 + k])
-        phi, _ = _rigid_direction(sn[0], sn[1], sn[2], sn[3], cs[0], cs[1], cs[2], cs[3], g)
-        beta = _wrap_half_pi(phi)
-        sb, cb = sincos(beta)
-        w = z[4]
-        num, den = 0.0, 0.0
-        for k in range(4):
-            a = cs[k] * cb + sn[k] * sb
-            num += a * (z[k] - w * (g[k] * sn[k] - g[4 + k] * cs[k]))
-            den += a * a
-        pose = start[rows[i]]
-        state = (pose[0], pose[1], pose[2], num / den, w, beta, z[5], z[6], z[7], z[8])
-        diag = (
-            qt[i],
-            qt[C + i],
-            qt[2 * C + i],
-            rt[i] / 4 + model.START_SPEED_SD**2,
-            rt[4 * C + i],
-            rt[5 * C + i],
-            rt[5 * C + i],
-            rt[6 * C + i],
-            rt[7 * C + i],
-            rt[8 * C + i],
-        )
-        for ab in range(NP):
-            p[ab * C + i] = 0.0
-        for a in range(N):
-            x[a * C + i] = state[a]
-            p[(a * (a + 1) // 2 + a) * C + i] = diag[a]
+def _initial(meas, row, start, qt, rt, g, x, p, i):
+    """model.initial_state / initial_covariance of lane i, which filters series ``row``."""
+    z = meas[row, 0]
+    sn = np.empty(4)
+    cs = np.empty(4)
+    for k in range(4):
+        sn[k], cs[k] = sincos(z[5 + k])
+    phi, _ = _rigid_direction(sn[0], sn[1], sn[2], sn[3], cs[0], cs[1], cs[2], cs[3], g)
+    beta = _wrap_half_pi(phi)
+    sb, cb = sincos(beta)
+    w = z[4]
+    num, den = 0.0, 0.0
+    for k in range(4):
+        a = cs[k] * cb + sn[k] * sb
+        num += a * (z[k] - w * (g[k] * sn[k] - g[4 + k] * cs[k]))
+        den += a * a
+    pose = start[row]
+    state = (pose[0], pose[1], pose[2], num / den, w, beta, z[5], z[6], z[7], z[8])
+    diag = (
+        qt[i],
+        qt[C + i],
+        qt[2 * C + i],
+        rt[i] / 4 + model.START_SPEED_SD**2,
+        rt[4 * C + i],
+        rt[5 * C + i],
+        rt[5 * C + i],
+        rt[6 * C + i],
+        rt[7 * C + i],
+        rt[8 * C + i],
+    )
+    for ab in range(NP):
+        p[ab * C + i] = 0.0
+    for a in range(N):
+        x[a * C + i] = state[a]
+        p[(a * (a + 1) // 2 + a) * C + i] = diag[a]
 
 
 @numba.njit(inline="always", **JIT)
@@ -625,13 +625,16 @@ def _out_of_bounds(x, x_old, z, i, dt):
 
 @numba.njit(nogil=True, **JIT)
 def _filter_chunk(
-    meas, rows_all, lengths, q, r, start, record_at, g, dt, lo, out, diverged_at, truth, stats
+    meas, rows_all, lengths, q, r, start, record_at, g, dt, filters, out, diverged_at, truth, stats
 ):
-    """Run filters lo … lo + C − 1 (as far as they exist) over all their samples; returns the
-    filter-steps done. truth: (S, T, 3) true (v, ω, β), or (0, 0, 3) for none; stats (5, N):
-    lost_at, NIS sum, NIS count, NEES sum, NEES count (written for the chunk's filters)."""
-    n_filters = rows_all.size
-    real = min(C, n_filters - lo)
+    """Run the filters ``filters`` (indices into rows_all, q, r, in this order) over all their
+    samples on C lanes; returns the filter-steps done. A lane whose filter ends (its series
+    ends, or it is lost or diverges) takes the next filter at once, so no lane computes a
+    parked filter while others wait; each lane counts its filter's own time (``off``: the
+    step its filter started at), and a lane's arithmetic is its own, so a filter's numbers do
+    not depend on its lane, its neighbours or when it starts. truth: (S, T, 3) true
+    (v, ω, β), or (0, 0, 3) for none; stats (5, N): lost_at, NIS sum, NIS count, NEES sum,
+    NEES count (written for these filters)."""
     x, xm, x_old = np.empty(N * C), np.empty(N * C), np.empty(N * C)
     p, p_old, chol = np.empty(NP * C), np.empty(NP * C), np.empty(NP * C)
     prop, centre, trig = np.empty(NS * N * C), np.empty(TRIG * C), np.empty(TRIG * C)
@@ -639,42 +642,61 @@ def _filter_chunk(
     zs, zm, z = np.empty(NS * M * C), np.empty(M * C), np.empty(M * C)
     szz, schol = np.empty(MP * C), np.empty(MP * C)
     pxz, gain, y = np.empty(N * M * C), np.empty(N * M * C), np.empty(M * C)
-    qt, rt = np.ones(N * C), np.ones(M * C)
+    qt, qs, rt = np.ones(N * C), np.ones(N * C), np.ones(M * C)
     wb, we = np.empty(C), np.empty(4 * C)
     ok, active, alive = np.ones(C, np.bool_), np.zeros(C, np.bool_), np.zeros(C, np.bool_)
     tmp, inv, dinv = np.empty(C), np.empty(C), np.empty(M * C)
     next_g = np.zeros(C, np.int64)
     nis, strikes = np.empty(C), np.zeros(C, np.int64)
     has_truth = truth.shape[0] > 0
-    rows = np.zeros(C, np.int64)  # padding lanes read series 0 and stay inactive
-    length = np.zeros(C, np.int64)
-    for i in range(real):
-        rows[i] = rows_all[lo + i]
-        length[i] = lengths[rows[i]]
-        alive[i] = True
-        for s in range(N):
-            qt[s * C + i] = q[lo + i, s]
-        for s in range(M):
-            rt[s * C + i] = r[lo + i, s]
-    _initial(meas, rows, start, qt, rt, g, x, p)
-    qs = qt.copy()
     n_record = record_at.shape[1]
-    for i in range(real):
-        _record(x, rows[i], record_at, next_g, 0, out, lo, i, n_record)
+    rows = np.zeros(C, np.int64)  # an empty lane reads series 0 and stays inactive
+    length = np.zeros(C, np.int64)
+    lane = np.full(C, -1, np.int64)  # the filter on each lane, −1 for none
+    off = np.zeros(C, np.int64)
+    x[:] = 0.0
+    p[:] = 0.0
+    for a in range(N):
+        for i in range(C):
+            p[(a * (a + 1) // 2 + a) * C + i] = 1e-2  # empty lanes: a harmless state
+    loaded = 0
     steps = 0
-    for t in range(1, length.max()):
+    t = 0
+    while True:
+        # lanes whose filter has ended (or that have none) take the next ones; a filter
+        # starts on its first sample at this step (its time 0), its first update comes next
+        for i in range(C):
+            while loaded < filters.size and (
+                lane[i] < 0 or not alive[i] or t - off[i] >= length[i] - 1
+            ):
+                f = filters[loaded]
+                loaded += 1
+                lane[i], off[i] = f, t
+                rows[i] = rows_all[f]
+                length[i] = lengths[rows[i]]
+                alive[i] = True
+                next_g[i] = 0
+                strikes[i] = 0
+                for s in range(N):
+                    qt[s * C + i] = q[f, s]
+                    qs[s * C + i] = q[f, s]
+                for s in range(M):
+                    rt[s * C + i] = r[f, s]
+                _initial(meas, rows[i], start, qt, rt, g, x, p, i)
+                _record(x, rows[i], record_at, next_g, 0, out, f, i, n_record)
+        t += 1
         n_active = 0
         for i in range(C):
-            active[i] = alive[i] and t < length[i]
+            active[i] = alive[i] and t - off[i] < length[i]
             n_active += active[i]
             ok[i] = True
         if n_active == 0:
-            break
+            break  # every filter loaded has ended, and none is left to load
         steps += n_active
         for i in range(C):
-            row = rows[i]
+            row, ti = rows[i], t - off[i]
             for k in range(M):
-                v = meas[row, t, k] if active[i] else 0.0
+                v = meas[row, ti, k] if active[i] else 0.0
                 ok[i] = ok[i] and (v - v == 0.0)  # finite
                 z[k * C + i] = v if active[i] else 0.0
         x_old[:] = x
@@ -704,6 +726,7 @@ def _filter_chunk(
                 for ab in range(NP):
                     p[ab * C + i] = p_old[ab * C + i]
                 continue
+            f, ti = lane[i], t - off[i]
             good = ok[i]
             for s in range(N):
                 good = good and (x[s * C + i] - x[s * C + i] == 0.0)
@@ -711,25 +734,25 @@ def _filter_chunk(
                 aa = (a * (a + 1) // 2 + a) * C + i
                 good = good and (p[aa] - p[aa] == 0.0)
             if good:
-                stats[1, lo + i] += nis[i]
-                stats[2, lo + i] += 1
+                stats[1, f] += nis[i]
+                stats[2, f] += 1
                 if has_truth:
-                    tv, tw, tb = truth[rows[i], t, 0], truth[rows[i], t, 1], truth[rows[i], t, 2]
+                    tv, tw, tb = truth[rows[i], ti, 0], truth[rows[i], ti, 1], truth[rows[i], ti, 2]
                     if abs(tv) >= model.HOLD_SPEED:  # β is defined only while moving
                         nees = _nees(x, p, i, tv, tw, tb)
                         if nees - nees == 0.0:  # finite (P's block may have lost rank)
-                            stats[3, lo + i] += nees
-                            stats[4, lo + i] += 1
+                            stats[3, f] += nees
+                            stats[4, f] += 1
                 strikes[i] = strikes[i] + 1 if _out_of_bounds(x, x_old, z, i, dt) else 0
                 lost = strikes[i] >= model.LOST_STEPS
                 if lost:  # lost from the first step out of bounds (run_filters blanks poses)
-                    stats[0, lo + i] = t - model.LOST_STEPS + 1
+                    stats[0, f] = ti - model.LOST_STEPS + 1
                 else:
-                    _record(x, rows[i], record_at, next_g, t, out, lo, i, n_record)
+                    _record(x, rows[i], record_at, next_g, ti, out, f, i, n_record)
             else:
-                diverged_at[lo + i] = t
+                diverged_at[f] = ti
                 lost = True
-            if lost:  # park the lane on a harmless state, never record again
+            if lost:  # park the lane on a harmless state until it takes the next filter
                 alive[i] = False
                 for s in range(N):
                     x[s * C + i] = 0.0
@@ -741,19 +764,22 @@ def _filter_chunk(
 
 
 @numba.njit(inline="always", **JIT)
-def _record(x, row, record_at, next_g, t, out, lo, i, n_record):
-    """Write lane i's state (its first out.shape[2] components) at every grid point due at t."""
+def _record(x, row, record_at, next_g, t, out, f, i, n_record):
+    """Write lane i's state (its first out.shape[2] components) as filter f's at every grid
+    point due at its time t."""
     k = next_g[i]
     while k < n_record and record_at[row, k] == t:
         for s in range(out.shape[2]):
-            out[lo + i, k, s] = x[s * C + i]
+            out[f, k, s] = x[s * C + i]
         k += 1
     next_g[i] = k
 
 
-def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, truth, stats, steps):
-    """Run every chunk of C filters through ``_filter_chunk`` on numba's thread count (chunks
-    handed out as threads come free; ``_filter_chunk`` releases the GIL). Threads from Python
+def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, truth, stats):
+    """Run every filter through ``_filter_chunk`` on numba's thread count and return the
+    filter-steps: the filters are dealt to the threads in blocks of C, round robin (a tuning
+    call orders them by series length, so every thread gets short and long ones), and each
+    thread keeps its C lanes busy (``_filter_chunk`` releases the GIL). Threads from Python
     rather than ``prange``: a parallel kernel links its callees in as weak symbols, which a
     process that compiled them resolves to its own separately optimized copies and one that
     loads the cache to the cached ones — the two differed in the last bits. One njit entry
@@ -763,20 +789,20 @@ def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, tr
         a if a.flags.writeable else a.copy()
         for a in (meas, rows, lengths, q, r, start, record_at, g, truth)
     )
-    n_chunks = (rows.size + C - 1) // C
+    n_blocks = (rows.size + C - 1) // C
+    threads = max(1, min(numba.get_num_threads(), n_blocks))
+    block = np.arange(rows.size) // C
+    shares = [np.flatnonzero(block % threads == k) for k in range(threads)]
 
-    def chunk(ch: int) -> None:
-        steps[ch] = _filter_chunk(
-            meas, rows, lengths, q, r, start, record_at, g, dt, ch * C, out, div, truth, stats
+    def share(filters: np.ndarray) -> int:
+        return _filter_chunk(
+            meas, rows, lengths, q, r, start, record_at, g, dt, filters, out, div, truth, stats
         )
 
-    threads = min(numba.get_num_threads(), n_chunks)
-    if threads <= 1:
-        for ch in range(n_chunks):
-            chunk(ch)
-        return
+    if threads == 1:
+        return share(shares[0])
     with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(chunk, range(n_chunks)))
+        return sum(pool.map(share, shares))
 
 
 @dataclass(frozen=True)
@@ -918,9 +944,8 @@ def run_filters(
     diverged_at = np.full(n, -1, np.int64)
     stats = np.zeros((5, n))
     stats[0] = -1
-    steps = np.zeros((n + C - 1) // C, np.int64)
     geometry = np.concatenate([r_xy[:, 0], r_xy[:, 1]])
-    _filter_all(
+    steps = _filter_all(
         meas,
         rows,
         lengths,
@@ -934,7 +959,6 @@ def run_filters(
         diverged_at,
         truth,
         stats,
-        steps,
     )
     lost_at = stats[0].astype(np.int64)
     lost = lost_at >= 0  # a lost filter has no poses from its first step out of bounds on
@@ -944,7 +968,7 @@ def run_filters(
     return FilterResult(
         poses=poses,
         diverged_at=diverged_at,
-        filter_steps=int(steps.sum()),
+        filter_steps=int(steps),
         lost_at=lost_at,
         nis_sum=stats[1],
         nis_count=stats[2].astype(np.int64),

@@ -105,6 +105,33 @@ def test_each_filter_of_a_batch_gets_exactly_its_solo_result(circle_meas, vehicl
         np.testing.assert_array_equal(batch.poses[k], solo.poses[0])
 
 
+def test_a_lane_freed_early_takes_a_waiting_filter_which_gets_its_solo_result(circle_meas, vehicle):
+    """Lanes free up mid-chunk (a filter lost within steps, series of 1 and 300 samples among
+    ones of 2000) and take the filters waiting: every filter still gets exactly its solo
+    bits and stats, and the filter-steps count only what the filters ran."""
+    _, meas = circle_meas
+    r_xy = vehicle.geometry.r_xy
+    rng = np.random.default_rng(9)
+    tuned = TABLE1.tuned() * 10 ** rng.uniform(-1, 1, (150, 7))
+    tuned[::2] = 10 ** rng.uniform(-5, 0, (75, 7))  # a tuner's first particles: some get lost
+    q, r = noise_diagonals(tuned)
+    rows = np.arange(150) % 4
+    lengths = np.array([STEPS, 1, 300, STEPS])
+    batch = run(meas, q, r, r_xy, rows=rows, lengths=lengths)
+    ended = np.minimum(lengths[rows], np.where(batch.lost_at >= 0, batch.lost_at + 3, STEPS))
+    assert (batch.lost_at >= 0).sum() >= 3 and (ended < STEPS // 2).sum() > 64
+    solo_steps = 0
+    for k in range(0, 150, 3):
+        solo = run(meas[rows[k] : rows[k] + 1], q[k : k + 1], r[k : k + 1], r_xy,
+                   lengths=lengths[rows[k] : rows[k] + 1])  # fmt: skip
+        np.testing.assert_array_equal(batch.poses[k], solo.poses[0])
+        for key in ("lost_at", "diverged_at", "nis_sum", "nis_count"):
+            assert getattr(batch, key)[k] == getattr(solo, key)[0], (k, key)
+        solo_steps += solo.filter_steps
+    by_three = run(meas, q[::3], r[::3], r_xy, rows=rows[::3], lengths=lengths)
+    assert by_three.filter_steps == solo_steps
+
+
 def test_threads_change_nothing_and_one_signature_serves_every_call(circle_meas, vehicle):
     """Chunks on 1 or 2 threads give the same bits (lanes never mix, chunks write their own
     rows); read-only inputs and compile_kernel's tiny call reuse the one compiled signature."""
