@@ -157,8 +157,9 @@ class Evaluator:
         # poses and errors on the grid, several arrays of (P, K, G+1, 3)
         grid_bytes = n_conf * n_series * self.record_at.shape[1] * 3 * 8 * 6
         check_memory(grid_bytes, f"{n_conf} configurations × {n_series} series")
-        # filters ordered by series length, then configuration: the lanes of a compute chunk
-        # end at about the same step, so few of them idle
+        # filters ordered by series length, then configuration: the kernel's threads, dealt
+        # blocks of them round robin, get alike shares, and the lanes still running when a
+        # share runs out of filters end at about the same step
         by_length = np.argsort(self.lengths, kind="stable")
         rows = np.repeat(by_length, n_conf)
         conf = np.tile(np.arange(n_conf), n_series)
