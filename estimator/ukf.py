@@ -3,11 +3,11 @@
 The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with the model of
 ``estimator.model``); the layout is built for throughput:
 
-- filters are processed in chunks of ``C`` lanes; every array is (component, lane), flat, so
+- filters are processed on ``C`` lanes per thread; every array is (component, lane), flat, so
   the innermost loops run over lanes and LLVM vectorizes them (the transcendentals come from
-  ``estimator.fastmath``, which vectorize, not libm); a chunk's working set (~1 MiB) stays in
-  L2 for the whole time loop; chunks run in parallel on Python threads (the kernel releases
-  the GIL; see ``_filter_all`` for why not ``prange``);
+  ``estimator.fastmath``, which vectorize, not libm); the lanes' working set (~1 MiB) stays in
+  L2 for the whole time loop; threads run in parallel, each on its share of the filters (the
+  kernel releases the GIL; see ``_filter_all`` for why not ``prange``);
 - covariances are stored as packed lower triangles (55 and 45 numbers);
 - every filter has its own Q and R and reads its measurements through ``rows``, so
   P particles × R repetitions share R measurement series without copies;
