@@ -16,6 +16,7 @@ from odobench.optimize.report.sensitivity import (
     cheapest,
     dsa_worse_on_dse,
     dse_as_good_on_dsa,
+    explanations,
     gyro_dominates,
     paper_findings,
     seed_band,
@@ -124,6 +125,44 @@ def test_the_cells_beyond_the_seed_band_and_the_commands_that_trace_them(tmp_pat
         f"odobench attribute --sensors W1-S1-G1 --sigmas {tmp_path}/tasks/W1-S1-G1.DSE.json "
         f"--against table1 --dataset DSE --seed {cell_seed(7, (1, 1, 1))}"
     )
+
+
+def test_a_cell_beyond_the_band_is_traced_to_the_sigma_that_differs(tmp_path, datasets):
+    """Two σ sets that differ in σ_v alone: the trace names σ_v (its swap gives the other's
+    e_rp to the last bit), keeps the record, reuses it while the σ's stay, and computes it
+    again when a task file changes."""
+    from odobench.estimator.noise import TABLE1, TUNED
+    from odobench.optimize.tuning.results import sigmas_by_name
+    from odobench.sim.files import write_json_atomic
+
+    frozen = TABLE1.tuned()
+    frozen[TUNED.index("sigma_v")] = 1e-5
+    (tmp_path / "tasks").mkdir()
+    write_json_atomic(tmp_path / "tasks" / "bad.json", {"sigmas": sigmas_by_name(frozen)})
+    entry = {
+        "cell": "W3-S3-G4",
+        "ratio": "DSE-tuned / untuned on DSE",
+        "tuned_on": "DSE",
+        "against": "none",
+        "validated_on": "DSE",
+        "band": 1.5,
+        "sigmas": "tasks/bad.json",
+        "against_sigmas": "table1",
+        "seed": 5,
+    }
+    few = {"DSE": datasets["DSE"].cases[:2]}
+    (traced,) = explanations([entry], tmp_path, reps=2, cases=few.get)
+    assert traced["best"]["sigma"] == "sigma_v" and traced["best"]["within_band"]
+    assert traced["best"]["e_rp"] == traced["e_rp_reference"] != traced["e_rp"]
+    assert traced["worst_case"] == traced["cases"][0] and len(traced["cases"]) == 2
+    (kept,) = list((tmp_path / "attributions").iterdir())
+    stamp = kept.stat().st_mtime_ns
+    assert explanations([entry], tmp_path, reps=2, cases=few.get) == [traced]
+    assert kept.stat().st_mtime_ns == stamp  # reused, not computed again
+    frozen[TUNED.index("sigma_v")] = 1e-4  # the task was computed again
+    write_json_atomic(tmp_path / "tasks" / "bad.json", {"sigmas": sigmas_by_name(frozen)})
+    (again,) = explanations([entry], tmp_path, reps=2, cases=few.get)
+    assert again["sigmas_values"] == frozen.tolist() and kept.stat().st_mtime_ns != stamp
 
 
 def test_a_partial_runs_findings_are_pending_with_their_numbers():

@@ -15,7 +15,8 @@ partial run says how many cells it holds): DIR/results.csv (the grid's rows),
 DIR/seed_variation.csv (the subset's rows of both seeds), DIR/sweep_DSA.png and
 DIR/sweep_DSE.png (the paper's Fig. 18 and 19), DIR/report.md (findings (a)–(e) of section
 VII.A.2 with verdicts, the variance shares, the seed band, the cells whose paired ratios lie
-beyond it with the ``odobench attribute`` command that traces each, the cheapest classes for
+beyond it, each traced to the σ that makes it (``odobench attribute``'s swaps, kept in
+DIR/attributions/, with the command that reruns it), the cheapest classes for
 1 %, 0.3 % and 0.1 % e_r,p) and DIR/sensitivity.json (the same, with every run's wall time,
 versions and the machine). --report-only writes them without running anything. DIR is the
 publication: copied whole, the trace commands still run in it.
@@ -136,6 +137,7 @@ def main(argv=None) -> int:
         subset=SweepDir(dirs["subset"], subset),
         command=command.strip(),
         runs=history,
+        progress=True,
     )
     if args.json:
         print(json.dumps({"format_version": JSON_FORMAT_VERSION, **result}, indent=2))

@@ -448,22 +448,104 @@ def standing_out(rows: list[dict], band: SeedBand | None, tasks: Path, seed: int
             ra, rb = table.get((*cell, a, on)), table.get((*cell, b, on))
             if ra is None or rb is None or ra["e_rp"] / rb["e_rp"] <= limit:
                 continue
-            sigmas = [
+            sigmas, against = (
                 str(tasks / f"{task_name(cell, t)}.json") if t != "none" else "table1"
                 for t in (a, b)
-            ]
+            )
+            validation_seed = cell_seed(seed, cell)
             out.append(
                 {
                     "cell": cell_name(cell),
                     "ratio": f"{_how(a)} / {_how(b)} on {on}",
+                    "tuned_on": a,
+                    "against": b,
+                    "validated_on": on,
                     "value": ra["e_rp"] / rb["e_rp"],
                     "band": limit,
+                    "sigmas": sigmas,
+                    "against_sigmas": against,
+                    "seed": validation_seed,
                     "trace": f"odobench attribute --sensors {cell_name(cell)} --sigmas "
-                    f"{sigmas[0]} --against {sigmas[1]} --dataset {on} "
-                    f"--seed {cell_seed(seed, cell)}",
+                    f"{sigmas} --against {against} --dataset {on} --seed {validation_seed}",
                 }
             )
     return sorted(out, key=lambda r: -r["value"] / r["band"])
+
+
+def explanations(
+    entries: list[dict], out: Path, reps: int, cases=None, progress: bool = False
+) -> list[dict]:
+    """Each ``standing_out`` entry traced: ``attribution.attribute`` of its σ's against the
+    other tuning's on the cell's validation noise (``reps`` repetitions), with the σ whose swap
+    alone comes closest to the other's e_rp (``best``: name, e_rp, and whether it lands within
+    the entry's seed band of it) and the test case that carries most of the difference. Kept
+    in out/attributions/ and reused while the σ's they were computed from are the task files'
+    (σ paths are relative to ``out``); ``cases``: dataset name -> test cases (default: the
+    simulated datasets)."""
+    from odobench.optimize.tuning.attribution import attribute
+    from odobench.optimize.tuning.evaluation import Evaluator
+    from odobench.optimize.tuning.tune import load_sigmas
+    from odobench.progress import progress as progress_bar
+    from odobench.sim.drive import default_vehicle
+    from odobench.sim.sensors.config import SensorConfig
+
+    if cases is None:
+        from odobench.sim.datasets import load_dataset
+
+        def cases(name: str):
+            return load_dataset(name).cases
+
+    def sigmas_of(spec: str):
+        return load_sigmas(spec if spec == "table1" else str(out / spec))[0].tolist()
+
+    folder, found, loaded = out / "attributions", [], {}
+    for e in progress_bar(entries, desc="tracing", unit="cell", enabled=progress):
+        key = f"{e['cell']}.{e['tuned_on']}-over-{e['against']}.on-{e['validated_on']}"
+        path = folder / f"{key}.json"
+        sig, ref = sigmas_of(e["sigmas"]), sigmas_of(e["against_sigmas"])
+        record = _read_json(path)
+        basis = {"seed": e["seed"], "reps": reps, "sigmas_values": sig, "against_values": ref}
+        if record is None or any(record.get(k) != v for k, v in basis.items()):
+            on = e["validated_on"]
+            if on not in loaded:
+                loaded[on] = cases(on)
+            evaluator = Evaluator(
+                loaded[on],
+                SensorConfig.parse(e["cell"]),
+                reps=reps,
+                seed=e["seed"],
+                purpose="validate",
+                r_xy=default_vehicle().geometry.r_xy,
+            )
+            traced = attribute(evaluator, np.array(sig), np.array(ref))
+            record = {"cell": e["cell"], "ratio": e["ratio"], **basis, **traced.to_json()}
+            folder.mkdir(exist_ok=True)
+            write_json_atomic(path, record)
+        name, value = min(record["swapped"].items(), key=lambda kv: kv[1])
+        worst = record["cases"][0]
+        found.append(
+            {
+                **record,
+                "best": {
+                    "sigma": name,
+                    "e_rp": value,
+                    "within_band": value <= e["band"] * record["e_rp_reference"],
+                },
+                "worst_case": worst,
+            }
+        )
+    return found
+
+
+def _read_json(path: Path) -> dict | None:
+    """A kept record, or None where there is none or it is unreadable (computed again)."""
+    import json
+
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return None
+    return record if isinstance(record, dict) else None
 
 
 def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "DSA") -> list[Cell]:
@@ -589,6 +671,40 @@ def _tuning_wall_s(sweep) -> float:
     return total
 
 
+def _standing_out_section(entries: list[dict], traced: list[dict]) -> list[str]:
+    """report.md's cells beyond the seed band: how many, which σ explains them, the furthest."""
+    from collections import Counter
+
+    explained = Counter(t["best"]["sigma"] for t in traced if t["best"]["within_band"])
+    alone = sum(explained.values())
+    lines = [
+        "## Cells beyond the seed band",
+        "",
+        f"{len(entries)} paired ratios of a cell exceed their seed band. Each is traced by "
+        "giving the worse tuning the other's value of one σ at a time, on the cell's "
+        "validation noise (`odobench attribute`; kept in attributions/): in "
+        f"{alone} of {len(traced)} one σ alone brings it within the band of the other — "
+        + (", ".join(f"{name} in {n}" for name, n in explained.most_common()) or "none")
+        + f"; in {len(traced) - alone} no single σ does (a combination). The "
+        f"{min(len(entries), SHOWN_OUTLIERS)} furthest beyond the band (run the commands in "
+        "this folder; every one in sensitivity.json):",
+        "",
+        "| cell | ratio | value | band | the σ whose swap helps most | test case most worse | "
+        "trace it with |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for o, t in list(zip(entries, traced, strict=True))[:SHOWN_OUTLIERS]:
+        best, worst = t["best"], t["worst_case"]
+        lines.append(
+            f"| {o['cell']} | {o['ratio']} | {o['value']:.3g} | {o['band']:.3g}× | "
+            f"{best['sigma']}: {t['e_rp']:.3g} → {best['e_rp']:.3g} (other: "
+            f"{t['e_rp_reference']:.3g}){'' if best['within_band'] else ', not within the band'}"
+            f" | {worst['case']}: {100 * worst['end_pos_mean_m']:.3g} cm against "
+            f"{100 * worst['end_pos_mean_m_reference']:.3g} | `{o['trace']}` |"
+        )
+    return [*lines, ""]
+
+
 def _spec_text(spec) -> str:
     return (
         f"{spec.optimizer} {spec.particles} particles × {spec.iterations} iterations × "
@@ -597,9 +713,12 @@ def _spec_text(spec) -> str:
     )
 
 
-def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]) -> dict:
+def write_publication(
+    out: Path, *, grid, subset, command: str, runs: list[dict], cases=None, progress=False
+) -> dict:
     """From the grid's and the subset's sweep directories (``SweepDir``) write the results
-    under ``out`` (see ``odobench sensitivity``) and return what sensitivity.json holds."""
+    under ``out`` (see ``odobench sensitivity``) and return what sensitivity.json holds; the
+    cells beyond the seed band are traced (``explanations``; ``cases`` as there)."""
     from odobench.optimize.report.sweep_report import sweep_figures
     from odobench.optimize.tuning.sweep import write_rows
     from odobench.versions import code_version, machine, versions
@@ -673,6 +792,12 @@ def write_publication(out: Path, *, grid, subset, command: str, runs: list[dict]
             for t in TARGETS
         },
     }
+    traced = explanations(result["standing_out"], out, grid.spec.reps, cases, progress)
+    result["explanations"] = [
+        {k: t[k] for k in ("cell", "ratio", "e_rp", "e_rp_reference", "swapped", "best")}
+        | {"worst_case": t["worst_case"]}
+        for t in traced
+    ]
     write_json_atomic(out / "sensitivity.json", result)
     write_text_atomic(out / "report.md", _report(result, rows, findings, figures, class_map))
     return result
@@ -722,23 +847,7 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
         ]
     lines += ["## The paper's findings and ours", "", claims_table(findings), ""]
     if result["standing_out"]:
-        shown = result["standing_out"][:SHOWN_OUTLIERS]
-        lines += [
-            "## Cells beyond the seed band",
-            "",
-            f"{len(result['standing_out'])} paired ratios of a cell exceed their seed band; "
-            f"the {len(shown)} furthest beyond it, each with the command that traces it (run "
-            "it in this folder: one σ swapped at a time on the cell's validation noise; every "
-            "one in sensitivity.json):",
-            "",
-            "| cell | ratio | value | band | trace it with |",
-            "| --- | --- | --- | --- | --- |",
-        ]
-        lines += [
-            f"| {o['cell']} | {o['ratio']} | {o['value']:.3g} | {o['band']:.3g}× | `{o['trace']}` |"
-            for o in shown
-        ]
-        lines += [""]
+        lines += _standing_out_section(result["standing_out"], result["explanations"])
     lines += ["## What explains the errors", "", shares_table(rows), ""]
     lines += [
         "## Which sensors reach a target",
