@@ -114,8 +114,8 @@ def test_the_cells_beyond_the_seed_band_and_the_commands_that_trace_them(tmp_pat
     listed first); the others stay inside. Each names the attribute command of its cell."""
     from odobench.optimize.tuning.sweep import cell_seed
 
-    found = standing_out(table(), BAND, tmp_path / "tasks", seed=7)
-    assert len(found) == 42 and standing_out(table(), None, tmp_path, seed=7) == []
+    found = standing_out(table(), BAND, tmp_path / "tasks", seed=7, reps=4)
+    assert len(found) == 42 and standing_out(table(), None, tmp_path, seed=7, reps=4) == []
     assert {o["ratio"] for o in found[:12]} == {"DSE-tuned / untuned on DSE"}
     assert {o["ratio"] for o in found[12:]} == {"DSA-tuned / DSE-tuned on DSE"}
     assert [o["value"] for o in found] == pytest.approx([1.5] * 12 + [1.3] * 30)
@@ -123,7 +123,7 @@ def test_the_cells_beyond_the_seed_band_and_the_commands_that_trace_them(tmp_pat
     assert first["cell"] == "W1-S1-G1" and first["band"] == 1.2
     assert first["trace"] == (
         f"odobench attribute --sensors W1-S1-G1 --sigmas {tmp_path}/tasks/W1-S1-G1.DSE.json "
-        f"--against table1 --dataset DSE --seed {cell_seed(7, (1, 1, 1))}"
+        f"--against table1 --dataset DSE --seed {cell_seed(7, (1, 1, 1))} --reps 4"
     )
 
 
@@ -149,9 +149,14 @@ def test_a_cell_beyond_the_band_is_traced_to_the_sigma_that_differs(tmp_path, da
         "sigmas": "tasks/bad.json",
         "against_sigmas": "table1",
         "seed": 5,
+        "trace": "odobench attribute …",
     }
     few = {"DSE": datasets["DSE"].cases[:2]}
+    (tmp_path / "attributions").mkdir()
+    gone = tmp_path / "attributions" / "W1-S1-G1.DSA-over-DSE.on-DSE.json"
+    gone.write_text("{}")  # a cell no longer beyond the band: its record goes
     (traced,) = explanations([entry], tmp_path, reps=2, cases=few.get)
+    assert not gone.exists() and traced["trace"] == entry["trace"]
     assert traced["best"]["sigma"] == "sigma_v" and traced["best"]["within_band"]
     assert traced["best"]["e_rp"] == traced["e_rp_reference"] != traced["e_rp"]
     assert traced["worst_case"] == traced["cases"][0] and len(traced["cases"]) == 2

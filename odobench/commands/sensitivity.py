@@ -18,8 +18,9 @@ VII.A.2 with verdicts, the variance shares, the seed band, the cells whose paire
 beyond it, each traced to the σ that makes it (``odobench attribute``'s swaps, kept in
 DIR/attributions/, with the command that reruns it), the cheapest classes for
 1 %, 0.3 % and 0.1 % e_r,p) and DIR/sensitivity.json (the same, with every run's wall time,
-versions and the machine). --report-only writes them without running anything. DIR is the
-publication: copied whole, the trace commands still run in it.
+versions and the machine). --report-only writes them without running a sweep task (it traces
+the cells beyond the band that have no record yet: seconds each, after the kernel's compile
+where it has none). DIR is the publication: copied whole, the trace commands still run in it.
 """
 
 import json
@@ -137,7 +138,7 @@ def main(argv=None) -> int:
         subset=SweepDir(dirs["subset"], subset),
         command=command.strip(),
         runs=history,
-        progress=True,
+        bars=True,
     )
     if args.json:
         print(json.dumps({"format_version": JSON_FORMAT_VERSION, **result}, indent=2))

@@ -429,12 +429,15 @@ STAND_OUT = (
 )
 
 
-def standing_out(rows: list[dict], band: SeedBand | None, tasks: Path, seed: int) -> list[dict]:
+def standing_out(
+    rows: list[dict], band: SeedBand | None, tasks: Path, seed: int, reps: int
+) -> list[dict]:
     """The cells whose paired ratio e_rp(a) / e_rp(b) on a dataset exceeds its seed band
     (``STAND_OUT``; DSA-tuned / untuned is weighed by the DSE-tuned / untuned band, the only
     one measured), the furthest beyond first, each with the ``odobench attribute`` command
     that traces it (σ's swapped one at a time on the cell's validation noise; ``tasks``: the
-    grid's task folder, whose files hold the σ's; ``seed``: the grid's sweep seed)."""
+    grid's task folder, whose files hold the σ's; ``seed``: the grid's sweep seed; ``reps``:
+    its repetitions, those of the cells' validations)."""
     from odobench.optimize.tuning.sweep import cell_seed, task_name
 
     if band is None:
@@ -466,7 +469,8 @@ def standing_out(rows: list[dict], band: SeedBand | None, tasks: Path, seed: int
                     "against_sigmas": against,
                     "seed": validation_seed,
                     "trace": f"odobench attribute --sensors {cell_name(cell)} --sigmas "
-                    f"{sigmas} --against {against} --dataset {on} --seed {validation_seed}",
+                    f"{sigmas} --against {against} --dataset {on} --seed {validation_seed} "
+                    f"--reps {reps}",
                 }
             )
     return sorted(out, key=lambda r: -r["value"] / r["band"])
@@ -479,9 +483,10 @@ def explanations(
     other tuning's on the cell's validation noise (``reps`` repetitions), with the σ whose swap
     alone comes closest to the other's e_rp (``best``: name, e_rp, and whether it lands within
     the entry's seed band of it) and the test case that carries most of the difference. Kept
-    in out/attributions/ and reused while the σ's they were computed from are the task files'
-    (σ paths are relative to ``out``); ``cases``: dataset name -> test cases (default: the
-    simulated datasets)."""
+    in out/attributions/ (with the ``odobench attribute`` command that reruns it) and reused
+    while its σ's are the task files', its seed, repetitions and test cases the same (σ paths
+    are relative to ``out``); a record of a cell no longer beyond the band is removed.
+    ``cases``: dataset name -> test cases (default: the simulated datasets)."""
     from odobench.optimize.tuning.attribution import attribute
     from odobench.optimize.tuning.evaluation import Evaluator
     from odobench.optimize.tuning.tune import load_sigmas
@@ -498,17 +503,28 @@ def explanations(
     def sigmas_of(spec: str):
         return load_sigmas(spec if spec == "table1" else str(out / spec))[0].tolist()
 
-    folder, found, loaded = out / "attributions", [], {}
+    folder, found, loaded, keys = out / "attributions", [], {}, set()
     for e in progress_bar(entries, desc="tracing", unit="cell", enabled=progress):
         key = f"{e['cell']}.{e['tuned_on']}-over-{e['against']}.on-{e['validated_on']}"
+        keys.add(f"{key}.json")
         path = folder / f"{key}.json"
-        sig, ref = sigmas_of(e["sigmas"]), sigmas_of(e["against_sigmas"])
+        on = e["validated_on"]
+        if on not in loaded:
+            loaded[on] = cases(on)
+        basis = {
+            "seed": e["seed"],
+            "reps": reps,
+            "sigmas_values": sigmas_of(e["sigmas"]),
+            "against_values": sigmas_of(e["against_sigmas"]),
+            # which simulated test cases: a dataset built anew from other models is another
+            "test_cases": [[c.meta.maneuver, c.meta.model_hash] for c in loaded[on]],
+        }
         record = _read_json(path)
-        basis = {"seed": e["seed"], "reps": reps, "sigmas_values": sig, "against_values": ref}
-        if record is None or any(record.get(k) != v for k, v in basis.items()):
-            on = e["validated_on"]
-            if on not in loaded:
-                loaded[on] = cases(on)
+        if (
+            record is None
+            or any(record.get(k) != v for k, v in basis.items())
+            or not ({"swapped", "cases", "e_rp", "e_rp_reference"} <= set(record))
+        ):
             evaluator = Evaluator(
                 loaded[on],
                 SensorConfig.parse(e["cell"]),
@@ -517,8 +533,16 @@ def explanations(
                 purpose="validate",
                 r_xy=default_vehicle().geometry.r_xy,
             )
-            traced = attribute(evaluator, np.array(sig), np.array(ref))
-            record = {"cell": e["cell"], "ratio": e["ratio"], **basis, **traced.to_json()}
+            traced = attribute(
+                evaluator, np.array(basis["sigmas_values"]), np.array(basis["against_values"])
+            )
+            record = {
+                "cell": e["cell"],
+                "ratio": e["ratio"],
+                "trace": e["trace"],
+                **basis,
+                **traced.to_json(),
+            }
             folder.mkdir(exist_ok=True)
             write_json_atomic(path, record)
         name, value = min(record["swapped"].items(), key=lambda kv: kv[1])
@@ -534,6 +558,9 @@ def explanations(
                 "worst_case": worst,
             }
         )
+    for stale in folder.glob("*.json") if folder.is_dir() else ():
+        if stale.name not in keys:  # a cell no longer beyond the band
+            stale.unlink()
     return found
 
 
@@ -714,11 +741,12 @@ def _spec_text(spec) -> str:
 
 
 def write_publication(
-    out: Path, *, grid, subset, command: str, runs: list[dict], cases=None, progress=False
+    out: Path, *, grid, subset, command: str, runs: list[dict], cases=None, bars: bool = False
 ) -> dict:
     """From the grid's and the subset's sweep directories (``SweepDir``) write the results
     under ``out`` (see ``odobench sensitivity``) and return what sensitivity.json holds; the
-    cells beyond the seed band are traced (``explanations``; ``cases`` as there)."""
+    cells beyond the seed band are traced (``explanations``; ``cases`` as there; ``bars``: its
+    progress bar)."""
     from odobench.optimize.report.sweep_report import sweep_figures
     from odobench.optimize.tuning.sweep import write_rows
     from odobench.versions import code_version, machine, versions
@@ -780,7 +808,11 @@ def write_publication(
         ],
         # the trace commands name the task files as seen from the report's folder
         "standing_out": standing_out(
-            rows, band, Path(os.path.relpath(grid.path / "tasks", out)), grid.spec.seed
+            rows,
+            band,
+            Path(os.path.relpath(grid.path / "tasks", out)),
+            grid.spec.seed,
+            grid.spec.reps,
         ),
         "cheapest": {  # target e_rp -> "DSE-tuned on DSA" -> cells; None: no such rows yet
             f"{t:g}": {
@@ -792,7 +824,7 @@ def write_publication(
             for t in TARGETS
         },
     }
-    traced = explanations(result["standing_out"], out, grid.spec.reps, cases, progress)
+    traced = explanations(result["standing_out"], out, grid.spec.reps, cases, bars)
     result["explanations"] = [
         {k: t[k] for k in ("cell", "ratio", "e_rp", "e_rp_reference", "swapped", "best")}
         | {"worst_case": t["worst_case"]}
