@@ -31,13 +31,17 @@ BAND = SeedBand(single=1.1, tunings=1.2, untuned=1.2, n_single=10, n_tunings=10,
 
 
 def table(
-    dse_over_none_poor: float = 1.5, tuned_wheel_1: float = 1.0, tuned_gyro_gap: float = 1.0
+    dse_over_none_poor: float = 1.5,
+    tuned_wheel_1: float = 1.0,
+    tuned_gyro_gap: float = 1.0,
+    tuned_steer_1: float = 1.0,
 ) -> list[dict]:
     """A sweep table with known answers: untuned e_r,p falls with the gyro class (2× per
     class) and, from gyro class 3 on, with the wheel class; tuned (on either dataset) it
     depends on the gyro alone (by 2 · ``tuned_gyro_gap`` per class; wheel class 1 times
-    ``tuned_wheel_1``); DSA-tuned is 5 % better on DSA and 30 % worse on DSE than DSE-tuned;
-    on DSE, DSE-tuning makes gyro classes 1–2 worse than untuned by ``dse_over_none_poor``."""
+    ``tuned_wheel_1``, steering class 1 times ``tuned_steer_1``); DSA-tuned is 5 % better on
+    DSA and 30 % worse on DSE than DSE-tuned; on DSE, DSE-tuning makes gyro classes 1–2
+    worse than untuned by ``dse_over_none_poor``."""
     rows = []
     for w in WHEELS:
         for s in STEERS:
@@ -45,6 +49,7 @@ def table(
                 none = 0.02 * 2.0**-g * ((1 + 2.0 / w) if g > 2 else 5 / 3)
                 tuned = 0.01 * (2.0 * tuned_gyro_gap) ** -(g - 1) / 2
                 tuned *= tuned_wheel_1 if w == 1 else 1.0
+                tuned *= tuned_steer_1 if s == 1 else 1.0
                 values = {
                     ("none", "DSA"): none,
                     ("none", "DSE"): none,
@@ -86,10 +91,16 @@ def test_findings_a_to_d_on_a_known_table():
     assert a.verdict == REPRODUCED and "13.3× untuned, 16× DSE-tuned" in a.ours
     narrower = gyro_dominates(table(tuned_gyro_gap=0.8))  # 1.6⁴ = 6.55× tuned: it narrows
     assert narrower.verdict == PARTLY and "6.55× DSE-tuned" in narrower.ours
+    # tuned, steering class 1 costs 100×: of log10 e_r,p's variance on DSA (steering ±1, gyro
+    # classes 1–5 by log10 2 each) it explains 1 / (1 + 2 (log10 2)²) = 85 %, the gyro 15 %
+    steered = gyro_dominates(table(tuned_steer_1=100.0))
+    assert steered.verdict == NOT_REPRODUCED and "exceeds the gyro's in 8 of 12" in steered.reason
+    assert "e_r,p on DSA DSA-tuned: the steering sensor 85 % against 15 %" in steered.reason
     b = wheel_stops_mattering(rows)  # tuned, the wheel class does not matter at all
     assert b.verdict == REPRODUCED and "DSE-tuned on DSA 1 [1, 1]" in b.ours
     assert "untuned on DSA 1.8" in b.ours  # (1 + 2/1) / (1 + 2/3): it mattered untuned
-    assert wheel_stops_mattering(table(tuned_wheel_1=2.0)).verdict == NOT_REPRODUCED
+    coarse = wheel_stops_mattering(table(tuned_wheel_1=2.0))
+    assert coarse.verdict == NOT_REPRODUCED and "DSA-tuned on DSA 2 [2, 2]" in coarse.reason
     assert wheel_stops_mattering(table(tuned_wheel_1=1.15)).verdict == REPRODUCED
     c = dse_as_good_on_dsa(rows)  # ratio exactly 1.05 in every cell with w > 1, g > 3
     assert c.verdict == REPRODUCED and "1.05 [1.05, 1.05]" in c.ours

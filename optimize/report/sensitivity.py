@@ -39,6 +39,7 @@ from odobench.sim.files import write_json_atomic, write_text_atomic
 PARTLY = "partly reproduced"
 PENDING = "pending"  # a partial run: the verdicts wait for the whole grid
 FACTORS = ("wheel", "steer", "gyro")
+SENSOR = {"wheel": "wheel sensor", "steer": "steering sensor", "gyro": "gyro"}
 METRICS = {"e_rp": "e_r,p", "e_rtheta_deg_per_m": "e_r,θ"}
 TUNED = ("DSE", "DSA")
 ALMOST_ALL = 0.9  # finding (d)'s "almost all cells"
@@ -189,7 +190,7 @@ def gyro_dominates(rows: list[dict]) -> Claim:
         "(a) the yaw-rate sensor dominates position and orientation accuracy, more so after tuning"
     )
     paper = "Fig. 18/19: accuracy follows the YRS class; tuning widens the gap"
-    dominates, widens, parts = True, True, []
+    beaten, narrows, parts, compared = [], [], [], 0
     for key, name in METRICS.items():
         for on in ("DSA", "DSE"):
             tunings = [t for t in TUNED if _has(rows, t, on)]
@@ -210,24 +211,43 @@ def gyro_dominates(rows: list[dict]) -> Claim:
                     INCONCLUSIVE,
                     "the grid cannot compare the sensors",
                 )
-            dominates &= all(
-                s["gyro"] >= max(o) for s, o in zip(shares.values(), others, strict=True)
-            )
-            widens &= all(gaps[t] > gaps["none"] for t in tunings)
+            compared += len(shares)
+            for t, s in shares.items():
+                top = max((f for f in FACTORS if f != "gyro" and np.isfinite(s[f])), key=s.get)
+                if s[top] > s["gyro"]:
+                    beaten.append(
+                        (
+                            s[top] - s["gyro"],
+                            f"{name} on {on} {_how(t)}: the {SENSOR[top]} {100 * s[top]:.0f} % "
+                            f"against {100 * s['gyro']:.0f} %",
+                        )
+                    )
+            narrows += [
+                f"{name} on {on} {_how(t)} ({gaps[t]:.3g}× against {gaps['none']:.3g}× untuned)"
+                for t in tunings
+                if gaps[t] <= gaps["none"]
+            ]
             parts.append(
                 f"{name} on {on}: gyro share "
                 + ", ".join(f"{100 * shares[t]['gyro']:.0f} % {_how(t)}" for t in shares)
                 + "; worst/best gyro class "
                 + ", ".join(f"{gaps[t]:.3g}× {_how(t)}" for t in gaps)
             )
-    verdict = REPRODUCED if dominates and widens else PARTLY if dominates else NOT_REPRODUCED
-    reason = {
-        REPRODUCED: "the gyro's share is the largest everywhere and its classes lie further "
-        "apart after tuning",
-        PARTLY: "the gyro's share is the largest everywhere, but tuning does not widen the "
-        "gap between its classes everywhere",
-        NOT_REPRODUCED: "another sensor's share exceeds the gyro's somewhere",
-    }[verdict]
+    if beaten:
+        verdict = NOT_REPRODUCED
+        reason = f"another sensor's share exceeds the gyro's in {len(beaten)} of {compared}"
+        reason += ", most: " + "; ".join(text for _, text in sorted(beaten, reverse=True)[:4])
+        if narrows:
+            reason += "; and after tuning its classes lie no further apart for "
+            reason += "; ".join(narrows)
+    elif narrows:
+        verdict = PARTLY
+        reason = "the gyro's share is the largest everywhere, but after tuning its classes lie "
+        reason += "no further apart for " + "; ".join(narrows)
+    else:
+        verdict = REPRODUCED
+        reason = "the gyro's share is the largest everywhere and its classes lie further apart "
+        reason += "after tuning"
     return Claim(claim, paper, "; ".join(parts), verdict, reason)
 
 
@@ -268,15 +288,27 @@ def wheel_stops_mattering(rows: list[dict]) -> Claim:
     ours = f"e_r,p with W{wheels[0]} over W{wheels[-1]}, median [90 % interval]: " + "; ".join(
         parts
     )
-    tuned = [v for (t, _), v in found.items() if t != "none"]
+    tuned = {k: v for k, v in found.items() if k[0] != "none"}
     if not tuned:
         return Claim(claim, paper, ours, INCONCLUSIVE, "no tuned cells")
-    if all(1 / SAME_WITHIN <= v["lo"] and v["hi"] <= SAME_WITHIN for v in tuned):
-        verdict, reason = REPRODUCED, f"every tuned interval lies within {SAME_WITHIN}× either way"
-    elif any(v["lo"] > SAME_WITHIN or v["hi"] < 1 / SAME_WITHIN for v in tuned):
-        verdict, reason = NOT_REPRODUCED, f"a tuned interval lies beyond {SAME_WITHIN}×"
+    beyond = [
+        f"{_how(t)} on {on} {interval_text(v)}"
+        for (t, on), v in tuned.items()
+        if v["lo"] > SAME_WITHIN or v["hi"] < 1 / SAME_WITHIN
+    ]
+    straddles = [
+        f"{_how(t)} on {on} {interval_text(v)}"
+        for (t, on), v in tuned.items()
+        if not 1 / SAME_WITHIN <= v["lo"] <= v["hi"] <= SAME_WITHIN
+    ]
+    if beyond:
+        verdict = NOT_REPRODUCED
+        reason = f"beyond {SAME_WITHIN}× either way with its whole interval: " + "; ".join(beyond)
+    elif straddles:
+        verdict = INCONCLUSIVE
+        reason = f"the interval straddles {SAME_WITHIN}×: " + "; ".join(straddles)
     else:
-        verdict, reason = INCONCLUSIVE, f"a tuned interval straddles {SAME_WITHIN}×"
+        verdict, reason = REPRODUCED, f"every tuned interval lies within {SAME_WITHIN}× either way"
     return Claim(claim, paper, ours, verdict, reason)
 
 
