@@ -14,6 +14,7 @@ from odobench.optimize.report.sensitivity import (
     PENDING,
     SeedBand,
     cheapest,
+    compared_ratios,
     dsa_worse_on_dse,
     dse_as_good_on_dsa,
     explanations,
@@ -28,6 +29,7 @@ from odobench.optimize.report.sensitivity import (
 
 WHEELS, STEERS, GYROS = (1, 2, 3), (1, 2), (1, 2, 3, 4, 5)
 BAND = SeedBand(single=1.1, tunings=1.2, untuned=1.2, n_single=10, n_tunings=10, n_untuned=10)
+BANDS = {"e_rp": BAND, "e_rtheta_deg_per_m": BAND}  # the findings weigh each metric by its own
 
 
 def table(
@@ -84,7 +86,7 @@ def test_variance_shares_of_a_table_that_one_factor_explains():
 
 def test_findings_a_to_d_on_a_known_table():
     rows = table()
-    band = BAND
+    band = BANDS
     # gyro classes 1 and 5 lie 13.3× apart untuned (wheel class 2's factor 2 at gyro 5),
     # 16× tuned: the gap widens
     a = gyro_dominates(rows)
@@ -94,29 +96,67 @@ def test_findings_a_to_d_on_a_known_table():
     # tuned, steering class 1 costs 100×: of log10 e_r,p's variance on DSA (steering ±1, gyro
     # classes 1–5 by log10 2 each) it explains 1 / (1 + 2 (log10 2)²) = 85 %, the gyro 15 %
     steered = gyro_dominates(table(tuned_steer_1=100.0))
-    assert steered.verdict == NOT_REPRODUCED and "exceeds the gyro's in 8 of 12" in steered.reason
-    assert "e_r,p on DSA DSA-tuned: the steering sensor 85 % against 15 %" in steered.reason
+    assert steered.verdict == NOT_REPRODUCED and "exceeds the gyro's in 4 of 6" in steered.reason
+    assert "on DSA DSA-tuned the steering sensor's 85 % against 15 %" in steered.reason
     b = wheel_stops_mattering(rows)  # tuned, the wheel class does not matter at all
     assert b.verdict == REPRODUCED and "DSE-tuned on DSA 1 [1, 1]" in b.ours
     assert "untuned on DSA 1.8" in b.ours  # (1 + 2/1) / (1 + 2/3): it mattered untuned
     coarse = wheel_stops_mattering(table(tuned_wheel_1=2.0))
-    assert coarse.verdict == NOT_REPRODUCED and "DSA-tuned on DSA 2 [2, 2]" in coarse.reason
+    assert coarse.verdict == NOT_REPRODUCED and "DSA-tuned on DSA 2 [2, 2]" in coarse.ours
+    assert "e_r,p not reproduced: beyond 1.2× either way" in coarse.reason
     assert wheel_stops_mattering(table(tuned_wheel_1=1.15)).verdict == REPRODUCED
     c = dse_as_good_on_dsa(rows)  # ratio exactly 1.05 in every cell with w > 1, g > 3
     assert c.verdict == REPRODUCED and "1.05 [1.05, 1.05]" in c.ours
-    assert "100 % of the cells within 20 %" in c.ours
+    assert "100 % of the cells within 20 % either way" in c.ours
     d = dsa_worse_on_dse(rows, band)  # 1.3 everywhere: above 1 and above the band 1.2
     assert d.verdict == REPRODUCED and "> 1 in 100 % of 30 cells" in d.ours
-    assert "beyond the seed band 1.20× in 100 %" in d.ours and "median ratio 1.3" in d.ours
+    assert "beyond the seed band 1.20× in 100 %" in d.ours and "median 1.3 [1.3, 1.3]" in d.ours
+
+
+def scaled(rows: list[dict], tuned_on: str, on: str, factor: float, keep=lambda r: True):
+    """The rows with e_r,p and e_r,θ of one tuning and validation times ``factor`` where
+    ``keep``."""
+    out = [dict(r) for r in rows]
+    for r in out:
+        if r["tuned_on"] == tuned_on and r["validated_on"] == on and keep(r):
+            r["e_rp"] *= factor
+            r["e_rtheta_deg_per_m"] *= factor
+    return out
+
+
+def test_findings_c_and_d_decide_on_the_median_not_on_single_cells():
+    # (c): DSE-tuned 1.5× DSA-tuned on DSA in every cell: the median's interval lies beyond
+    assert dse_as_good_on_dsa(scaled(table(), "DSA", "DSA", 1.05 / 1.5)).verdict == NOT_REPRODUCED
+    # (d): DSA-tuned 1/1.3 of DSE-tuned everywhere: better beyond the band 1.2 in every cell
+    better = dsa_worse_on_dse(scaled(table(), "DSA", "DSE", 1 / 1.3**2), BANDS)
+    assert better.verdict == NOT_REPRODUCED and "below it in 100 %" in better.ours
+    # 12 of the 30 cells (gyro 1–2) at 0.9, inside the band: fewer than 90 % above 1 is not
+    # evidence against a real effect that noise blurs
+    mixed = scaled(table(), "DSA", "DSE", 0.9 / 1.3, keep=lambda r: r["gyro"] <= 2)
+    assert dsa_worse_on_dse(mixed, BANDS).verdict == INCONCLUSIVE
 
 
 def test_finding_e_by_the_seed_band():
-    band = BAND
+    band = BANDS
     assert tuning_can_hurt_poor_gyros(table(1.5), band).verdict == REPRODUCED
     assert tuning_can_hurt_poor_gyros(table(1.1), band).verdict == INCONCLUSIVE
     assert tuning_can_hurt_poor_gyros(table(0.5), band).verdict == NOT_REPRODUCED
     unweighed = tuning_can_hurt_poor_gyros(table(1.5), None)
     assert unweighed.verdict == INCONCLUSIVE and "no seed band yet" in unweighed.ours
+    # as far beyond the band with gyro 3–8 (every DSE-tuned cell 1.5× untuned): the cells
+    # exist, but they are not the poor gyros'
+    untuned = {
+        (r["wheel"], r["steer"], r["gyro"]): r["e_rp"]
+        for r in table()
+        if r["tuned_on"] == "none" and r["validated_on"] == "DSE"
+    }
+    everywhere = [dict(r) for r in table()]
+    for r in everywhere:
+        if r["tuned_on"] == "DSE" and r["validated_on"] == "DSE":
+            r["e_rp"] = 1.5 * untuned[(r["wheel"], r["steer"], r["gyro"])]
+            r["e_rtheta_deg_per_m"] = 10 * r["e_rp"]
+    common = tuning_can_hurt_poor_gyros(everywhere, band)
+    assert common.verdict == PARTLY and "12 and 18 (Fisher p = 1)" in common.ours
 
 
 def test_the_cells_beyond_the_seed_band_and_the_commands_that_trace_them(tmp_path):
@@ -127,6 +167,8 @@ def test_the_cells_beyond_the_seed_band_and_the_commands_that_trace_them(tmp_pat
 
     found = standing_out(table(), BAND, tmp_path / "tasks", seed=7, reps=4)
     assert len(found) == 42 and standing_out(table(), None, tmp_path, seed=7, reps=4) == []
+    # out of 4 kinds of paired ratio × 30 cells; none weighed without a band
+    assert compared_ratios(table(), BAND) == 120 and compared_ratios(table(), None) == 0
     assert {o["ratio"] for o in found[:12]} == {"DSE-tuned / untuned on DSE"}
     assert {o["ratio"] for o in found[12:]} == {"DSA-tuned / DSE-tuned on DSE"}
     assert [o["value"] for o in found] == pytest.approx([1.5] * 12 + [1.3] * 30)
@@ -182,7 +224,7 @@ def test_a_cell_beyond_the_band_is_traced_to_the_sigma_that_differs(tmp_path, da
 
 
 def test_a_partial_runs_findings_are_pending_with_their_numbers():
-    full, partial = paper_findings(table(), BAND), paper_findings(table(), BAND, complete=False)
+    full, partial = paper_findings(table(), BANDS), paper_findings(table(), BANDS, complete=False)
     assert {c.verdict for c in partial} == {PENDING}
     assert [c.ours for c in partial] == [c.ours for c in full]
 
@@ -194,6 +236,7 @@ def test_seed_band_of_known_ratios():
         up = (r["wheel"] + r["steer"] + r["gyro"]) % 2 == 0
         r["e_rp"] *= 1.1 if up else 1 / 1.2
     band = seed_band(a, b)
+    assert seed_band(a, b, "e_rtheta_deg_per_m").single == 1.0  # e_r,θ stayed where it was
     assert band.single == pytest.approx(1.2)
     assert band.tunings == pytest.approx(1.0)  # a cell scaled alike keeps its paired ratios
     assert band.untuned == pytest.approx(1.0)
@@ -209,7 +252,7 @@ def test_zero_or_nan_errors_are_refused_by_name():
     rows = table()
     rows[7]["e_rp"] = 0.0
     with pytest.raises(OdobenchError, match=r"W1-S1-G2\.none on DSE: e_rp = 0\.0"):
-        paper_findings(rows, BAND)
+        paper_findings(rows, BANDS)
     rows[7]["e_rp"] = float("nan")
     with pytest.raises(OdobenchError, match="e_rp = nan"):
         seed_band(rows, table())

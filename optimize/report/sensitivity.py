@@ -11,8 +11,9 @@ each kind of paired ratio. A per-cell difference counts only where it exceeds it
 statement over many cells rests on the median over them (with its bootstrap interval) or on
 how consistently a ratio keeps its sign (noise alone would flip about half the cells).
 
-Verdicts are those of ``claims`` plus *partly reproduced* for a finding with two parts of which
-one holds, and *pending* for every finding of a partial run (its cells are not a balanced
+Each finding is judged on e_r,p and on e_r,θ (the two panels of Fig. 18/19). Verdicts are
+those of ``claims`` plus *partly reproduced* for a finding with two parts (or two metrics) of
+which one holds, and *pending* for every finding of a partial run (its cells are not a balanced
 design yet: shares and medians over them mislead). A finding that needs two classes of a
 sensor where the grid has one is *inconclusive* and says so.
 """
@@ -43,7 +44,6 @@ SENSOR = {"wheel": "wheel sensor", "steer": "steering sensor", "gyro": "gyro"}
 METRICS = {"e_rp": "e_r,p", "e_rtheta_deg_per_m": "e_r,θ"}
 TUNED = ("DSE", "DSA")
 ALMOST_ALL = 0.9  # finding (d)'s "almost all cells"
-MOST = 0.8  # finding (c)'s "almost the same": this share of cells within SAME_WITHIN
 BAND_QUANTILE = 90.0
 TARGETS = (0.01, 0.003, 0.001)  # e_r,p of 1 %, 0.3 %, 0.1 % of the distance
 SHOWN_OUTLIERS = 10  # cells beyond the seed band listed in report.md (all in the JSON)
@@ -116,15 +116,15 @@ def variance_shares(rows: list[dict], tuned_on: str, on: str, key: str) -> dict[
 
 
 def class_effect(rows: list[dict], factor: str, tuned_on: str, on: str, key="e_rp") -> float:
-    """The median ``key`` over the cells of the factor's worst class over that of its best
-    (≥ 1; NaN with one class): how far apart its classes lie."""
+    """The median ``key`` over the cells of the factor's lowest (worst) class over that of its
+    highest (best; NaN with one class): how far the poorest sensor lies behind the best, < 1
+    where the better sensor does worse."""
     by: dict[int, list[float]] = {}
     for r in _select(rows, tuned_on, on):
         by.setdefault(r[factor], []).append(r[key])
     if len(by) < 2:
         return float("nan")
-    med = [float(np.median(v)) for v in by.values()]
-    return max(med) / min(med)
+    return float(np.median(by[min(by)]) / np.median(by[max(by)]))
 
 
 @dataclass(frozen=True)
@@ -155,24 +155,25 @@ def _band(ratios: list[float]) -> float:
     return float(10 ** np.percentile(np.abs(np.log10(ratios)), BAND_QUANTILE))
 
 
-def _paired(table: dict, a: str, b: str) -> dict[tuple, float]:
-    """{(cell, validation): e_r,p tuned on a / tuned on b} wherever both are there."""
+def _paired(table: dict, a: str, b: str, key: str) -> dict[tuple, float]:
+    """{(cell, validation): ``key`` tuned on a / tuned on b} wherever both are there."""
     out = {}
     for w, s, g, tuned, on in table:
         if tuned == a and (w, s, g, b, on) in table:
-            out[((w, s, g), on)] = table[(w, s, g, a, on)]["e_rp"] / table[(w, s, g, b, on)]["e_rp"]
+            out[((w, s, g), on)] = table[(w, s, g, a, on)][key] / table[(w, s, g, b, on)][key]
     return out
 
 
-def seed_band(rows_a: list[dict], rows_b: list[dict]) -> SeedBand:
-    """The seed band from two sweeps with different seeds over (partly) the same cells."""
+def seed_band(rows_a: list[dict], rows_b: list[dict], key: str = "e_rp") -> SeedBand:
+    """The seed band of ``key`` (a metric of ``METRICS``) from two sweeps with different seeds
+    over (partly) the same cells."""
     check_rows(rows_a)
     check_rows(rows_b)
     a, b = index(rows_a), index(rows_b)
-    single = [b[k]["e_rp"] / a[k]["e_rp"] for k in sorted(set(a) & set(b))]
+    single = [b[k][key] / a[k][key] for k in sorted(set(a) & set(b))]
     bands = []
     for x, y in (("DSA", "DSE"), ("DSE", "none")):
-        pa, pb = _paired(a, x, y), _paired(b, x, y)
+        pa, pb = _paired(a, x, y, key), _paired(b, x, y, key)
         bands.append([pb[k] / pa[k] for k in sorted(set(pa) & set(pb))])
     return SeedBand(_band(single), _band(bands[0]), _band(bands[1]), len(single), *map(len, bands))
 
@@ -181,17 +182,46 @@ def _finite(*values: float) -> bool:
     return all(np.isfinite(v) for v in values)
 
 
+def _combined(claim: str, paper: str, judged: dict[str, tuple[str, str, str]], need: str) -> Claim:
+    """One Claim from a verdict per metric (``judged``: {metric: (ours, verdict, reason)}).
+    ``need`` "all" (the paper says it of both panels): the same verdict in both is it, one
+    reproduced (or partly) makes it partly, else not reproduced where one is; "any" (a claim
+    that such cells exist): the best of the two."""
+    verdicts = [v for _, v, _ in judged.values()]
+    order = (REPRODUCED, PARTLY, INCONCLUSIVE, NOT_REPRODUCED)
+    if need == "any" or len(set(verdicts)) == 1:
+        verdict = min(verdicts, key=order.index)
+    elif REPRODUCED in verdicts or PARTLY in verdicts:
+        verdict = PARTLY
+    elif NOT_REPRODUCED in verdicts:
+        verdict = NOT_REPRODUCED
+    else:
+        verdict = INCONCLUSIVE
+    ours = "; ".join(f"{m}: {o}" for m, (o, _, _) in judged.items())
+    reason = "; ".join(f"{m} {v}: {r}" for m, (_, v, r) in judged.items())
+    return Claim(claim, paper, ours, verdict, reason)
+
+
 def gyro_dominates(rows: list[dict]) -> Claim:
     """(a) The yaw-rate sensor dominates position and orientation accuracy, more so after
-    tuning: its variance share is the largest of the three for both metrics, untuned and
-    tuned (dominates), and its classes lie further apart tuned than untuned (worst over best
-    class median, the gap that widens)."""
+    tuning (issue 19's reading of the paper's "plays an essential role … especially after the
+    optimization, the potential of high-precision yaw rate sensors is fully exploited"). Per
+    metric, on both validations: *dominates* where the gyro's variance share is the largest of
+    the three sensors untuned and after each tuning; *more so after tuning* where its worst
+    class lies further behind its best after each tuning than untuned (class 1's median over
+    the highest class's). Both: reproduced for that metric; one: partly; neither: not."""
     claim = (
         "(a) the yaw-rate sensor dominates position and orientation accuracy, more so after tuning"
     )
-    paper = "Fig. 18/19: accuracy follows the YRS class; tuning widens the gap"
-    beaten, narrows, parts, compared = [], [], [], 0
+    paper = (
+        "“The yaw rate sensor plays an essential role in position and angular accuracy. "
+        "Especially after the optimization, the potential of high-precision yaw rate sensors "
+        "is fully exploited.”"
+    )
+    gyros = classes(rows, "gyro")
+    judged = {}
     for key, name in METRICS.items():
+        beaten, narrows, parts, compared = [], [], [], 0
         for on in ("DSA", "DSE"):
             tunings = [t for t in TUNED if _has(rows, t, on)]
             shares = {t: variance_shares(rows, t, on, key) for t in ("none", *tunings)}
@@ -218,41 +248,48 @@ def gyro_dominates(rows: list[dict]) -> Claim:
                     beaten.append(
                         (
                             s[top] - s["gyro"],
-                            f"{name} on {on} {_how(t)}: the {SENSOR[top]} {100 * s[top]:.0f} % "
+                            f"on {on} {_how(t)} the {SENSOR[top]}'s {100 * s[top]:.0f} % "
                             f"against {100 * s['gyro']:.0f} %",
                         )
                     )
             narrows += [
-                f"{name} on {on} {_how(t)} ({gaps[t]:.3g}× against {gaps['none']:.3g}× untuned)"
+                f"on {on} {_how(t)} {gaps[t]:.3g}× against {gaps['none']:.3g}× untuned"
                 for t in tunings
                 if gaps[t] <= gaps["none"]
             ]
             parts.append(
-                f"{name} on {on}: gyro share "
+                f"on {on} gyro share "
                 + ", ".join(f"{100 * shares[t]['gyro']:.0f} % {_how(t)}" for t in shares)
-                + "; worst/best gyro class "
+                + f", G{gyros[0]}/G{gyros[-1]} median "
                 + ", ".join(f"{gaps[t]:.3g}× {_how(t)}" for t in gaps)
             )
-    if beaten:
-        verdict = NOT_REPRODUCED
-        reason = f"another sensor's share exceeds the gyro's in {len(beaten)} of {compared}"
-        reason += ", most: " + "; ".join(text for _, text in sorted(beaten, reverse=True)[:4])
+        said = []
+        if beaten:
+            said.append(
+                f"another sensor's share exceeds the gyro's in {len(beaten)} of {compared}, "
+                "most: " + ", ".join(text for _, text in sorted(beaten, reverse=True)[:3])
+            )
+        else:
+            said.append("the gyro's share is the largest everywhere")
         if narrows:
-            reason += "; and after tuning its classes lie no further apart for "
-            reason += "; ".join(narrows)
-    elif narrows:
-        verdict = PARTLY
-        reason = "the gyro's share is the largest everywhere, but after tuning its classes lie "
-        reason += "no further apart for " + "; ".join(narrows)
-    else:
-        verdict = REPRODUCED
-        reason = "the gyro's share is the largest everywhere and its classes lie further apart "
-        reason += "after tuning"
-    return Claim(claim, paper, "; ".join(parts), verdict, reason)
+            said.append("after tuning its classes lie no further apart " + ", ".join(narrows))
+        else:
+            said.append("its classes lie further apart after every tuning")
+        verdict = (
+            REPRODUCED
+            if not beaten and not narrows
+            else NOT_REPRODUCED
+            if beaten and narrows
+            else PARTLY
+        )
+        judged[name] = ("; ".join(parts), verdict, "; ".join(said))
+    return _combined(claim, paper, judged, "all")
 
 
-def _class_pairs(rows: list[dict], factor: str, tuned_on: str, on: str) -> list[float]:
-    """Per combination of the other sensors' classes: e_r,p with the factor's lowest class
+def _class_pairs(
+    rows: list[dict], factor: str, tuned_on: str, on: str, key: str = "e_rp"
+) -> list[float]:
+    """Per combination of the other sensors' classes: ``key`` with the factor's lowest class
     over that with its highest (the two extremes of one sensor, all else equal)."""
     table = index(rows)
     lo, hi = classes(rows, factor)[0], classes(rows, factor)[-1]
@@ -264,55 +301,62 @@ def _class_pairs(rows: list[dict], factor: str, tuned_on: str, on: str) -> list[
         other[FACTORS.index(factor)] = hi
         a, b = table.get((*c, tuned_on, on)), table.get((*other, tuned_on, on))
         if a is not None and b is not None:
-            out.append(a["e_rp"] / b["e_rp"])
+            out.append(a[key] / b[key])
     return out
+
+
+def _within(v: dict) -> bool:
+    return 1 / SAME_WITHIN <= v["lo"] and v["hi"] <= SAME_WITHIN
+
+
+def _beyond(v: dict) -> bool:
+    return v["lo"] > SAME_WITHIN or v["hi"] < 1 / SAME_WITHIN
 
 
 def wheel_stops_mattering(rows: list[dict]) -> Claim:
     """(b) After tuning the wheel sensor's PPR no longer matters: per steering and gyro class,
-    e_r,p with the coarsest encoder over that with the finest; reproduced where, after both
-    tunings on both datasets, the median over cells lies within ``SAME_WITHIN`` either way
-    with its whole interval."""
+    the error with the coarsest encoder over that with the finest, both metrics; reproduced
+    for a metric where, after both tunings on both datasets, the median over cells lies within
+    ``SAME_WITHIN`` either way with its whole interval (over cells), not where one lies
+    beyond it."""
     claim = "(b) after tuning, the wheel sensor's PPR stops mattering"
-    paper = "Fig. 18/19: the wheel markers coincide after optimization"
+    paper = "“The PPR of the speed sensor does not plays a role after optimization.”"
     wheels = classes(rows, "wheel")
     if len(wheels) < 2:
         return Claim(claim, paper, "one wheel class in the grid", INCONCLUSIVE, "no data")
-    found, parts = {}, []
-    for t in ("none", *TUNED):
-        for on in ("DSA", "DSE"):
-            r = _class_pairs(rows, "wheel", t, on)
-            if r:
-                found[(t, on)] = median_interval(r).to_json()
-                parts.append(f"{_how(t)} on {on} {interval_text(found[(t, on)])}")
-    ours = f"e_r,p with W{wheels[0]} over W{wheels[-1]}, median [90 % interval]: " + "; ".join(
-        parts
-    )
-    tuned = {k: v for k, v in found.items() if k[0] != "none"}
-    if not tuned:
-        return Claim(claim, paper, ours, INCONCLUSIVE, "no tuned cells")
-    beyond = [
-        f"{_how(t)} on {on} {interval_text(v)}"
-        for (t, on), v in tuned.items()
-        if v["lo"] > SAME_WITHIN or v["hi"] < 1 / SAME_WITHIN
-    ]
-    straddles = [
-        f"{_how(t)} on {on} {interval_text(v)}"
-        for (t, on), v in tuned.items()
-        if not 1 / SAME_WITHIN <= v["lo"] <= v["hi"] <= SAME_WITHIN
-    ]
-    if beyond:
-        verdict = NOT_REPRODUCED
-        reason = f"beyond {SAME_WITHIN}× either way with its whole interval: " + "; ".join(beyond)
-    elif straddles:
-        verdict = INCONCLUSIVE
-        reason = f"the interval straddles {SAME_WITHIN}×: " + "; ".join(straddles)
-    else:
-        verdict, reason = REPRODUCED, f"every tuned interval lies within {SAME_WITHIN}× either way"
-    return Claim(claim, paper, ours, verdict, reason)
+    judged = {}
+    for key, name in METRICS.items():
+        found, parts = {}, []
+        for t in ("none", *TUNED):
+            for on in ("DSA", "DSE"):
+                r = _class_pairs(rows, "wheel", t, on, key)
+                if r:
+                    found[(t, on)] = median_interval(r).to_json()
+                    parts.append(f"{_how(t)} on {on} {interval_text(found[(t, on)])}")
+        ours = f"W{wheels[0]}/W{wheels[-1]}, median [90 % interval over cells] " + ", ".join(parts)
+        tuned = {k: v for k, v in found.items() if k[0] != "none"}
+        beyond = [f"{_how(t)} on {on}" for (t, on), v in tuned.items() if _beyond(v)]
+        straddles = [f"{_how(t)} on {on}" for (t, on), v in tuned.items() if not _within(v)]
+        if not tuned:
+            judged[name] = (ours, INCONCLUSIVE, "no tuned cells")
+        elif beyond:
+            judged[name] = (
+                ours,
+                NOT_REPRODUCED,
+                f"beyond {SAME_WITHIN}× either way with its whole interval " + ", ".join(beyond),
+            )
+        elif straddles:
+            judged[name] = (
+                ours,
+                INCONCLUSIVE,
+                f"the interval straddles {SAME_WITHIN}× " + ", ".join(straddles),
+            )
+        else:
+            judged[name] = (ours, REPRODUCED, f"every tuned interval within {SAME_WITHIN}×")
+    return _combined(claim, paper, judged, "all")
 
 
-def _ratios(rows: list[dict], a: str, b: str, on: str, keep) -> list[float]:
+def _ratios(rows: list[dict], a: str, b: str, on: str, keep, key: str = "e_rp") -> list[float]:
     table = index(rows)
     out = []
     for w, s, g in cells(rows):
@@ -320,110 +364,165 @@ def _ratios(rows: list[dict], a: str, b: str, on: str, keep) -> list[float]:
             continue
         ra, rb = table.get((w, s, g, a, on)), table.get((w, s, g, b, on))
         if ra is not None and rb is not None:
-            out.append(ra["e_rp"] / rb["e_rp"])
+            out.append(ra[key] / rb[key])
     return out
 
 
 def dse_as_good_on_dsa(rows: list[dict]) -> Claim:
     """(c) DSE-tuned ≈ DSA-tuned on DSA where the wheel sensor is better than class 1 and the
-    gyro better than class 3: reproduced if at least ``MOST`` of those cells are within
-    ``SAME_WITHIN``; not reproduced if the median over them (the whole bootstrap interval of
-    the median) is beyond it."""
-    inside = _ratios(rows, "DSE", "DSA", "DSA", lambda w, s, g: w > 1 and g > 3)
-    outside = _ratios(rows, "DSE", "DSA", "DSA", lambda w, s, g: not (w > 1 and g > 3))
+    gyro better than class 3: per metric, the median over those cells of DSE-tuned /
+    DSA-tuned, decided by its bootstrap interval over cells: within ``SAME_WITHIN`` either way
+    reproduced, beyond it not, straddling inconclusive (the share of single cells within is
+    shown, not decided on: one cell's seed noise alone puts many beyond)."""
     claim = "(c) DSE-tuned ≈ DSA-tuned on DSA with wheel class > 1 and gyro class > 3"
-    paper = "Fig. 18: almost the same accuracy level"
-    if not inside:
-        return Claim(claim, paper, "no such cells tuned both ways", INCONCLUSIVE, "no data")
-    iv = median_interval(inside).to_json()
-    within = float(np.mean(np.asarray(inside) <= SAME_WITHIN))
-    ours = (
-        f"DSE-tuned / DSA-tuned e_r,p in {len(inside)} cells: median {interval_text(iv)} "
-        f"[90 % bootstrap interval of the median]; {100 * within:.0f} % of the cells within "
-        f"{100 * (SAME_WITHIN - 1):.0f} %"
+    paper = (
+        "“the odometry optimized by DSE (green) can reach almost the same accuracy level as the "
+        "odometry optimized by DSA (pink) if the wheel speed sensors are better than no.1 and "
+        "the yaw rate sensors better than no.3”"
     )
-    if outside:
-        ours += f"; the other {len(outside)} cells: median {np.median(outside):.3g}"
-    if within >= MOST:
-        verdict, reason = REPRODUCED, f"at least {MOST:.0%} of the cells within it"
-    elif iv["lo"] > SAME_WITHIN:
-        verdict, reason = NOT_REPRODUCED, f"the median's whole interval is > {SAME_WITHIN}"
-    else:
-        verdict, reason = INCONCLUSIVE, f"fewer than {MOST:.0%} within, the median not beyond"
-    return Claim(claim, paper, ours, verdict, reason)
-
-
-def dsa_worse_on_dse(rows: list[dict], band: SeedBand | None) -> Claim:
-    """(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells: decided by the
-    sign of the paired ratio over the cells (at least ``ALMOST_ALL`` above 1: without an
-    effect noise would put half of them below), with the share beyond the seed band shown."""
-    r = np.asarray(_ratios(rows, "DSA", "DSE", "DSE", lambda w, s, g: True))
-    claim = "(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells"
-    paper = "Fig. 19: in almost all cases"
-    if r.size == 0:
-        return Claim(claim, paper, "no cells tuned both ways", INCONCLUSIVE, "no data")
-    worse = float(np.mean(r > 1.0))
-    ours = f"DSA-tuned / DSE-tuned e_r,p > 1 in {100 * worse:.0f} % of {r.size} cells"
-    if band is not None and np.isfinite(band.tunings):
-        ours += (
-            f" (beyond the seed band {band.tunings:.2f}× in "
-            f"{100 * np.mean(r > band.tunings):.0f} %)"
+    judged = {}
+    for key, name in METRICS.items():
+        inside = _ratios(rows, "DSE", "DSA", "DSA", lambda w, s, g: w > 1 and g > 3, key)
+        outside = _ratios(rows, "DSE", "DSA", "DSA", lambda w, s, g: not (w > 1 and g > 3), key)
+        if not inside:
+            return Claim(claim, paper, "no such cells tuned both ways", INCONCLUSIVE, "no data")
+        iv = median_interval(inside).to_json()
+        r = np.asarray(inside)
+        within = float(np.mean((r <= SAME_WITHIN) & (r >= 1 / SAME_WITHIN)))
+        ours = (
+            f"DSE-tuned / DSA-tuned in {len(inside)} cells: median {interval_text(iv)}, "
+            f"{100 * within:.0f} % of the cells within {100 * (SAME_WITHIN - 1):.0f} % either way"
         )
-    ours += f"; median ratio {np.median(r):.3g}"
-    verdict = REPRODUCED if worse >= ALMOST_ALL else NOT_REPRODUCED
-    reason = f"{'at least' if verdict == REPRODUCED else 'fewer than'} {ALMOST_ALL:.0%} of cells"
-    return Claim(claim, paper, ours, verdict, reason)
+        if outside:  # the control group: the paper's condition should set them apart
+            ours += (
+                f"; the other {len(outside)} cells: median "
+                f"{interval_text(median_interval(outside).to_json())}"
+            )
+        if _within(iv):
+            judged[name] = (ours, REPRODUCED, f"the median's interval within {SAME_WITHIN}×")
+        elif _beyond(iv):
+            judged[name] = (ours, NOT_REPRODUCED, f"the median's interval beyond {SAME_WITHIN}×")
+        else:
+            judged[name] = (ours, INCONCLUSIVE, f"the median's interval straddles {SAME_WITHIN}×")
+    return _combined(claim, paper, judged, "all")
 
 
-def tuning_can_hurt_poor_gyros(rows: list[dict], band: SeedBand | None) -> Claim:
-    """(e) With gyro classes 1–2 the DSE-tuned filter can be worse than the untuned one on DSE:
-    reproduced where such cells exist beyond the seed band and make a larger share of the
-    gyro 1–2 cells than of the others (the control group: noise alone would hit both)."""
+def dsa_worse_on_dse(rows: list[dict], bands: dict[str, SeedBand] | None) -> Claim:
+    """(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells: per metric, by the
+    sign of the paired ratio over the cells. Reproduced where at least ``ALMOST_ALL`` are
+    above 1 (without an effect noise would put half of them below); not reproduced where more
+    than 1 − ``ALMOST_ALL`` lie below 1 beyond the seed band (DSA-tuned better beyond noise),
+    or the median's interval is ≤ 1; otherwise inconclusive (noise flips cells of a real
+    effect too: fewer above 1 is no evidence against it)."""
+    claim = "(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells"
+    paper = "“The odometry optimized by DSA cannot achieve the same accuracy in almost all cases.”"
+    judged = {}
+    for key, name in METRICS.items():
+        band = None if bands is None else bands[key]
+        has_band = band is not None and np.isfinite(band.tunings)
+        r = np.asarray(_ratios(rows, "DSA", "DSE", "DSE", lambda w, s, g: True, key))
+        if r.size == 0:
+            return Claim(claim, paper, "no cells tuned both ways", INCONCLUSIVE, "no data")
+        worse = float(np.mean(r > 1.0))
+        iv = median_interval(r).to_json()
+        ours = f"DSA-tuned / DSE-tuned > 1 in {100 * worse:.0f} % of {r.size} cells"
+        better_beyond = float(np.mean(r < 1 / band.tunings)) if has_band else 0.0
+        if has_band:
+            worse_beyond = float(np.mean(r > band.tunings))
+            ours += (
+                f" (beyond the seed band {band.tunings:.2f}× in {100 * worse_beyond:.0f} %, "
+                f"below it in {100 * better_beyond:.0f} %)"
+            )
+        ours += f"; median {interval_text(iv)}"
+        if worse >= ALMOST_ALL:
+            judged[name] = (ours, REPRODUCED, f"at least {ALMOST_ALL:.0%} of the cells above 1")
+        elif better_beyond > 1 - ALMOST_ALL or iv["hi"] <= 1.0:
+            judged[name] = (
+                ours,
+                NOT_REPRODUCED,
+                "DSA-tuned better beyond the seed band in more than "
+                f"{1 - ALMOST_ALL:.0%} of the cells"
+                if better_beyond > 1 - ALMOST_ALL
+                else "the median's interval ≤ 1",
+            )
+        else:
+            judged[name] = (
+                ours,
+                INCONCLUSIVE,
+                f"fewer than {ALMOST_ALL:.0%} above 1, but not better beyond the seed band",
+            )
+    return _combined(claim, paper, judged, "all")
+
+
+def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | None) -> Claim:
+    """(e) With gyro classes 1–2 the DSE-tuned filter can be worse than the untuned one on DSE
+    (a claim that such cells exist, in either metric): reproduced where such cells lie beyond
+    the seed band and make a larger share of the gyro 1–2 cells than of the others (the control
+    group: noise and PSO's misses hit both; Fisher's exact test of the two shares shown),
+    partly where they exist beyond the band but as often with gyro 3–8."""
+    from scipy.stats import fisher_exact
+
     claim = "(e) with gyro classes 1–2, DSE-tuned can be worse than untuned on DSE"
-    paper = "Fig. 19: outliers with YRS 1 and 2 above the unoptimized odometry"
-    poor = np.asarray(_ratios(rows, "DSE", "none", "DSE", lambda w, s, g: g <= 2))
-    good = np.asarray(_ratios(rows, "DSE", "none", "DSE", lambda w, s, g: g > 2))
-    if poor.size == 0:
-        return Claim(claim, paper, "no cells with gyro class 1–2", INCONCLUSIVE, "no data")
-    has_band = band is not None and np.isfinite(band.untuned)
-    limit = band.untuned if has_band else 1.0
-    poor_share = float(np.mean(poor > limit))
-    good_share = float(np.mean(good > limit)) if good.size else 0.0
-    beyond = (
-        f"{int(np.sum(poor > limit))} beyond the seed band {limit:.2f}×"
-        if has_band
-        else "no seed band yet"
+    paper = (
+        "“the DSE optimized odometry with yaw rate sensors no.1 and 2 are even worse than the "
+        "unoptimized odometry (in Fig. 19)”"
     )
-    ours = (
-        f"DSE-tuned worse than untuned in {int(np.sum(poor > 1))} of {poor.size} cells with "
-        f"gyro 1–2 ({beyond}), in {int(np.sum(good > 1))} of {good.size} with gyro 3–8"
-        + (f" ({int(np.sum(good > limit))} beyond)" if has_band else "")
-        + f"; worst ratio {poor.max():.3g} (gyro 1–2)"
-    )
-    if not np.any(poor > 1):
-        verdict, reason = NOT_REPRODUCED, "tuning helps in every cell with gyro 1–2"
-    elif not has_band:
-        verdict, reason = INCONCLUSIVE, "such cells exist; no seed band to weigh them"
-    elif poor_share > 0 and poor_share > good_share:
-        verdict, reason = REPRODUCED, "beyond the seed band, and more often than with gyro 3–8"
-    elif poor_share > 0:
-        verdict, reason = NOT_REPRODUCED, "as often beyond the band with gyro 3–8: not theirs"
-    else:
-        verdict, reason = INCONCLUSIVE, "such cells exist, but within the seed band"
-    return Claim(claim, paper, ours, verdict, reason)
+    judged = {}
+    for key, name in METRICS.items():
+        band = None if bands is None else bands[key]
+        has_band = band is not None and np.isfinite(band.untuned)
+        limit = band.untuned if has_band else 1.0
+        poor = np.asarray(_ratios(rows, "DSE", "none", "DSE", lambda w, s, g: g <= 2, key))
+        good = np.asarray(_ratios(rows, "DSE", "none", "DSE", lambda w, s, g: g > 2, key))
+        if poor.size == 0:
+            return Claim(claim, paper, "no cells with gyro class 1–2", INCONCLUSIVE, "no data")
+        n_poor, n_good = int(np.sum(poor > limit)), int(np.sum(good > limit))
+        ours = (
+            f"DSE-tuned worse than untuned in {int(np.sum(poor > 1))} of {poor.size} cells with "
+            f"gyro 1–2, {int(np.sum(good > 1))} of {good.size} with gyro 3–8"
+        )
+        if has_band:
+            ours += f"; beyond the seed band {limit:.2f}×: {n_poor} and {n_good}"
+            if good.size:
+                _, p = fisher_exact(
+                    [[n_poor, poor.size - n_poor], [n_good, good.size - n_good]],
+                    alternative="greater",
+                )
+                ours += f" (Fisher p = {p:.2g})"
+        else:
+            ours += "; no seed band yet"
+        ours += f"; worst ratio {poor.max():.3g} (gyro 1–2)"
+        poor_share = n_poor / poor.size
+        good_share = n_good / good.size if good.size else 0.0
+        if not np.any(poor > 1):
+            judged[name] = (ours, NOT_REPRODUCED, "tuning helps in every cell with gyro 1–2")
+        elif not has_band:
+            judged[name] = (ours, INCONCLUSIVE, "such cells exist; no seed band to weigh them")
+        elif n_poor and poor_share > good_share:
+            judged[name] = (ours, REPRODUCED, "beyond the seed band, more often than gyro 3–8")
+        elif n_poor:
+            judged[name] = (ours, PARTLY, "beyond the seed band, but as often with gyro 3–8")
+        else:
+            judged[name] = (ours, INCONCLUSIVE, "such cells exist, but within the seed band")
+    return _combined(claim, paper, judged, "any")
 
 
 def steering_share(rows: list[dict]) -> Claim:
-    """The steering sensor's part (the paper shows it on the x-axis but states nothing)."""
+    """The steering sensor's part (the paper shows it on the x-axis but states nothing): its
+    variance share and class 1's median over the highest class's, both metrics."""
+    steers = classes(rows, "steer")
     parts = []
-    for t in ("none", *TUNED):
-        for on in ("DSA", "DSE"):
-            if _has(rows, t, on):
-                s = variance_shares(rows, t, on, "e_rp")["steer"]
-                e = class_effect(rows, "steer", t, on)
-                parts.append(f"{_how(t)} on {on}: {100 * s:.0f} %, {e:.3g}×")
-    ours = "variance share of log e_r,p and worst/best class median: " + "; ".join(parts)
-    if len(classes(rows, "steer")) < 2:
+    for key, name in METRICS.items():
+        said = []
+        for t in ("none", *TUNED):
+            for on in ("DSA", "DSE"):
+                if _has(rows, t, on):
+                    s = variance_shares(rows, t, on, key)["steer"]
+                    e = class_effect(rows, "steer", t, on, key)
+                    said.append(f"{_how(t)} on {on} {100 * s:.0f} %, {e:.3g}×")
+        parts.append(f"{name}: " + ", ".join(said))
+    ours = f"variance share and S{steers[0]}/S{steers[-1]} median: " + "; ".join(parts)
+    if len(steers) < 2:
         ours = "one steering class in the grid"
     return Claim(
         "the steering angle sensor's share",
@@ -434,16 +533,19 @@ def steering_share(rows: list[dict]) -> Claim:
     )
 
 
-def paper_findings(rows: list[dict], band: SeedBand | None, complete: bool = True) -> list[Claim]:
-    """Findings (a)–(e) and the steering share; ``complete`` False (a partial run) turns
-    every verdict into *pending*, the numbers stay for a first look."""
+def paper_findings(
+    rows: list[dict], bands: dict[str, SeedBand] | None, complete: bool = True
+) -> list[Claim]:
+    """Findings (a)–(e) and the steering share (``bands``: the seed band of each metric of
+    ``METRICS``); ``complete`` False (a partial run) turns every verdict into *pending*, the
+    numbers stay for a first look."""
     check_rows(rows)
     found = [
         gyro_dominates(rows),
         wheel_stops_mattering(rows),
         dse_as_good_on_dsa(rows),
-        dsa_worse_on_dse(rows, band),
-        tuning_can_hurt_poor_gyros(rows, band),
+        dsa_worse_on_dse(rows, bands),
+        tuning_can_hurt_poor_gyros(rows, bands),
         steering_share(rows),
     ]
     if complete:
@@ -459,6 +561,26 @@ STAND_OUT = (
     ("DSE", "none", "DSE", "untuned"),  # (e): tuning worse than none on its own dataset
     ("DSA", "none", "DSA", "untuned"),
 )
+
+
+def compared_ratios(rows: list[dict], band: SeedBand | None) -> int:
+    """How many paired ratios ``standing_out`` weighs against a band (cells with both rows,
+    kinds of ratio whose band is measured)."""
+    if band is None:
+        return 0
+    table = index(rows)
+    return sum(
+        (*c, a, on) in table and (*c, b, on) in table
+        for a, b, on, kind in STAND_OUT
+        if np.isfinite(getattr(band, kind))
+        for c in cells(rows)
+    )
+
+
+# A band is how far a second seed moves a number: the spread of a difference of two seeds'
+# values, √2 that of one value's noise. A paired ratio beyond it lies 1.645 √2 = 2.33 of its
+# own standard deviations out (normal in log), which noise alone does in 1 % of the ratios.
+CHANCE_BEYOND = 0.01
 
 
 def standing_out(
@@ -730,8 +852,9 @@ def _tuning_wall_s(sweep) -> float:
     return total
 
 
-def _standing_out_section(entries: list[dict], traced: list[dict]) -> list[str]:
-    """report.md's cells beyond the seed band: how many, which σ explains them, the furthest."""
+def _standing_out_section(entries: list[dict], traced: list[dict], compared: int) -> list[str]:
+    """report.md's cells beyond the seed band: how many (against how many noise alone would
+    put there), which σ explains them, the furthest."""
     from collections import Counter
 
     explained = Counter(t["best"]["sigma"] for t in traced if t["best"]["within_band"])
@@ -739,7 +862,10 @@ def _standing_out_section(entries: list[dict], traced: list[dict]) -> list[str]:
     lines = [
         "## Cells beyond the seed band",
         "",
-        f"{len(entries)} paired ratios of a cell exceed their seed band. Each is traced by "
+        f"{len(entries)} of {compared} paired ratios of a cell exceed their seed band; seed "
+        f"noise alone would put about {CHANCE_BEYOND:.0%} there (≈ {CHANCE_BEYOND * compared:.1f}"
+        ", were it normal in log: a band is how far a second seed moves the ratio, √2 the "
+        "spread of one value). Each is traced by "
         "giving the worse tuning the other's value of one σ at a time, on the cell's "
         "validation noise (`odobench attribute`; kept in attributions/): in "
         f"{alone} of {len(traced)} one σ alone brings it within the band of the other — "
@@ -789,7 +915,12 @@ def write_publication(
     check_rows(seed_rows)
     subset_cells = {tuple(c) for c in subset.spec.cells}
     base_rows = [r for r in rows if (r["wheel"], r["steer"], r["gyro"]) in subset_cells]
-    band = seed_band(base_rows, seed_rows) if base_rows and seed_rows else None
+    bands = (
+        {key: seed_band(base_rows, seed_rows, key) for key in METRICS}
+        if base_rows and seed_rows
+        else None
+    )
+    band = None if bands is None else bands["e_rp"]  # the cells beyond it are e_r,p's
     progress = {
         "grid_tasks": len(grid.spec.tasks()),
         "grid_tasks_done": sum(grid.done(t) for t in grid.spec.tasks()),
@@ -800,7 +931,7 @@ def write_publication(
         progress["grid_tasks_done"] == progress["grid_tasks"]
         and progress["subset_tasks_done"] == progress["subset_tasks"]
     )
-    findings = paper_findings(rows, band, complete=done) if rows else []
+    findings = paper_findings(rows, bands, complete=done) if rows else []
     complete_cells = [
         c
         for c in cells(rows)
@@ -828,6 +959,10 @@ def write_publication(
         "complete_cells": len(complete_cells),
         "wall": wall,
         "seed_band": None if band is None else band.to_json(),
+        "seed_band_e_rtheta": None if bands is None else bands["e_rtheta_deg_per_m"].to_json(),
+        "seed_band_cells": f"W{subset.spec.wheel[0]}-S{subset.spec.steer[0]}, every gyro class"
+        if len(subset.spec.wheel) == len(subset.spec.steer) == 1
+        else ", ".join(cell_name(c) for c in sorted(subset_cells)),
         "findings": [
             {
                 "claim": c.claim,
@@ -846,6 +981,7 @@ def write_publication(
             grid.spec.seed,
             grid.spec.reps,
         ),
+        "standing_out_compared": compared_ratios(rows, band),
         "cheapest": {  # target e_rp -> "DSE-tuned on DSA" -> cells; None: no such rows yet
             f"{t:g}": {
                 f"{_how(tuned)} on DSA": [cell_name(c) for c in cheapest(rows, t, tuned, "DSA")]
@@ -872,7 +1008,7 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
 
     p, w = result["progress"], result["wall"]
     partial = p["grid_tasks_done"] < p["grid_tasks"] or p["subset_tasks_done"] < p["subset_tasks"]
-    band = result["seed_band"]
+    band, theta = result["seed_band"], result["seed_band_e_rtheta"]
     lines = [
         "# Sensitivity analysis (paper section VII.A.2, Fig. 18/19)",
         "",
@@ -893,6 +1029,17 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
         + f" (tuning summed over tasks: {w['tuning_summed_over_tasks_s'] / 3600:.2f} h).",
         "",
     ]
+    failing = [r for r in rows if r["lost_share"] > 0 or r["diverged_share"] > 0]
+    lines += [
+        f"Filters lost or diverged in validation: in {len(failing)} of {len(rows)} rows"
+        + (
+            f" (at most {100 * max(r['lost_share'] for r in failing):.2g} % lost, "
+            f"{100 * max(r['diverged_share'] for r in failing):.2g} % diverged)."
+            if failing
+            else "."
+        ),
+        "",
+    ]
     if partial:
         lines += [
             "**Partial run: every number below is from the cells done so far and will change.**",
@@ -902,16 +1049,21 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
         lines += [
             "## Seed band",
             "",
-            "A second seed on the subset's cells moves (90 % of the ratios within): a single "
-            f"e_r,p by {band['single']:.3g}× ({band['n_single']} rows), the paired ratio "
-            f"DSA-tuned / DSE-tuned of a cell by {band['tunings']:.3g}× ({band['n_tunings']}), "
-            f"DSE-tuned / untuned by {band['untuned']:.3g}× ({band['n_untuned']}). A cell's "
-            "difference inside its factor is not a finding.",
+            f"A second seed on the subset's cells ({result['seed_band_cells']}) moves (90 % of "
+            f"the ratios within): a single e_r,p by {band['single']:.3g}× ({band['n_single']} "
+            f"rows), the paired ratio DSA-tuned / DSE-tuned of a cell by {band['tunings']:.3g}× "
+            f"({band['n_tunings']}), DSE-tuned / untuned by {band['untuned']:.3g}× "
+            f"({band['n_untuned']}); e_r,θ by {theta['single']:.3g}×, {theta['tunings']:.3g}× "
+            f"and {theta['untuned']:.3g}×. A cell's difference inside its factor is not a finding. "
+            "The band is measured at the subset's wheel and steering classes only; each factor "
+            "rests on its n ratios (with 16, its 90th percentile is set by the two largest).",
             "",
         ]
     lines += ["## The paper's findings and ours", "", claims_table(findings), ""]
     if result["standing_out"]:
-        lines += _standing_out_section(result["standing_out"], result["explanations"])
+        lines += _standing_out_section(
+            result["standing_out"], result["explanations"], result["standing_out_compared"]
+        )
     lines += ["## What explains the errors", "", shares_table(rows), ""]
     lines += [
         "## Which sensors reach a target",
@@ -923,6 +1075,12 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
         cheapest_table(rows),
         "",
     ]
+    if band is not None:
+        lines += [
+            f"Each cell has one seed: one within {band['single']:.3g}× of a target (the seed "
+            "band of a single e_r,p) may land on the other side of it with another seed.",
+            "",
+        ]
     if class_map is not None:
         lines += [f"![which classes reach which accuracy]({class_map.name})", ""]
     lines += ["## Figures", ""] + [f"![{f.stem}]({f.name})" for f in figures]
