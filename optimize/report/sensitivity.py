@@ -863,9 +863,9 @@ def _standing_out_section(entries: list[dict], traced: list[dict], compared: int
         "## Cells beyond the seed band",
         "",
         f"{len(entries)} of {compared} paired ratios of a cell exceed their seed band; seed "
-        f"noise alone would put about {CHANCE_BEYOND:.0%} there (≈ {CHANCE_BEYOND * compared:.1f}"
-        ", were it normal in log: a band is how far a second seed moves the ratio, √2 the "
-        "spread of one value). Each is traced by "
+        f"noise alone would put about {100 * CHANCE_BEYOND:.0f} % there "
+        f"(≈ {CHANCE_BEYOND * compared:.1f}, were it normal in log: a band is how far a "
+        "second seed moves the ratio, √2 the spread of one value). Each is traced by "
         "giving the worse tuning the other's value of one σ at a time, on the cell's "
         "validation noise (`odobench attribute`; kept in attributions/): in "
         f"{alone} of {len(traced)} one σ alone brings it within the band of the other — "
@@ -1022,7 +1022,7 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
         f"{p['subset_tasks']} seed-band tasks. Wall time: {w['runs_s'] / 3600:.2f} h over "
         f"{w['runs']} runs"
         + (
-            f" ({w['runs_without_wall_time']} cut short unrecorded)"
+            f" ({w['runs_without_wall_time']} cut short or under way, unrecorded)"
             if w["runs_without_wall_time"]
             else ""
         )
