@@ -13,8 +13,8 @@ from odobench.optimize.report.sensitivity import (
     PARTLY,
     PENDING,
     SeedBand,
+    chance_beyond,
     cheapest,
-    compared_ratios,
     dsa_worse_on_dse,
     dse_as_good_on_dsa,
     explanations,
@@ -113,14 +113,21 @@ def test_findings_a_to_d_on_a_known_table():
     assert "beyond the seed band 1.20× in 100 %" in d.ours and "median 1.3 [1.3, 1.3]" in d.ours
 
 
-def scaled(rows: list[dict], tuned_on: str, on: str, factor: float, keep=lambda r: True):
-    """The rows with e_r,p and e_r,θ of one tuning and validation times ``factor`` where
-    ``keep``."""
+def scaled(
+    rows: list[dict],
+    tuned_on: str,
+    on: str,
+    factor: float,
+    keep=lambda r: True,
+    keys=("e_rp", "e_rtheta_deg_per_m"),
+):
+    """The rows with ``keys`` (both metrics) of one tuning and validation times ``factor``
+    where ``keep``."""
     out = [dict(r) for r in rows]
     for r in out:
         if r["tuned_on"] == tuned_on and r["validated_on"] == on and keep(r):
-            r["e_rp"] *= factor
-            r["e_rtheta_deg_per_m"] *= factor
+            for key in keys:
+                r[key] *= factor
     return out
 
 
@@ -134,6 +141,19 @@ def test_findings_c_and_d_decide_on_the_median_not_on_single_cells():
     # evidence against a real effect that noise blurs
     mixed = scaled(table(), "DSA", "DSE", 0.9 / 1.3, keep=lambda r: r["gyro"] <= 2)
     assert dsa_worse_on_dse(mixed, BANDS).verdict == INCONCLUSIVE
+    # 18 cells at 1.1, 12 at 0.95: the median's whole interval within 20 %, the same accuracy
+    same = scaled(table(), "DSA", "DSE", 1.1 / 1.3, keep=lambda r: r["gyro"] > 2)
+    same = scaled(same, "DSA", "DSE", 0.95 / 1.3, keep=lambda r: r["gyro"] <= 2)
+    alike = dsa_worse_on_dse(same, BANDS)
+    assert alike.verdict == NOT_REPRODUCED and "the same accuracy" in alike.reason
+
+
+def test_a_finding_that_holds_in_one_metric_only_is_partly_reproduced():
+    # DSE-tuned 1.5× DSA-tuned on DSA in position, 1.05× in orientation
+    rows = scaled(table(), "DSA", "DSA", 1.05 / 1.5, keys=("e_rp",))
+    c = dse_as_good_on_dsa(rows)
+    assert c.verdict == PARTLY
+    assert "e_r,p not reproduced" in c.reason and "e_r,θ reproduced" in c.reason
 
 
 def test_finding_e_by_the_seed_band():
@@ -167,8 +187,7 @@ def test_the_cells_beyond_the_seed_band_and_the_commands_that_trace_them(tmp_pat
 
     found = standing_out(table(), BAND, tmp_path / "tasks", seed=7, reps=4)
     assert len(found) == 42 and standing_out(table(), None, tmp_path, seed=7, reps=4) == []
-    # out of 4 kinds of paired ratio × 30 cells; none weighed without a band
-    assert compared_ratios(table(), BAND) == 120 and compared_ratios(table(), None) == 0
+    assert chance_beyond(table(), None) == (0, 0.0)  # none weighed without a band
     assert {o["ratio"] for o in found[:12]} == {"DSE-tuned / untuned on DSE"}
     assert {o["ratio"] for o in found[12:]} == {"DSA-tuned / DSE-tuned on DSE"}
     assert [o["value"] for o in found] == pytest.approx([1.5] * 12 + [1.3] * 30)
@@ -178,6 +197,16 @@ def test_the_cells_beyond_the_seed_band_and_the_commands_that_trace_them(tmp_pat
         f"odobench attribute --sensors W1-S1-G1 --sigmas {tmp_path}/tasks/W1-S1-G1.DSE.json "
         f"--against table1 --dataset DSE --seed {cell_seed(7, (1, 1, 1))} --reps 4"
     )
+
+
+def test_how_many_ratios_noise_alone_puts_beyond_the_band():
+    """Every e_r,p alike: all 4 kinds × 30 ratios are 1, and normal noise whose difference
+    between two seeds has the band as its 90 % point puts 1 % of them beyond it; DSA-tuned
+    1.2× (the band) on DSE puts half of that kind's 30 there."""
+    flat = [dict(r, e_rp=0.01) for r in table()]
+    assert chance_beyond(flat, BAND) == (120, pytest.approx(1.2, rel=1e-3))
+    shifted = scaled(flat, "DSA", "DSE", 1.2)
+    assert chance_beyond(shifted, BAND) == (120, pytest.approx(15 + 0.9, rel=1e-3))
 
 
 def test_a_cell_beyond_the_band_is_traced_to_the_sigma_that_differs(tmp_path, datasets):

@@ -44,6 +44,7 @@ SENSOR = {"wheel": "wheel sensor", "steer": "steering sensor", "gyro": "gyro"}
 METRICS = {"e_rp": "e_r,p", "e_rtheta_deg_per_m": "e_r,θ"}
 TUNED = ("DSE", "DSA")
 ALMOST_ALL = 0.9  # finding (d)'s "almost all cells"
+FISHER_ALPHA = 0.05  # finding (e): gyro 1–2 cells beyond the band more often than the others
 BAND_QUANTILE = 90.0
 TARGETS = (0.01, 0.003, 0.001)  # e_r,p of 1 %, 0.3 %, 0.1 % of the distance
 SHOWN_OUTLIERS = 10  # cells beyond the seed band listed in report.md (all in the JSON)
@@ -116,23 +117,25 @@ def variance_shares(rows: list[dict], tuned_on: str, on: str, key: str) -> dict[
 
 
 def class_effect(rows: list[dict], factor: str, tuned_on: str, on: str, key="e_rp") -> float:
-    """The median ``key`` over the cells of the factor's lowest (worst) class over that of its
-    highest (best; NaN with one class): how far the poorest sensor lies behind the best, < 1
-    where the better sensor does worse."""
+    """The median ``key`` over the cells of the factor's lowest (worst) class in the table
+    over that of its highest (best): how far the poorest sensor lies behind the best, < 1
+    where the better sensor does worse; NaN with one class, or where this tuning and
+    validation lack either extreme (a partial run)."""
+    lo, hi = classes(rows, factor)[0], classes(rows, factor)[-1]
     by: dict[int, list[float]] = {}
     for r in _select(rows, tuned_on, on):
         by.setdefault(r[factor], []).append(r[key])
-    if len(by) < 2:
+    if lo == hi or lo not in by or hi not in by:
         return float("nan")
-    return float(np.median(by[min(by)]) / np.median(by[max(by)]))
+    return float(np.median(by[lo]) / np.median(by[hi]))
 
 
 @dataclass(frozen=True)
 class SeedBand:
-    """How far a second seed moves the table's numbers, each as the factor that 90 % of the
-    ratios seed b / seed a stay within (both ways): ``single`` a row's e_r,p, ``tunings`` the
-    paired ratio DSA-tuned / DSE-tuned of one cell and validation, ``untuned`` the paired
-    ratio DSE-tuned / untuned; n_* how many ratios each rests on."""
+    """How far a second seed moves the table's numbers of one metric, each as the factor that
+    90 % of the ratios seed b / seed a stay within (both ways): ``single`` a row's value,
+    ``tunings`` the paired ratio DSA-tuned / DSE-tuned of one cell and validation, ``untuned``
+    the paired ratio DSE-tuned / untuned; n_* how many ratios each rests on."""
 
     single: float
     tunings: float
@@ -184,9 +187,10 @@ def _finite(*values: float) -> bool:
 
 def _combined(claim: str, paper: str, judged: dict[str, tuple[str, str, str]], need: str) -> Claim:
     """One Claim from a verdict per metric (``judged``: {metric: (ours, verdict, reason)}).
-    ``need`` "all" (the paper says it of both panels): the same verdict in both is it, one
-    reproduced (or partly) makes it partly, else not reproduced where one is; "any" (a claim
-    that such cells exist): the best of the two."""
+    ``need`` "all" (the paper says it of both panels): the same verdict in both is it; one
+    reproduced (or partly) and the other not, or undecided, makes it *partly* (the reason says
+    which); else not reproduced where one is. "any" (a claim that such cells exist): the best
+    of the two."""
     verdicts = [v for _, v, _ in judged.values()]
     order = (REPRODUCED, PARTLY, INCONCLUSIVE, NOT_REPRODUCED)
     if need == "any" or len(set(verdicts)) == 1:
@@ -224,6 +228,8 @@ def gyro_dominates(rows: list[dict]) -> Claim:
         beaten, narrows, parts, compared = [], [], [], 0
         for on in ("DSA", "DSE"):
             tunings = [t for t in TUNED if _has(rows, t, on)]
+            if not tunings:  # "more so after tuning" needs a tuning
+                return Claim(claim, paper, f"no tuned cells on {on}", INCONCLUSIVE, "no data")
             shares = {t: variance_shares(rows, t, on, key) for t in ("none", *tunings)}
             gaps = {t: class_effect(rows, "gyro", t, on, key) for t in ("none", *tunings)}
             # per tuning, the other sensors' shares that exist (a sensor with one class in
@@ -410,9 +416,10 @@ def dse_as_good_on_dsa(rows: list[dict]) -> Claim:
 def dsa_worse_on_dse(rows: list[dict], bands: dict[str, SeedBand] | None) -> Claim:
     """(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells: per metric, by the
     sign of the paired ratio over the cells. Reproduced where at least ``ALMOST_ALL`` are
-    above 1 (without an effect noise would put half of them below); not reproduced where more
-    than 1 − ``ALMOST_ALL`` lie below 1 beyond the seed band (DSA-tuned better beyond noise),
-    or the median's interval is ≤ 1; otherwise inconclusive (noise flips cells of a real
+    above 1 (without an effect noise would put half of them below); not reproduced where the
+    median's interval lies within ``SAME_WITHIN`` either way (the same accuracy by (c)'s
+    yardstick) or ≤ 1, or more than 1 − ``ALMOST_ALL`` of the cells lie below 1 beyond the seed
+    band (DSA-tuned better beyond noise); otherwise inconclusive (noise flips cells of a real
     effect too: fewer above 1 is no evidence against it)."""
     claim = "(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells"
     paper = "“The odometry optimized by DSA cannot achieve the same accuracy in almost all cases.”"
@@ -436,14 +443,20 @@ def dsa_worse_on_dse(rows: list[dict], bands: dict[str, SeedBand] | None) -> Cla
         ours += f"; median {interval_text(iv)}"
         if worse >= ALMOST_ALL:
             judged[name] = (ours, REPRODUCED, f"at least {ALMOST_ALL:.0%} of the cells above 1")
-        elif better_beyond > 1 - ALMOST_ALL or iv["hi"] <= 1.0:
+        elif _within(iv):
             judged[name] = (
                 ours,
                 NOT_REPRODUCED,
-                "DSA-tuned better beyond the seed band in more than "
-                f"{1 - ALMOST_ALL:.0%} of the cells"
-                if better_beyond > 1 - ALMOST_ALL
-                else "the median's interval ≤ 1",
+                f"the median's interval within {SAME_WITHIN}× either way: the same accuracy",
+            )
+        elif iv["hi"] <= 1.0:
+            judged[name] = (ours, NOT_REPRODUCED, "the median's interval ≤ 1")
+        elif better_beyond > 1 - ALMOST_ALL:
+            judged[name] = (
+                ours,
+                NOT_REPRODUCED,
+                f"DSA-tuned better beyond the seed band in more than {1 - ALMOST_ALL:.0%} of "
+                "the cells",
             )
         else:
             judged[name] = (
@@ -457,9 +470,10 @@ def dsa_worse_on_dse(rows: list[dict], bands: dict[str, SeedBand] | None) -> Cla
 def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | None) -> Claim:
     """(e) With gyro classes 1–2 the DSE-tuned filter can be worse than the untuned one on DSE
     (a claim that such cells exist, in either metric): reproduced where such cells lie beyond
-    the seed band and make a larger share of the gyro 1–2 cells than of the others (the control
-    group: noise and PSO's misses hit both; Fisher's exact test of the two shares shown),
-    partly where they exist beyond the band but as often with gyro 3–8."""
+    the seed band and make a larger share of the gyro 1–2 cells than of the others beyond
+    chance (the control group: noise and PSO's misses hit both; one-sided Fisher exact test,
+    p < ``FISHER_ALPHA``), partly where they exist beyond the band but not distinguishably
+    more often than with gyro 3–8 (or there are no such cells to compare)."""
     from scipy.stats import fisher_exact
 
     claim = "(e) with gyro classes 1–2, DSE-tuned can be worse than untuned on DSE"
@@ -481,6 +495,7 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | No
             f"DSE-tuned worse than untuned in {int(np.sum(poor > 1))} of {poor.size} cells with "
             f"gyro 1–2, {int(np.sum(good > 1))} of {good.size} with gyro 3–8"
         )
+        p = float("nan")
         if has_band:
             ours += f"; beyond the seed band {limit:.2f}×: {n_poor} and {n_good}"
             if good.size:
@@ -492,16 +507,20 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | No
         else:
             ours += "; no seed band yet"
         ours += f"; worst ratio {poor.max():.3g} (gyro 1–2)"
-        poor_share = n_poor / poor.size
-        good_share = n_good / good.size if good.size else 0.0
         if not np.any(poor > 1):
             judged[name] = (ours, NOT_REPRODUCED, "tuning helps in every cell with gyro 1–2")
         elif not has_band:
             judged[name] = (ours, INCONCLUSIVE, "such cells exist; no seed band to weigh them")
-        elif n_poor and poor_share > good_share:
+        elif n_poor and p < FISHER_ALPHA:
             judged[name] = (ours, REPRODUCED, "beyond the seed band, more often than gyro 3–8")
         elif n_poor:
-            judged[name] = (ours, PARTLY, "beyond the seed band, but as often with gyro 3–8")
+            judged[name] = (
+                ours,
+                PARTLY,
+                "beyond the seed band, but not more often than with gyro 3–8 beyond chance"
+                if good.size
+                else "beyond the seed band; no gyro 3–8 cells to compare",
+            )
         else:
             judged[name] = (ours, INCONCLUSIVE, "such cells exist, but within the seed band")
     return _combined(claim, paper, judged, "any")
@@ -563,24 +582,46 @@ STAND_OUT = (
 )
 
 
-def compared_ratios(rows: list[dict], band: SeedBand | None) -> int:
-    """How many paired ratios ``standing_out`` weighs against a band (cells with both rows,
-    kinds of ratio whose band is measured)."""
-    if band is None:
-        return 0
+def _stand_out_ratios(rows: list[dict], band: SeedBand) -> list[tuple[float, np.ndarray]]:
+    """Per kind of ``STAND_OUT`` whose band is measured: (its band, the e_r,p ratios of the
+    cells that have both rows)."""
     table = index(rows)
-    return sum(
-        (*c, a, on) in table and (*c, b, on) in table
-        for a, b, on, kind in STAND_OUT
-        if np.isfinite(getattr(band, kind))
-        for c in cells(rows)
-    )
+    out = []
+    for a, b, on, kind in STAND_OUT:
+        limit = getattr(band, kind)
+        if np.isfinite(limit):
+            r = [
+                table[(*c, a, on)]["e_rp"] / table[(*c, b, on)]["e_rp"]
+                for c in cells(rows)
+                if (*c, a, on) in table and (*c, b, on) in table
+            ]
+            out.append((limit, np.asarray(r)))
+    return out
 
 
-# A band is how far a second seed moves a number: the spread of a difference of two seeds'
-# values, √2 that of one value's noise. A paired ratio beyond it lies 1.645 √2 = 2.33 of its
-# own standard deviations out (normal in log), which noise alone does in 1 % of the ratios.
-CHANCE_BEYOND = 0.01
+# A band is how far a second seed moves a number (the 90th percentile of |log(b / a)|): the
+# spread of a difference of two seeds' values, √2 that of one value. Noise normal in log with
+# one value's σ = log(band) / (1.645 √2) puts a paired ratio whose true value is m beyond
+# the band with probability P(Z > (log band − log m) / σ): 1 % at m = 1.
+Z90 = 1.6448536269514722  # the two-sided 90 % point of the normal
+
+
+def chance_beyond(rows: list[dict], band: SeedBand | None) -> tuple[int, float]:
+    """(how many paired ratios ``standing_out`` weighs, how many of them seed noise alone
+    would put beyond their band) where each kind's cells share its median ratio as their true
+    value (the systematic difference between two tunings is not a per-cell finding)."""
+    from scipy.stats import norm
+
+    if band is None:
+        return 0, 0.0
+    n, expected = 0, 0.0
+    for limit, r in _stand_out_ratios(rows, band):
+        if r.size:
+            sigma = math.log10(limit) / (Z90 * math.sqrt(2.0))
+            m = float(np.median(np.log10(r)))
+            n += r.size
+            expected += r.size * float(norm.sf((math.log10(limit) - m) / sigma))
+    return n, expected
 
 
 def standing_out(
@@ -852,7 +893,9 @@ def _tuning_wall_s(sweep) -> float:
     return total
 
 
-def _standing_out_section(entries: list[dict], traced: list[dict], compared: int) -> list[str]:
+def _standing_out_section(
+    entries: list[dict], traced: list[dict], compared: int, by_chance: float
+) -> list[str]:
     """report.md's cells beyond the seed band: how many (against how many noise alone would
     put there), which σ explains them, the furthest."""
     from collections import Counter
@@ -863,9 +906,10 @@ def _standing_out_section(entries: list[dict], traced: list[dict], compared: int
         "## Cells beyond the seed band",
         "",
         f"{len(entries)} of {compared} paired ratios of a cell exceed their seed band; seed "
-        f"noise alone would put about {100 * CHANCE_BEYOND:.0f} % there "
-        f"(≈ {CHANCE_BEYOND * compared:.1f}, were it normal in log: a band is how far a "
-        "second seed moves the ratio, √2 the spread of one value). Each is traced by "
+        f"noise alone would put ≈ {by_chance:.1f} there, were every cell's true ratio its "
+        "kind's median and the noise normal in log (a band is how far a second seed moves a "
+        "ratio, √2 the spread of one value: at a true ratio of 1, 1 % lie beyond). The "
+        "excess is cells that differ from the rest. Each is traced by "
         "giving the worse tuning the other's value of one σ at a time, on the cell's "
         "validation noise (`odobench attribute`; kept in attributions/): in "
         f"{alone} of {len(traced)} one σ alone brings it within the band of the other — "
@@ -921,6 +965,7 @@ def write_publication(
         else None
     )
     band = None if bands is None else bands["e_rp"]  # the cells beyond it are e_r,p's
+    compared, by_chance = chance_beyond(rows, band)
     progress = {
         "grid_tasks": len(grid.spec.tasks()),
         "grid_tasks_done": sum(grid.done(t) for t in grid.spec.tasks()),
@@ -981,7 +1026,9 @@ def write_publication(
             grid.spec.seed,
             grid.spec.reps,
         ),
-        "standing_out_compared": compared_ratios(rows, band),
+        # how many ratios were weighed, how many noise alone would put beyond the band
+        "standing_out_compared": compared,
+        "standing_out_by_chance": round(by_chance, 2),
         "cheapest": {  # target e_rp -> "DSE-tuned on DSA" -> cells; None: no such rows yet
             f"{t:g}": {
                 f"{_how(tuned)} on DSA": [cell_name(c) for c in cheapest(rows, t, tuned, "DSA")]
@@ -1001,6 +1048,30 @@ def write_publication(
     write_json_atomic(out / "sensitivity.json", result)
     write_text_atomic(out / "report.md", _report(result, rows, findings, figures, class_map))
     return result
+
+
+def _factor(v: float | None) -> str:
+    """A band's factor, or — where it has no ratios yet."""
+    return "—" if v is None else f"{v:.3g}×"
+
+
+def _ranks_from_top(n: int) -> str:
+    """Where numpy's (linear) 90th percentile of n values lies, counted from the largest."""
+    if n < 2:
+        return "at its only value" if n == 1 else "nowhere: no ratios"
+    k = 0.1 * (n - 1)  # places below the largest
+    lo, hi = math.floor(k) + 1, math.ceil(k) + 1
+    if lo == hi:
+        return f"at the {_largest(lo)}"
+    return f"between the {_largest(lo)} and the {_largest(hi)}"
+
+
+def _largest(k: int) -> str:
+    """'largest', '2nd largest', … (k ≥ 1)."""
+    if k == 1:
+        return "largest"
+    suffix = "th" if 10 <= k % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+    return f"{k}{suffix} largest"
 
 
 def _report(result: dict, rows, findings, figures, class_map: Path | None) -> str:
@@ -1050,19 +1121,24 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
             "## Seed band",
             "",
             f"A second seed on the subset's cells ({result['seed_band_cells']}) moves (90 % of "
-            f"the ratios within): a single e_r,p by {band['single']:.3g}× ({band['n_single']} "
-            f"rows), the paired ratio DSA-tuned / DSE-tuned of a cell by {band['tunings']:.3g}× "
-            f"({band['n_tunings']}), DSE-tuned / untuned by {band['untuned']:.3g}× "
-            f"({band['n_untuned']}); e_r,θ by {theta['single']:.3g}×, {theta['tunings']:.3g}× "
-            f"and {theta['untuned']:.3g}×. A cell's difference inside its factor is not a finding. "
-            "The band is measured at the subset's wheel and steering classes only; each factor "
-            "rests on its n ratios (with 16, its 90th percentile is set by the two largest).",
+            f"the ratios within): a single e_r,p by {_factor(band['single'])} "
+            f"({band['n_single']} rows), the paired ratio DSA-tuned / DSE-tuned of a cell by "
+            f"{_factor(band['tunings'])} ({band['n_tunings']}), DSE-tuned / untuned by "
+            f"{_factor(band['untuned'])} ({band['n_untuned']}); e_r,θ by "
+            f"{_factor(theta['single'])}, {_factor(theta['tunings'])} and "
+            f"{_factor(theta['untuned'])}. A cell's difference inside its factor is not a "
+            "finding. The band is measured at the subset's wheel and steering classes only, and "
+            f"each factor rests on its n ratios: of {band['n_tunings']}, the 90th percentile "
+            f"lies {_ranks_from_top(band['n_tunings'])}.",
             "",
         ]
     lines += ["## The paper's findings and ours", "", claims_table(findings), ""]
     if result["standing_out"]:
         lines += _standing_out_section(
-            result["standing_out"], result["explanations"], result["standing_out_compared"]
+            result["standing_out"],
+            result["explanations"],
+            result["standing_out_compared"],
+            result["standing_out_by_chance"],
         )
     lines += ["## What explains the errors", "", shares_table(rows), ""]
     lines += [
