@@ -582,21 +582,18 @@ STAND_OUT = (
 )
 
 
-def _stand_out_ratios(rows: list[dict], band: SeedBand) -> list[tuple[float, np.ndarray]]:
-    """Per kind of ``STAND_OUT`` whose band is measured: (its band, the e_r,p ratios of the
-    cells that have both rows)."""
+def _stand_out_pairs(rows: list[dict], band: SeedBand):
+    """Every paired ratio ``standing_out`` weighs: (a, b, on, its band, cell, e_rp(a) / e_rp(b))
+    for the kinds of ``STAND_OUT`` whose band is measured and the cells with both."""
     table = index(rows)
-    out = []
     for a, b, on, kind in STAND_OUT:
         limit = getattr(band, kind)
-        if np.isfinite(limit):
-            r = [
-                table[(*c, a, on)]["e_rp"] / table[(*c, b, on)]["e_rp"]
-                for c in cells(rows)
-                if (*c, a, on) in table and (*c, b, on) in table
-            ]
-            out.append((limit, np.asarray(r)))
-    return out
+        if not np.isfinite(limit):
+            continue
+        for cell in cells(rows):
+            ra, rb = table.get((*cell, a, on)), table.get((*cell, b, on))
+            if ra is not None and rb is not None:
+                yield a, b, on, limit, cell, ra["e_rp"] / rb["e_rp"]
 
 
 # A band is how far a second seed moves a number (the 90th percentile of |log(b / a)|): the
@@ -614,13 +611,15 @@ def chance_beyond(rows: list[dict], band: SeedBand | None) -> tuple[int, float]:
 
     if band is None:
         return 0, 0.0
+    groups: dict[tuple, tuple[float, list[float]]] = {}
+    for a, b, on, limit, _, ratio in _stand_out_pairs(rows, band):
+        groups.setdefault((a, b, on), (limit, []))[1].append(ratio)
     n, expected = 0, 0.0
-    for limit, r in _stand_out_ratios(rows, band):
-        if r.size:
-            sigma = math.log10(limit) / (Z90 * math.sqrt(2.0))
-            m = float(np.median(np.log10(r)))
-            n += r.size
-            expected += r.size * float(norm.sf((math.log10(limit) - m) / sigma))
+    for limit, r in groups.values():
+        sigma = math.log10(limit) / (Z90 * math.sqrt(2.0))
+        m = float(np.median(np.log10(r)))
+        n += len(r)
+        expected += len(r) * float(norm.sf((math.log10(limit) - m) / sigma))
     return n, expected
 
 
@@ -637,37 +636,31 @@ def standing_out(
 
     if band is None:
         return []
-    table, out = index(rows), []
-    for a, b, on, kind in STAND_OUT:
-        limit = getattr(band, kind)
-        if not np.isfinite(limit):
+    out = []
+    for a, b, on, limit, cell, ratio in _stand_out_pairs(rows, band):
+        if ratio <= limit:
             continue
-        for cell in cells(rows):
-            ra, rb = table.get((*cell, a, on)), table.get((*cell, b, on))
-            if ra is None or rb is None or ra["e_rp"] / rb["e_rp"] <= limit:
-                continue
-            sigmas, against = (
-                str(tasks / f"{task_name(cell, t)}.json") if t != "none" else "table1"
-                for t in (a, b)
-            )
-            validation_seed = cell_seed(seed, cell)
-            out.append(
-                {
-                    "cell": cell_name(cell),
-                    "ratio": f"{_how(a)} / {_how(b)} on {on}",
-                    "tuned_on": a,
-                    "against": b,
-                    "validated_on": on,
-                    "value": ra["e_rp"] / rb["e_rp"],
-                    "band": limit,
-                    "sigmas": sigmas,
-                    "against_sigmas": against,
-                    "seed": validation_seed,
-                    "trace": f"odobench attribute --sensors {cell_name(cell)} --sigmas "
-                    f"{sigmas} --against {against} --dataset {on} --seed {validation_seed} "
-                    f"--reps {reps}",
-                }
-            )
+        sigmas, against = (
+            str(tasks / f"{task_name(cell, t)}.json") if t != "none" else "table1" for t in (a, b)
+        )
+        validation_seed = cell_seed(seed, cell)
+        out.append(
+            {
+                "cell": cell_name(cell),
+                "ratio": f"{_how(a)} / {_how(b)} on {on}",
+                "tuned_on": a,
+                "against": b,
+                "validated_on": on,
+                "value": ratio,
+                "band": limit,
+                "sigmas": sigmas,
+                "against_sigmas": against,
+                "seed": validation_seed,
+                "trace": f"odobench attribute --sensors {cell_name(cell)} --sigmas "
+                f"{sigmas} --against {against} --dataset {on} --seed {validation_seed} "
+                f"--reps {reps}",
+            }
+        )
     return sorted(out, key=lambda r: -r["value"] / r["band"])
 
 
@@ -977,10 +970,11 @@ def write_publication(
         and progress["subset_tasks_done"] == progress["subset_tasks"]
     )
     findings = paper_findings(rows, bands, complete=done) if rows else []
+    table = index(rows)
     complete_cells = [
         c
         for c in cells(rows)
-        if all((*c, t, on) in index(rows) for t in ("none", *TUNED) for on in ("DSA", "DSE"))
+        if all((*c, t, on) in table for t in ("none", *TUNED) for on in ("DSA", "DSE"))
     ]
     wall = {
         "runs_s": sum(r["wall_s"] for r in runs if r.get("wall_s") is not None),
