@@ -57,6 +57,16 @@ def write_json_atomic(path: str | Path, payload) -> Path:
     return write_text_atomic(path, text)
 
 
+def read_json_record(path: str | Path) -> dict | None:
+    """A kept JSON object (a cache's record), or None where there is none or it is unreadable
+    (the caller computes it again)."""
+    try:
+        record = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        return None
+    return record if isinstance(record, dict) else None
+
+
 def save_figure(fig, path: str | Path, dpi: int = 110) -> Path:
     """matplotlib ``fig`` as an image at ``path`` (format from its suffix), atomically."""
     path = Path(path)

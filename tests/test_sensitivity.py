@@ -335,6 +335,14 @@ def test_the_command_end_to_end_on_a_tiny_real_sweep(tmp_path, datasets, odobenc
     for text in ("## The paper's findings and ours", "sweep_DSA.png", "Seed band", "classes_DSA"):
         assert text in report
     assert (out / "sweep_DSE.png").stat().st_size > 10_000
+    # what the tuning chose, and its σ's common scale probed on the validation noise: at k = 1
+    # the validation's own e_r,p to the last bit
+    assert "## What the tuning chose" in report and (out / "tuned_sigmas.png").is_file()
+    scale = result["common_scale"]
+    assert {s["tuned_on"] for s in scale} == {"DSE", "DSA"}
+    assert all(s["closure"] == 0.0 for s in scale) and (out / "common_scale.png").is_file()
+    wheel = [t for t in result["tuned_sigmas"] if t["sigma"] == "sigma_wheel_speed"]
+    assert [t["class"] for t in wheel] == [5] and wheel[0]["DSE"]["cells"] == 1
     runs = json.loads((out / "sensitivity-runs.json").read_text())
     assert len(runs) == 1 and runs[0]["completed"] and runs[0]["wall_s"] > 0
     verdicts = [c["verdict"] for c in result["findings"]]

@@ -69,3 +69,15 @@ def test_deterministic_errors_and_resolution():
     np.testing.assert_allclose(out, 1.01 * true + 0.002, atol=spec.resolution / 2 + 1e-15)
     steps = out / spec.resolution
     np.testing.assert_allclose(steps, np.round(steps), atol=1e-9)
+
+
+def test_sample_sigma_is_the_white_noise_and_the_rounding():
+    # true rates spread over the rounding grid: the rounding error is uniform and independent
+    # of the white noise, so the variances add exactly
+    true = np.random.default_rng(5).uniform(-1.0, 1.0, 200_000)
+    spec = GyroSpec(arw=deg_per_sqrt_h(1.0), bis=0.0, rrw=0.0, resolution=math.radians(0.5))
+    gens = [tuple(np.random.default_rng([9, i]) for i in range(3))]
+    error = measure_yaw_rate(true, spec, DT, gens)[0] - true
+    assert error.std() == pytest.approx(spec.sample_sigma(DT), rel=0.02)
+    white = spec.arw / math.sqrt(DT)
+    assert spec.sample_sigma(DT) > 1.2 * white  # the rounding counts here

@@ -121,3 +121,29 @@ def test_steering_resolution_alone_rounds_to_nearest(drives):
     spec = SteeringSpec(accuracy=0.0, resolution=math.radians(0.1))
     meas = measure_steering(d.steer, spec, [np.random.default_rng(0)])[0]
     assert np.abs(meas - d.steer).max() <= spec.resolution / 2 + 1e-12
+
+
+@pytest.mark.parametrize("ppr", (96, 960))
+def test_encoder_sample_sigma_is_the_rms_error_of_a_sample(ppr):
+    # wheels accelerating from rest: the pulses per sample sweep their fractions evenly, and
+    # the pulse wheel's phase is random per repetition; the error of a sample is against the
+    # true mean speed over its interval
+    t = np.arange(3000) * DT
+    angle = 0.5 * np.array([30.0, 41.0, 52.0, 63.0])[None] * t[:, None] ** 2  # rad
+    spec = WheelSpeedSpec(ppr)
+    meas = measure_wheel_speeds(
+        angle, spec, RADIUS, DT, [np.random.default_rng(k) for k in range(64)]
+    )
+    true = np.diff(angle, axis=0, prepend=angle[:1]) * RADIUS / DT
+    rms = np.sqrt(np.mean((meas - true[None]) ** 2))
+    assert rms == pytest.approx(spec.sample_sigma(RADIUS, DT), rel=0.03)
+
+
+def test_steering_sample_sigma_adds_the_rounding_to_the_noise():
+    # a grid coarser than the noise: true angles spread over the grid make the rounding error
+    # uniform and independent of the noise, so the variances add exactly
+    true = np.random.default_rng(3).uniform(-1.0, 1.0, (50_000, 4))
+    spec = SteeringSpec(accuracy=math.radians(0.5), resolution=math.radians(2.0))
+    meas = measure_steering(true, spec, [np.random.default_rng(k) for k in range(4)])
+    assert (meas - true[None]).std() == pytest.approx(spec.sample_sigma(), rel=0.02)
+    assert spec.sample_sigma() > 1.5 * spec.accuracy  # the rounding counts here

@@ -34,8 +34,17 @@ from odobench.optimize.report.claims import (
     Claim,
     interval_text,
 )
+from odobench.optimize.report.tuned_sigmas import (
+    common_scale_figure,
+    consistency,
+    probe_common_scale,
+    scale_summary,
+    tuned_sigmas,
+    tuned_sigmas_figure,
+)
+from odobench.optimize.report.tuned_sigmas import section as tuned_sigmas_section
 from odobench.optimize.tuning.seeds import median_interval
-from odobench.sim.files import write_json_atomic, write_text_atomic
+from odobench.sim.files import read_json_record, write_json_atomic, write_text_atomic
 
 PARTLY = "partly reproduced"
 PENDING = "pending"  # a partial run: the verdicts wait for the whole grid
@@ -707,7 +716,7 @@ def explanations(
             # which simulated test cases: a dataset built anew from other models is another
             "test_cases": [[c.meta.maneuver, c.meta.model_hash] for c in loaded[on]],
         }
-        record = _read_json(path)
+        record = read_json_record(path)
         if (
             record is None
             or any(record.get(k) != v for k, v in basis.items())
@@ -750,17 +759,6 @@ def explanations(
         if stale.name not in keys:  # a cell no longer beyond the band
             stale.unlink()
     return found
-
-
-def _read_json(path: Path) -> dict | None:
-    """A kept record, or None where there is none or it is unreadable (computed again)."""
-    import json
-
-    try:
-        record = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
-        return None
-    return record if isinstance(record, dict) else None
 
 
 def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "DSA") -> list[Cell]:
@@ -944,6 +942,7 @@ def write_publication(
     progress bar)."""
     from odobench.optimize.report.sweep_report import sweep_figures
     from odobench.optimize.tuning.sweep import write_rows
+    from odobench.sim.drive import default_vehicle
     from odobench.versions import code_version, machine, versions
 
     out.mkdir(parents=True, exist_ok=True)
@@ -1033,6 +1032,23 @@ def write_publication(
             for t in TARGETS
         },
     }
+    tasks = [t for t in (grid.load(task) for task in grid.spec.tasks()) if t is not None]
+    sigma_table = tuned_sigmas(tasks, default_vehicle().geometry.tyre_radius)
+    probes = probe_common_scale(
+        [t for t in tasks if tuple(t.cell) in subset_cells],
+        out,
+        grid.spec.seed,
+        grid.spec.reps,
+        cases,
+        bars,
+    )
+    result["tuned_sigmas"] = sigma_table
+    result["consistency"] = consistency(rows)
+    result["common_scale"] = scale_summary(probes, rows)
+    tuning_figures = [
+        tuned_sigmas_figure(sigma_table, out / "tuned_sigmas.png"),
+        common_scale_figure(result["common_scale"], out / "common_scale.png"),
+    ]
     traced = explanations(result["standing_out"], out, grid.spec.reps, cases, bars)
     result["explanations"] = [
         {k: t[k] for k in ("cell", "ratio", "e_rp", "e_rp_reference", "swapped", "best")}
@@ -1040,7 +1056,9 @@ def write_publication(
         for t in traced
     ]
     write_json_atomic(out / "sensitivity.json", result)
-    write_text_atomic(out / "report.md", _report(result, rows, findings, figures, class_map))
+    write_text_atomic(
+        out / "report.md", _report(result, rows, findings, figures, class_map, tuning_figures)
+    )
     return result
 
 
@@ -1068,7 +1086,9 @@ def _largest(k: int) -> str:
     return f"{k}{suffix} largest"
 
 
-def _report(result: dict, rows, findings, figures, class_map: Path | None) -> str:
+def _report(
+    result: dict, rows, findings, figures, class_map: Path | None, tuning_figures=()
+) -> str:
     from odobench.optimize.report.claims import claims_table
 
     p, w = result["progress"], result["wall"]
@@ -1135,6 +1155,12 @@ def _report(result: dict, rows, findings, figures, class_map: Path | None) -> st
             result["standing_out_by_chance"],
         )
     lines += ["## What explains the errors", "", shares_table(rows), ""]
+    lines += tuned_sigmas_section(
+        result.get("tuned_sigmas", []),
+        result.get("consistency", []),
+        result.get("common_scale", []),
+        tuning_figures,
+    )
     lines += [
         "## Which sensors reach a target",
         "",

@@ -96,6 +96,13 @@ class WheelSpeedSpec:
                 f"wheel speed sensor: ppr must be an integer >= 1, got {self.ppr!r}"
             )
 
+    def sample_sigma(self, tyre_radius: float, sample_time: float) -> float:
+        """RMS error (m/s) of one sample's speed while the wheel rolls: a sample counts
+        n or n + 1 pulses of 2π r / PPR at a fractional count p per sample (the pulse wheel's
+        phase uniform), variance p (1 − p) pulses², 1/6 averaged over p. The error does not
+        accumulate: summed over a drive, the counts are off by less than one pulse."""
+        return 2 * math.pi / self.ppr * tyre_radius / sample_time / math.sqrt(6.0)
+
 
 @dataclass(frozen=True)
 class SteeringSpec:
@@ -107,6 +114,11 @@ class SteeringSpec:
     def __post_init__(self):
         _check("steering sensor", accuracy=self.accuracy)
         _check("steering sensor", allow_zero=False, resolution=self.resolution)
+
+    def sample_sigma(self) -> float:
+        """Error σ (rad) of one sample: the white noise and the rounding's uniform error,
+        √(accuracy² + resolution² / 12)."""
+        return math.sqrt(self.accuracy**2 + self.resolution**2 / 12.0)
 
 
 @dataclass(frozen=True)
@@ -131,6 +143,12 @@ class GyroSpec:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise OdobenchError(f"gyro: {name} must be a finite number, got {value!r}")
+
+    def sample_sigma(self, sample_time: float) -> float:
+        """Error σ (rad/s) of one sample from the white parts: ARW / √Δt and the rounding's
+        √(resolution² / 12). The bias instability and the rate random walk are slow: they
+        shift many samples alike and are left out."""
+        return math.sqrt(self.arw**2 / sample_time + self.resolution**2 / 12.0)
 
     @classmethod
     def from_datasheet(

@@ -1,0 +1,411 @@
+"""What the tuning chose: each sensor's tuned measurement σ by its class, against the sensor's
+own error of one sample and Table 1's σ; the tuned filters' consistency (NIS, NEES); and how
+their accuracy depends on the σ's common scale (``tuning.common_scale``).
+
+Reads a sweep's task results (``SweepDir.load``) and results.csv's rows.
+"""
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+
+from odobench import conventions
+from odobench.estimator.noise import TABLE1, TUNED
+from odobench.optimize.report.sweep_report import TUNING_COLOURS
+from odobench.sim.figures import pyplot
+from odobench.sim.files import read_json_record, save_figure, write_json_atomic
+from odobench.sim.sensors.config import SensorConfig
+
+# the measurement σ's and the sensor (class axis of a cell) each describes
+SENSOR_SIGMAS = (
+    ("sigma_wheel_speed", 0, "wheel speed", "m/s"),
+    ("sigma_steer", 1, "steering angle", "rad"),
+    ("sigma_yaw_rate", 2, "yaw rate", "rad/s"),
+)
+TUNINGS = ("DSE", "DSA")
+SPREAD = (10.0, 90.0)  # percentiles of a class's tuned σ over its cells
+
+
+def own_sigma(name: str, cls: int, tyre_radius: float, dt: float = conventions.SAMPLE_TIME):
+    """The error σ of one sample of the sensor ``name`` (a SENSOR_SIGMAS name) of class
+    ``cls``: ``sample_sigma`` of its spec (m/s, rad or rad/s)."""
+    axis = next(a for n, a, _, _ in SENSOR_SIGMAS if n == name)
+    classes = [1, 1, 1]
+    classes[axis] = cls
+    config = SensorConfig.from_classes(*classes)
+    if name == "sigma_wheel_speed":
+        return config.wheel.sample_sigma(tyre_radius, dt)
+    if name == "sigma_steer":
+        return config.steering.sample_sigma()
+    return config.gyro.sample_sigma(dt)
+
+
+def tuned_sigmas(results: list, tyre_radius: float) -> list[dict]:
+    """Per sensor and class: its own σ of a sample, Table 1's, and per tuning the median and
+    the SPREAD percentiles of the tuned σ over the cells of that class (None where no cell
+    of it is tuned so). ``results``: the grid's ``TaskResult``s."""
+    out = []
+    for name, axis, sensor, unit in SENSOR_SIGMAS:
+        k = TUNED.index(name)
+        for cls in sorted({r.cell[axis] for r in results}):
+            row = {
+                "sigma": name,
+                "sensor": sensor,
+                "unit": unit,
+                "class": cls,
+                "own": own_sigma(name, cls, tyre_radius),
+                "table1": getattr(TABLE1, name),
+            }
+            for tuned in TUNINGS:
+                values = [
+                    float(r.sigmas[k])
+                    for r in results
+                    if r.tuned_on == tuned and r.cell[axis] == cls
+                ]
+                row[tuned] = (
+                    {
+                        "median": float(np.median(values)),
+                        "p10": float(np.percentile(values, SPREAD[0])),
+                        "p90": float(np.percentile(values, SPREAD[1])),
+                        "cells": len(values),
+                    }
+                    if values
+                    else None
+                )
+            out.append(row)
+    return out
+
+
+def consistency(rows: list[dict]) -> list[dict]:
+    """Median over cells of the mean NIS (χ² expectation 9) and NEES (expectation 3) per
+    tuning and validation dataset (``rows``: results.csv's)."""
+    out = []
+    for tuned in ("none", *TUNINGS):
+        for on in ("DSA", "DSE"):
+            sel = [r for r in rows if r["tuned_on"] == tuned and r["validated_on"] == on]
+            if sel:
+                out.append(
+                    {
+                        "tuned_on": tuned,
+                        "validated_on": on,
+                        "nis_median": float(np.median([r["nis_mean"] for r in sel])),
+                        "nees_median": float(np.median([r["nees_mean"] for r in sel])),
+                        "rows": len(sel),
+                    }
+                )
+    return out
+
+
+def probe_common_scale(
+    results: list, out: Path, seed: int, reps: int, cases=None, progress: bool = False
+) -> list[dict]:
+    """``common_scale.probe_scale`` of each tuned task in ``results`` on the data set it was
+    tuned on, with its cell's validation noise (so k = 1 is the table's validation); kept in
+    out/common_scale.json and reused while a record's σ's, seed, repetitions and test cases
+    are the same. ``seed``: the sweep seed; ``cases`` as in ``sensitivity.explanations``."""
+    from odobench.optimize.tuning.common_scale import SCALES, probe_scale
+    from odobench.optimize.tuning.evaluation import Evaluator
+    from odobench.optimize.tuning.sweep import cell_seed
+    from odobench.progress import progress as progress_bar
+    from odobench.sim.drive import default_vehicle
+
+    if cases is None:
+        from odobench.sim.datasets import load_dataset
+
+        def cases(name: str):
+            return load_dataset(name).cases
+
+    path = out / "common_scale.json"
+    kept = read_json_record(path) or {}
+    records, loaded = [], {}
+    tuned = [r for r in results if r.tuned_on in TUNINGS]
+    for r in progress_bar(tuned, desc="common scale", unit="tuning", enabled=progress):
+        on = r.tuned_on
+        if on not in loaded:
+            loaded[on] = cases(on)
+        basis = {
+            "cell": SensorConfig.from_classes(*r.cell).name,
+            "tuned_on": on,
+            "validated_on": on,
+            "seed": cell_seed(seed, r.cell),
+            "reps": reps,
+            "sigmas": [float(s) for s in r.sigmas],
+            "test_cases": [[c.meta.maneuver, c.meta.model_hash] for c in loaded[on]],
+        }
+        key = f"{basis['cell']}.{on}"
+        record = kept.get(key)
+        if (
+            not isinstance(record, dict)
+            or any(record.get(k) != v for k, v in basis.items())
+            or record.get("scales") != list(SCALES)
+        ):
+            evaluator = Evaluator(
+                loaded[on],
+                SensorConfig.parse(basis["cell"]),
+                reps=reps,
+                seed=basis["seed"],
+                purpose="validate",
+                r_xy=default_vehicle().geometry.r_xy,
+            )
+            record = {**basis, **probe_scale(evaluator, r.sigmas).to_json()}
+        records.append((key, record))
+    kept = dict(records)
+    if kept:
+        out.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(path, kept)
+    return [record for _, record in records]
+
+
+def _values(probes: list[dict], key: str) -> np.ndarray:
+    """(probes, scales) of one kept quantity, NaN where a probe had none (None in JSON)."""
+    return np.array([[np.nan if v is None else v for v in p[key]] for p in probes], float)
+
+
+def scale_summary(probes: list[dict], rows: list[dict]) -> list[dict]:
+    """Per tuning and factor k: the median and range over the probed cells of e_rp(k) /
+    e_rp(1), the median NIS and NEES and the largest share lost or diverged; with the
+    largest relative difference between a probe's e_rp at k = 1 and the table's (a closure:
+    the same σ's on the same noise)."""
+    table = {
+        (f"W{r['wheel']}-S{r['steer']}-G{r['gyro']}", r["tuned_on"], r["validated_on"]): r
+        for r in rows
+    }
+    out = []
+    for tuned in TUNINGS:
+        sel = [p for p in probes if p["tuned_on"] == tuned]
+        if not sel:
+            continue
+        scales = sel[0]["scales"]
+        one = scales.index(1.0)
+        e = _values(sel, "e_rp")
+        closure = [
+            abs(p["e_rp"][one] / table[key]["e_rp"] - 1.0)
+            for p in sel
+            if (key := (p["cell"], tuned, p["validated_on"])) in table
+        ]
+        for j, k in enumerate(scales):
+            ratio = e[:, j] / e[:, one]
+            out.append(
+                {
+                    "tuned_on": tuned,
+                    "k": k,
+                    "cells": len(sel),
+                    "e_rp_ratio_median": float(np.median(ratio)),
+                    "e_rp_ratio_min": float(ratio.min()),
+                    "e_rp_ratio_max": float(ratio.max()),
+                    "nis_median": float(np.median(_values(sel, "nis_mean")[:, j])),
+                    "nees_median": float(np.median(_values(sel, "nees_mean")[:, j])),
+                    "failed_share_max": float(_values(sel, "failed_share")[:, j].max()),
+                    "closure": float(max(closure)) if closure else None,
+                }
+            )
+    return out
+
+
+def tuned_sigmas_figure(table: list[dict], path: Path) -> Path | None:
+    """One panel per sensor: the tuned σ's median and SPREAD over the cells of each class,
+    per tuning, beside the sensor's own σ of a sample and Table 1's (log axis)."""
+    if not table:
+        return None
+    plt = pyplot()
+    fig, axes = plt.subplots(1, len(SENSOR_SIGMAS), figsize=(13, 4))
+    for ax, (name, _, sensor, unit) in zip(axes, SENSOR_SIGMAS, strict=True):
+        sel = [r for r in table if r["sigma"] == name]
+        x = np.array([r["class"] for r in sel])
+        ax.plot(x, [r["own"] for r in sel], "k-", lw=1.5, label="the sensor's σ of a sample")
+        ax.plot(x, [r["table1"] for r in sel], "k:", lw=1.2, label="Table 1 (untuned)")
+        for offset, tuned in zip((-0.08, 0.08), TUNINGS, strict=True):
+            got = [(c, r[tuned]) for c, r in zip(x, sel, strict=True) if r[tuned]]
+            if not got:
+                continue
+            c, v = zip(*got, strict=True)
+            med = np.array([s["median"] for s in v])
+            lo = med - np.array([s["p10"] for s in v])
+            hi = np.array([s["p90"] for s in v]) - med
+            ax.errorbar(
+                np.array(c) + offset,
+                med,
+                yerr=[lo, hi],
+                fmt="o",
+                color=TUNING_COLOURS[tuned],
+                capsize=3,
+                label=f"{tuned}-tuned: median, {SPREAD[0]:g}–{SPREAD[1]:g} % of cells",
+            )
+        ax.set_yscale("log")
+        ax.set_xticks(x)
+        ax.set_xlabel(f"{sensor} sensor class")
+        ax.set_ylabel(f"{name} ({unit})")
+        ax.grid(alpha=0.3, which="both", axis="y")
+    axes[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle("What the tuning chose: each sensor's measurement σ by its class", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def common_scale_figure(summary: list[dict], path: Path) -> Path | None:
+    """e_rp(k) / e_rp(1) (median and range over the probed cells) and the median NIS over
+    the common factor k of every σ, per tuning."""
+    if not summary:
+        return None
+    plt = pyplot()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8))
+    for tuned in TUNINGS:
+        sel = [s for s in summary if s["tuned_on"] == tuned]
+        if not sel:
+            continue
+        k = np.array([s["k"] for s in sel])
+        med = np.array([s["e_rp_ratio_median"] for s in sel])
+        colour = TUNING_COLOURS[tuned]
+        left.plot(k, med, "o-", color=colour, label=f"{tuned}-tuned, on {tuned}")
+        left.fill_between(
+            k,
+            [s["e_rp_ratio_min"] for s in sel],
+            [s["e_rp_ratio_max"] for s in sel],
+            color=colour,
+            alpha=0.2,
+        )
+        right.plot(k, [s["nis_median"] for s in sel], "o-", color=colour, label=f"{tuned}-tuned")
+    right.axhline(9.0, color="k", ls=":", label="χ² expectation 9")
+    for ax in (left, right):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("common factor k of every tuned σ")
+        ax.grid(alpha=0.3, which="both")
+    left.set_ylabel("e_r,p(k) / e_r,p(1)")
+    right.set_ylabel("mean NIS per step (median over cells)")
+    left.legend(fontsize=8)
+    right.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _sig(v: float) -> str:
+    return f"{v:.2g}"
+
+
+def _scale_sentence(summary: list[dict], tuned: str) -> str:
+    """What the probe of one tuning shows: e_r,p below k = 1, at the next k above, and
+    between which factors the median NIS passes its expectation 9."""
+    sel = [s for s in summary if s["tuned_on"] == tuned]
+    one = next((s for s in sel if s["k"] == 1.0), None)
+    below = [s for s in sel if s["k"] < 1.0]
+    above = [s for s in sel if s["k"] > 1.0]
+    if one is None or not below or not above:
+        return ""
+    lo = min(s["e_rp_ratio_min"] for s in below)
+    hi = max(s["e_rp_ratio_max"] for s in below)
+    first = above[0]
+    text = (
+        f"{tuned}-tuned on {tuned}: down to k = {below[0]['k']:g}, e_r,p stays within "
+        f"{lo:.3g}–{hi:.3g}× of its tuned value while the NIS grows "
+        f"{below[0]['nis_median'] / one['nis_median']:.3g}×; at k = {first['k']:g} it is "
+        f"{first['e_rp_ratio_median']:.3g}× (median; {first['e_rp_ratio_min']:.3g}–"
+        f"{first['e_rp_ratio_max']:.3g}×)"
+    )
+    # where the median NIS passes its expectation 9, between two probed factors
+    for a, b in itertools.pairwise(sel):
+        if a["nis_median"] > 9.0 >= b["nis_median"]:
+            text += (
+                f"; the NIS passes its expectation 9 between k = {a['k']:g} (NIS "
+                f"{a['nis_median']:.3g}, e_r,p {a['e_rp_ratio_median']:.3g}×) and k = "
+                f"{b['k']:g} ({b['nis_median']:.3g}, {b['e_rp_ratio_median']:.3g}×)"
+            )
+            break
+    return text + "."
+
+
+def section(table: list[dict], checks: list[dict], summary: list[dict], figures) -> list[str]:
+    """report.md's "What the tuning chose"."""
+    lines = [
+        "## What the tuning chose",
+        "",
+        "Each sensor's tuned measurement σ, median over the cells of its class "
+        f"[{SPREAD[0]:g}–{SPREAD[1]:g} % of them], beside the sensor's own error σ of one "
+        "sample (wheel: a pulse's speed step 2πr / (PPR Δt) / √6 while rolling, whose sum over "
+        "a drive stays within one pulse; steering: √(accuracy² + resolution² / 12); gyro: "
+        "√(ARW² / Δt + resolution² / 12), its white part) and Table 1's σ, which the untuned "
+        "filter uses for every class:",
+        "",
+        "| σ | class | the sensor's σ of a sample | Table 1 | DSE-tuned | DSA-tuned |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in table:
+        cols = [
+            "—"
+            if r[t] is None
+            else f"{_sig(r[t]['median'])} [{_sig(r[t]['p10'])}, {_sig(r[t]['p90'])}]"
+            for t in TUNINGS
+        ]
+        lines.append(
+            f"| {r['sigma']} ({r['unit']}) | {r['class']} | {_sig(r['own'])} | "
+            f"{_sig(r['table1'])} | {cols[0]} | {cols[1]} |"
+        )
+    trends = []
+    for name, _, sensor, _ in SENSOR_SIGMAS:
+        sel = [r for r in table if r["sigma"] == name]
+        if len(sel) < 2:
+            continue
+        lo, hi = sel[0], sel[-1]
+        tuned = [
+            f"{t}-tuned {lo[t]['median'] / hi[t]['median']:.3g}×"
+            for t in TUNINGS
+            if lo[t] and hi[t]
+        ]
+        trends.append(
+            f"{sensor} class {lo['class']} → {hi['class']}: own σ {lo['own'] / hi['own']:.3g}×, "
+            + ", ".join(tuned)
+        )
+    if trends:
+        lines += [
+            "",
+            "From the lowest class to the highest, σ falls by: " + "; ".join(trends) + ".",
+        ]
+    if checks:
+        lines += [
+            "",
+            "Consistency, median over cells (mean NIS per step, χ² expectation 9; mean NEES of "
+            "(v, ω, β), expectation 3): "
+            + "; ".join(
+                f"{'untuned' if c['tuned_on'] == 'none' else c['tuned_on'] + '-tuned'} on "
+                f"{c['validated_on']} NIS {c['nis_median']:.3g}, NEES {c['nees_median']:.3g}"
+                for c in checks
+            )
+            + ". The criterion (eq. 4) scores the position errors only; nothing holds a "
+            "tuned σ to the error it describes.",
+        ]
+    if summary:
+        closure = [s["closure"] for s in summary if s["closure"] is not None]
+        if not closure:
+            reproduced = ""
+        elif max(closure) == 0.0:
+            reproduced = ", reproduced to the last bit"
+        else:
+            reproduced = f", reproduced within {max(closure):.1g} relative"
+        lines += [
+            "",
+            "Every tuned σ of a cell times one factor k, scored on the cell's validation noise "
+            f"on the data set it was tuned on ({summary[0]['cells']} cells per tuning, the seed "
+            f"band's; k = 1 is the table's validation{reproduced}). Scaling keeps the σ's "
+            "ratios: a linear filter whose initial covariance scaled too would keep its "
+            "estimates and claim k² times its covariance. "
+            + " ".join(_scale_sentence(summary, t) for t in TUNINGS),
+            "",
+            "| tuning | k | e_r,p(k) / e_r,p(1), median [range over cells] | NIS | NEES | "
+            "lost or diverged (most) |",
+            "| --- | --- | --- | --- | --- | --- |",
+        ]
+        for s in summary:
+            lines.append(
+                f"| {s['tuned_on']}-tuned on {s['tuned_on']} | {s['k']:g} | "
+                f"{s['e_rp_ratio_median']:.3g} [{s['e_rp_ratio_min']:.3g}, "
+                f"{s['e_rp_ratio_max']:.3g}] | {s['nis_median']:.3g} | {s['nees_median']:.3g} | "
+                f"{100 * s['failed_share_max']:.2g} % |"
+            )
+    lines.append("")
+    lines += [f"![{f.stem}]({f.name})" for f in figures if f is not None]
+    return [*lines, ""]
