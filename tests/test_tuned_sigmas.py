@@ -70,7 +70,7 @@ def test_tuned_sigmas_by_class_with_known_medians():
     steer = [r for r in table if r["sigma"] == "sigma_steer"]
     assert len(steer) == 1 and steer[0]["DSE"]["median"] == TABLE1.sigma_steer
     text = "\n".join(section(table, [], [], []))
-    assert "wheel speed class 1 → 5: own σ 40×, DSE-tuned 30×" in text
+    assert "wheel speed (class 1 over 5) own 40, DSE-tuned 30." in text
 
 
 def test_consistency_is_the_median_over_cells():
@@ -93,6 +93,7 @@ def test_scale_summary_ratios_and_the_closure_with_the_table():
             "nis_mean": [100.0 * n, n, n / 100.0],
             "nees_mean": [None, 3.0, 3.0],  # no filter left: None in the kept JSON
             "failed_share": [0.0, 0.0, 0.25],
+            "reps": 8,
         }
         for cell, e, n in (("W1-S1-G1", 0.01, 500.0), ("W1-S1-G2", 0.02, 1000.0))
     ]
@@ -103,6 +104,13 @@ def test_scale_summary_ratios_and_the_closure_with_the_table():
     assert one["e_rp_ratio_median"] == 1.0 and one["nis_median"] == 750.0
     assert high["e_rp_ratio_max"] == pytest.approx(4.0) and high["failed_share_max"] == 0.25
     assert one["closure"] == pytest.approx(1 / 21)  # 0.02 against the table's 0.021
+    assert one["probed"] == ["W1-S1-G1", "W1-S1-G2"] and one["reps"] == 8
+    text = "\n".join(section([], [], [low, one, high], []))
+    # NIS 750 at k = 1 and 7.5 at k = 10; NEES 3 never above 3
+    assert (
+        "the median NIS passes its expectation 9 between k = 1 (750, e_r,p 1×) and k = 10" in text
+    )
+    assert "NEES passes" not in text and "in results.csv within 0.05" in text
 
 
 def test_the_common_scale_on_real_filters(datasets):

@@ -6,6 +6,7 @@ Reads a sweep's task results (``SweepDir.load``) and results.csv's rows.
 """
 
 import itertools
+import math
 from pathlib import Path
 
 import numpy as np
@@ -198,6 +199,8 @@ def scale_summary(probes: list[dict], rows: list[dict]) -> list[dict]:
                     "nees_median": float(np.median(_values(sel, "nees_mean")[:, j])),
                     "failed_share_max": float(_values(sel, "failed_share")[:, j].max()),
                     "closure": float(max(closure)) if closure else None,
+                    "probed": [p["cell"] for p in sel],
+                    "reps": sel[0]["reps"],
                 }
             )
     return out
@@ -285,12 +288,31 @@ def common_scale_figure(summary: list[dict], path: Path) -> Path | None:
 
 
 def _sig(v: float) -> str:
-    return f"{v:.2g}"
+    """Two significant digits, without an exponent from 1e-4 to 1e6 (130, not 1.3e+02)."""
+    return f"{float(f'{v:.2g}'):g}"
+
+
+def _ratio_range(checks: list[dict]) -> str:
+    """The range of √(median NIS / 9) over ``checks`` ("a–b", or one value)."""
+    r = sorted(math.sqrt(c["nis_median"] / 9.0) for c in checks)
+    return f"{r[0]:.2g}" if f"{r[0]:.2g}" == f"{r[-1]:.2g}" else f"{r[0]:.2g}–{r[-1]:.2g}"
+
+
+def _passes(sel: list[dict], key: str, expectation: float) -> str:
+    """Between which probed factors the median ``key`` passes ``expectation``, with e_r,p
+    there ("" where it does not within the probe)."""
+    for a, b in itertools.pairwise(sel):
+        if a[key] > expectation >= b[key]:
+            return (
+                f"between k = {a['k']:g} ({a[key]:.3g}, e_r,p {a['e_rp_ratio_median']:.3g}×) "
+                f"and k = {b['k']:g} ({b[key]:.3g}, {b['e_rp_ratio_median']:.3g}×)"
+            )
+    return ""
 
 
 def _scale_sentence(summary: list[dict], tuned: str) -> str:
     """What the probe of one tuning shows: e_r,p below k = 1, at the next k above, and
-    between which factors the median NIS passes its expectation 9."""
+    between which factors the median NIS and NEES pass their expectations."""
     sel = [s for s in summary if s["tuned_on"] == tuned]
     one = next((s for s in sel if s["k"] == 1.0), None)
     below = [s for s in sel if s["k"] < 1.0]
@@ -302,21 +324,20 @@ def _scale_sentence(summary: list[dict], tuned: str) -> str:
     first = above[0]
     text = (
         f"{tuned}-tuned on {tuned}: down to k = {below[0]['k']:g}, e_r,p stays within "
-        f"{lo:.3g}–{hi:.3g}× of its tuned value while the NIS grows "
-        f"{below[0]['nis_median'] / one['nis_median']:.3g}×; at k = {first['k']:g} it is "
+        f"{lo:.3g}–{hi:.3g}× of its tuned value while the median NIS grows "
+        f"{below[0]['nis_median'] / one['nis_median']:.3g}×; at k = {first['k']:g} e_r,p is "
         f"{first['e_rp_ratio_median']:.3g}× (median; {first['e_rp_ratio_min']:.3g}–"
-        f"{first['e_rp_ratio_max']:.3g}×)"
+        f"{first['e_rp_ratio_max']:.3g}× over the cells)"
     )
-    # where the median NIS passes its expectation 9, between two probed factors
-    for a, b in itertools.pairwise(sel):
-        if a["nis_median"] > 9.0 >= b["nis_median"]:
-            text += (
-                f"; the NIS passes its expectation 9 between k = {a['k']:g} (NIS "
-                f"{a['nis_median']:.3g}, e_r,p {a['e_rp_ratio_median']:.3g}×) and k = "
-                f"{b['k']:g} ({b['nis_median']:.3g}, {b['e_rp_ratio_median']:.3g}×)"
-            )
-            break
+    for key, name, expectation in (("nis_median", "NIS", 9.0), ("nees_median", "NEES", 3.0)):
+        where = _passes(sel, key, expectation)
+        if where:
+            text += f"; the median {name} passes its expectation {expectation:g} {where}"
     return text + "."
+
+
+def _how(tuned: str) -> str:
+    return "untuned" if tuned == "none" else f"{tuned}-tuned"
 
 
 def section(table: list[dict], checks: list[dict], summary: list[dict], figures) -> list[str]:
@@ -326,10 +347,14 @@ def section(table: list[dict], checks: list[dict], summary: list[dict], figures)
         "",
         "Each sensor's tuned measurement σ, median over the cells of its class "
         f"[{SPREAD[0]:g}–{SPREAD[1]:g} % of them], beside the sensor's own error σ of one "
-        "sample (wheel: a pulse's speed step 2πr / (PPR Δt) / √6 while rolling, whose sum over "
-        "a drive stays within one pulse; steering: √(accuracy² + resolution² / 12); gyro: "
-        "√(ARW² / Δt + resolution² / 12), its white part) and Table 1's σ, which the untuned "
-        "filter uses for every class:",
+        "sample and Table 1's σ, which the untuned filter uses for every class. The sensor's "
+        "own σ: wheel, a pulse's speed step 2πr / (PPR Δt) over √6, the RMS while rolling "
+        "with the fractional pulses per sample spread evenly (at a parking speed a coarse "
+        "encoder's error varies around it); consecutive errors cancel, so a drive's distance "
+        "is off by less than one pulse and a white-noise R of this σ overstates what the "
+        "filter integrates. Steering: √(accuracy² + resolution² / 12). Gyro: √(ARW² / Δt + "
+        "resolution² / 12), the white part only, a lower bound where the bias instability "
+        "dominates a maneuver's heading error (the best classes).",
         "",
         "| σ | class | the sensor's σ of a sample | Table 1 | DSE-tuned | DSA-tuned |",
         "| --- | --- | --- | --- | --- | --- |",
@@ -352,51 +377,70 @@ def section(table: list[dict], checks: list[dict], summary: list[dict], figures)
             continue
         lo, hi = sel[0], sel[-1]
         tuned = [
-            f"{t}-tuned {lo[t]['median'] / hi[t]['median']:.3g}×"
+            f"{t}-tuned {_sig(lo[t]['median'] / hi[t]['median'])}"
             for t in TUNINGS
             if lo[t] and hi[t]
         ]
         trends.append(
-            f"{sensor} class {lo['class']} → {hi['class']}: own σ {lo['own'] / hi['own']:.3g}×, "
+            f"{sensor} (class {lo['class']} over {hi['class']}) own {_sig(lo['own'] / hi['own'])}, "
             + ", ".join(tuned)
         )
     if trends:
         lines += [
             "",
-            "From the lowest class to the highest, σ falls by: " + "; ".join(trends) + ".",
+            "The lowest class's σ over the highest's: "
+            + "; ".join(trends)
+            + ". A tuned ratio near 1 means the tuning does not follow the sensor's class. "
+            "Each cell's σ's also carry a common scale that the criterion hardly fixes (the "
+            "probe below): read the classes' trends, not single values.",
         ]
     if checks:
+        tuned = [c for c in checks if c["tuned_on"] != "none"]
+        untuned = [c for c in checks if c["tuned_on"] == "none"]
         lines += [
             "",
-            "Consistency, median over cells (mean NIS per step, χ² expectation 9; mean NEES of "
-            "(v, ω, β), expectation 3): "
+            "Consistency, median over cells of the mean NIS per step (χ² expectation 9) and of "
+            "the mean NEES of (v, ω, β) (expectation 3): "
             + "; ".join(
-                f"{'untuned' if c['tuned_on'] == 'none' else c['tuned_on'] + '-tuned'} on "
-                f"{c['validated_on']} NIS {c['nis_median']:.3g}, NEES {c['nees_median']:.3g}"
+                f"{_how(c['tuned_on'])} on {c['validated_on']} NIS {c['nis_median']:.3g}, "
+                f"NEES {c['nees_median']:.3g}"
                 for c in checks
             )
             + ". The criterion (eq. 4) scores the position errors only; nothing holds a "
-            "tuned σ to the error it describes.",
+            "tuned σ to the error it describes"
+            + (
+                "; √(NIS / 9), the factor by which the innovation σ's a filter claims are too "
+                f"small (below 1: too large), is {_ratio_range(tuned)} tuned"
+                + (f", {_ratio_range(untuned)} untuned" if untuned else "")
+                if tuned
+                else ""
+            )
+            + ".",
         ]
     if summary:
         closure = [s["closure"] for s in summary if s["closure"] is not None]
         if not closure:
             reproduced = ""
         elif max(closure) == 0.0:
-            reproduced = ", reproduced to the last bit"
+            reproduced = "; k = 1 reproduces the cell's e_r,p in results.csv to the last bit"
         else:
-            reproduced = f", reproduced within {max(closure):.1g} relative"
+            reproduced = (
+                f"; k = 1 reproduces the cell's e_r,p in results.csv within {max(closure):.1g}"
+            )
+        first = summary[0]
         lines += [
             "",
             "Every tuned σ of a cell times one factor k, scored on the cell's validation noise "
-            f"on the data set it was tuned on ({summary[0]['cells']} cells per tuning, the seed "
-            f"band's; k = 1 is the table's validation{reproduced}). Scaling keeps the σ's "
-            "ratios: a linear filter whose initial covariance scaled too would keep its "
-            "estimates and claim k² times its covariance. "
+            f"({first['reps']} repetitions) on the data set it was tuned on, for the seed band's "
+            f"cells ({', '.join(first['probed'])}){reproduced}. Scaling keeps the σ's ratios: "
+            "a linear filter whose initial covariance scaled too would keep its estimates and "
+            "claim k² times its covariance; this one is not linear, and its pose noise, start "
+            "speed doubt and direction variance floor do not scale. "
             + " ".join(_scale_sentence(summary, t) for t in TUNINGS),
             "",
-            "| tuning | k | e_r,p(k) / e_r,p(1), median [range over cells] | NIS | NEES | "
-            "lost or diverged (most) |",
+            "| tuning | k | e_r,p(k) / e_r,p(1), median [range over cells] | median NIS "
+            "(expectation 9) | median NEES (expectation 3) | lost or diverged (largest share "
+            "over cells) |",
             "| --- | --- | --- | --- | --- | --- |",
         ]
         for s in summary:
