@@ -34,6 +34,7 @@ from odobench.optimize.report.claims import (
     Claim,
     interval_text,
 )
+from odobench.optimize.report.sweep_report import tuning_label
 from odobench.optimize.report.tuned_sigmas import (
     common_scale_figure,
     consistency,
@@ -100,10 +101,6 @@ def _select(rows: list[dict], tuned_on: str, on: str) -> list[dict]:
 
 def _has(rows: list[dict], tuned_on: str, on: str) -> bool:
     return any(r["tuned_on"] == tuned_on and r["validated_on"] == on for r in rows)
-
-
-def _how(tuned_on: str) -> str:
-    return "untuned" if tuned_on == "none" else f"{tuned_on}-tuned"
 
 
 def variance_shares(rows: list[dict], tuned_on: str, on: str, key: str) -> dict[str, float]:
@@ -263,20 +260,20 @@ def gyro_dominates(rows: list[dict]) -> Claim:
                     beaten.append(
                         (
                             s[top] - s["gyro"],
-                            f"on {on} {_how(t)} the {SENSOR[top]}'s {100 * s[top]:.0f} % "
+                            f"on {on} {tuning_label(t)} the {SENSOR[top]}'s {100 * s[top]:.0f} % "
                             f"against {100 * s['gyro']:.0f} %",
                         )
                     )
             narrows += [
-                f"on {on} {_how(t)} {gaps[t]:.3g}× against {gaps['none']:.3g}× untuned"
+                f"on {on} {tuning_label(t)} {gaps[t]:.3g}× against {gaps['none']:.3g}× untuned"
                 for t in tunings
                 if gaps[t] <= gaps["none"]
             ]
             parts.append(
                 f"on {on} gyro share "
-                + ", ".join(f"{100 * shares[t]['gyro']:.0f} % {_how(t)}" for t in shares)
+                + ", ".join(f"{100 * shares[t]['gyro']:.0f} % {tuning_label(t)}" for t in shares)
                 + f", G{gyros[0]}/G{gyros[-1]} median "
-                + ", ".join(f"{gaps[t]:.3g}× {_how(t)}" for t in gaps)
+                + ", ".join(f"{gaps[t]:.3g}× {tuning_label(t)}" for t in gaps)
             )
         said = []
         if beaten:
@@ -347,11 +344,11 @@ def wheel_stops_mattering(rows: list[dict]) -> Claim:
                 r = _class_pairs(rows, "wheel", t, on, key)
                 if r:
                     found[(t, on)] = median_interval(r).to_json()
-                    parts.append(f"{_how(t)} on {on} {interval_text(found[(t, on)])}")
+                    parts.append(f"{tuning_label(t)} on {on} {interval_text(found[(t, on)])}")
         ours = f"W{wheels[0]}/W{wheels[-1]}, median [90 % interval over cells] " + ", ".join(parts)
         tuned = {k: v for k, v in found.items() if k[0] != "none"}
-        beyond = [f"{_how(t)} on {on}" for (t, on), v in tuned.items() if _beyond(v)]
-        straddles = [f"{_how(t)} on {on}" for (t, on), v in tuned.items() if not _within(v)]
+        beyond = [f"{tuning_label(t)} on {on}" for (t, on), v in tuned.items() if _beyond(v)]
+        straddles = [f"{tuning_label(t)} on {on}" for (t, on), v in tuned.items() if not _within(v)]
         if not tuned:
             judged[name] = (ours, INCONCLUSIVE, "no tuned cells")
         elif beyond:
@@ -547,7 +544,7 @@ def steering_share(rows: list[dict]) -> Claim:
                 if _has(rows, t, on):
                     s = variance_shares(rows, t, on, key)["steer"]
                     e = class_effect(rows, "steer", t, on, key)
-                    said.append(f"{_how(t)} on {on} {100 * s:.0f} %, {e:.3g}×")
+                    said.append(f"{tuning_label(t)} on {on} {100 * s:.0f} %, {e:.3g}×")
         parts.append(f"{name}: " + ", ".join(said))
     ours = f"variance share and S{steers[0]}/S{steers[-1]} median: " + "; ".join(parts)
     if len(steers) < 2:
@@ -656,7 +653,7 @@ def standing_out(
         out.append(
             {
                 "cell": cell_name(cell),
-                "ratio": f"{_how(a)} / {_how(b)} on {on}",
+                "ratio": f"{tuning_label(a)} / {tuning_label(b)} on {on}",
                 "tuned_on": a,
                 "against": b,
                 "validated_on": on,
@@ -1024,7 +1021,9 @@ def write_publication(
         "standing_out_by_chance": round(by_chance, 2),
         "cheapest": {  # target e_rp -> "DSE-tuned on DSA" -> cells; None: no such rows yet
             f"{t:g}": {
-                f"{_how(tuned)} on DSA": [cell_name(c) for c in cheapest(rows, t, tuned, "DSA")]
+                f"{tuning_label(tuned)} on DSA": [
+                    cell_name(c) for c in cheapest(rows, t, tuned, "DSA")
+                ]
                 if _has(rows, tuned, "DSA")
                 else None
                 for tuned in TUNED

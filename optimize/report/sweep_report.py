@@ -12,6 +12,11 @@ TUNING_COLOURS = {"none": "tab:grey", "DSE": "tab:green", "DSA": "tab:pink"}
 WHEEL_MARKERS = {1: "v", 2: "s", 3: "D", 4: "^", 5: "o"}
 
 
+def tuning_label(tuned_on: str) -> str:
+    """ "untuned", "DSE-tuned", "DSA-tuned" for a row's tuned_on."""
+    return "untuned" if tuned_on == "none" else f"{tuned_on}-tuned"
+
+
 def sweep_figures(rows: list[dict], out: Path) -> list[Path]:
     """One figure per validation dataset: e_r,p and e_r,θ on a log axis, x = steering class
     grouped by gyro class, marker by wheel class, colour by tuning."""
@@ -92,7 +97,7 @@ def findings(rows: list[dict]) -> list[str]:
     lines = []
     for label, s in variance_shares(rows).items():
         tuned, on = label.split("->")
-        how = "untuned" if tuned == "none" else f"{tuned}-tuned"
+        how = tuning_label(tuned)
         parts = ", ".join(f"{f} {100 * v:.0f} %" for f, v in s.items())
         lines.append(f"Variance of log e_r,p explained ({how}, validated on {on}): {parts}.")
     by_key = {
@@ -136,7 +141,7 @@ def consistency(rows: list[dict]) -> list[str]:
     NEES over the cells next to their χ² expectations."""
     lines = []
     for tuned in sorted({r["tuned_on"] for r in rows}):
-        how = "untuned" if tuned == "none" else f"{tuned}-tuned"
+        how = tuning_label(tuned)
         for on in sorted({r["validated_on"] for r in rows}):
             sel = [r for r in rows if r["tuned_on"] == tuned and r["validated_on"] == on]
             lost = [r for r in sel if r["lost_share"] > 0]

@@ -13,7 +13,7 @@ import numpy as np
 
 from odobench import conventions
 from odobench.estimator.noise import TABLE1, TUNED
-from odobench.optimize.report.sweep_report import TUNING_COLOURS
+from odobench.optimize.report.sweep_report import TUNING_COLOURS, tuning_label
 from odobench.sim.figures import pyplot
 from odobench.sim.files import read_json_record, save_figure, write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
@@ -336,10 +336,6 @@ def _scale_sentence(summary: list[dict], tuned: str) -> str:
     return text + "."
 
 
-def _how(tuned: str) -> str:
-    return "untuned" if tuned == "none" else f"{tuned}-tuned"
-
-
 def section(table: list[dict], checks: list[dict], summary: list[dict], figures) -> list[str]:
     """report.md's "What the tuning chose"."""
     lines = [
@@ -402,7 +398,7 @@ def section(table: list[dict], checks: list[dict], summary: list[dict], figures)
             "Consistency, median over cells of the mean NIS per step (χ² expectation 9) and of "
             "the mean NEES of (v, ω, β) (expectation 3): "
             + "; ".join(
-                f"{_how(c['tuned_on'])} on {c['validated_on']} NIS {c['nis_median']:.3g}, "
+                f"{tuning_label(c['tuned_on'])} on {c['validated_on']} NIS {c['nis_median']:.3g}, "
                 f"NEES {c['nees_median']:.3g}"
                 for c in checks
             )

@@ -4,10 +4,10 @@ The criterion (eq. 4) scores the position errors only. Multiplying every tuned �
 factor k keeps the ratios of Q to R: a linear filter whose initial covariance scaled too
 would keep its estimates and claim k² times its covariance; this one is not linear, and a
 few of its parts do not scale (the pose's process noise, the start speed's doubt, the
-direction variance floor). Where e_r,p hardly moves
-over k, the criterion leaves the scale free, and the mean NIS (χ² expectation 9) says which
-scale would describe the errors. Every k is scored in one call on the same noise (common
-random numbers), so a difference between two k is the scale's.
+direction variance floor). Where e_r,p hardly moves over k, the criterion leaves the scale
+free, and the mean NIS (χ² expectation 9) says which scale would describe the errors. Every
+k is scored in one call on the same noise (common random numbers), so a difference between
+two k is the scale's.
 """
 
 from dataclasses import dataclass

@@ -117,7 +117,8 @@ class SteeringSpec:
 
     def sample_sigma(self) -> float:
         """Error σ (rad) of one sample: the white noise and the rounding's uniform error,
-        √(accuracy² + resolution² / 12)."""
+        √(accuracy² + resolution² / 12) (exact where the true angles spread over the
+        rounding grid, as a steered wheel's do)."""
         return math.sqrt(self.accuracy**2 + self.resolution**2 / 12.0)
 
 
