@@ -338,14 +338,19 @@ def wheel_stops_mattering(rows: list[dict]) -> Claim:
         return Claim(claim, paper, "one wheel class in the grid", INCONCLUSIVE, "no data")
     judged = {}
     for key, name in METRICS.items():
-        found, parts = {}, []
+        found, parts, pairs = {}, [], set()
         for t in ("none", *TUNED):
             for on in ("DSA", "DSE"):
                 r = _class_pairs(rows, "wheel", t, on, key)
                 if r:
                     found[(t, on)] = median_interval(r).to_json()
                     parts.append(f"{tuning_label(t)} on {on} {interval_text(found[(t, on)])}")
-        ours = f"W{wheels[0]}/W{wheels[-1]}, median [90 % interval over cells] " + ", ".join(parts)
+                    pairs.add(len(r))
+        n = "no" if not pairs else "–".join(str(k) for k in sorted({min(pairs), max(pairs)}))
+        ours = (
+            f"W{wheels[0]}/W{wheels[-1]} at the same steering and gyro classes ({n} pairs), "
+            "median [90 % bootstrap interval of the median] " + ", ".join(parts)
+        )
         tuned = {k: v for k, v in found.items() if k[0] != "none"}
         beyond = [f"{tuning_label(t)} on {on}" for (t, on), v in tuned.items() if _beyond(v)]
         straddles = [f"{tuning_label(t)} on {on}" for (t, on), v in tuned.items() if not _within(v)]
@@ -504,7 +509,7 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | No
         p = float("nan")
         if has_band:
             ours += f"; beyond the seed band {limit:.2f}×: {n_poor} and {n_good}"
-            if good.size:
+            if good.size and n_poor + n_good:
                 _, p = fisher_exact(
                     [[n_poor, poor.size - n_poor], [n_good, good.size - n_good]],
                     alternative="greater",
@@ -512,9 +517,15 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | No
                 ours += f" (Fisher p = {p:.2g})"
         else:
             ours += "; no seed band yet"
-        ours += f"; worst ratio {poor.max():.3g} (gyro 1–2)"
+        ours += f"; the largest DSE-tuned / untuned with gyro 1–2: {poor.max():.3g}"
         if not np.any(poor > 1):
-            judged[name] = (ours, NOT_REPRODUCED, "tuning helps in every cell with gyro 1–2")
+            judged[name] = (
+                ours,
+                NOT_REPRODUCED,
+                "tuning helps in every cell with gyro 1–2 (the swarm starts one particle at "
+                "Table 1, so a tuning never ends worse than untuned on its own tuning noise; "
+                "only the held-out validation noise could make it so)",
+            )
         elif not has_band:
             judged[name] = (ours, INCONCLUSIVE, "such cells exist; no seed band to weigh them")
         elif n_poor and p < FISHER_ALPHA:
@@ -798,8 +809,8 @@ def cheapest_table(rows: list[dict], targets=TARGETS) -> str:
 def shares_table(rows: list[dict]) -> str:
     """Markdown: the variance shares of log e_r,p and log e_r,θ per tuning and validation."""
     lines = [
-        "| tuning | validated on | metric | wheel | steering | gyro |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| tuning | validated on | metric | wheel | steering | gyro | rest |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for t in ("none", *TUNED):
         for on in ("DSA", "DSE"):
@@ -807,13 +818,14 @@ def shares_table(rows: list[dict]) -> str:
                 continue
             for key, name in METRICS.items():
                 s = variance_shares(rows, t, on, key)
+                known = [s[f] for f in FACTORS if np.isfinite(s[f])]
                 lines.append(
-                    f"| {'untuned' if t == 'none' else t} | {on} | {name} | "
+                    f"| {tuning_label(t)} | {on} | {name} | "
                     + " | ".join(
                         f"{100 * s[f]:.0f} %" if np.isfinite(s[f]) else "— (one class)"
                         for f in FACTORS
                     )
-                    + " |"
+                    + f" | {100 * (1 - sum(known)):.0f} % |"
                 )
     return "\n".join(lines)
 
@@ -906,8 +918,9 @@ def _standing_out_section(
         f"{min(len(entries), SHOWN_OUTLIERS)} furthest beyond the band (run the commands in "
         "this folder; every one in sensitivity.json):",
         "",
-        "| cell | ratio | value | band | the σ whose swap helps most | test case most worse | "
-        "trace it with |",
+        "| cell | ratio | value | band | the σ whose swap helps most: e_r,p before → after "
+        "the swap (the other tuning's) | test case most worse: mean end position error "
+        "against the other tuning's | trace it with |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for o, t in list(zip(entries, traced, strict=True))[:SHOWN_OUTLIERS]:
@@ -917,7 +930,7 @@ def _standing_out_section(
             f"{best['sigma']}: {t['e_rp']:.3g} → {best['e_rp']:.3g} (other: "
             f"{t['e_rp_reference']:.3g}){'' if best['within_band'] else ', not within the band'}"
             f" | {worst['case']}: {100 * worst['end_pos_mean_m']:.3g} cm against "
-            f"{100 * worst['end_pos_mean_m_reference']:.3g} | `{o['trace']}` |"
+            f"{100 * worst['end_pos_mean_m_reference']:.3g} cm | `{o['trace']}` |"
         )
     return [*lines, ""]
 
@@ -1061,6 +1074,29 @@ def write_publication(
     return result
 
 
+TERMS = [
+    "## Terms",
+    "",
+    "- A cell `W<w>-S<s>-G<g>`: the classes of the wheel speed sensor (pulses per revolution, "
+    "Fig. 8: 96, 240, 480, 960, 3840), the steering angle sensor (Table 3) and the gyro "
+    "(Table 4); a higher class is a better sensor.",
+    "- e_r,p = S_P95 / L_max² (eq. 4, m/m): the area under the 95th percentile of the position "
+    "error over the distance travelled, over the longest test case's distance squared (a P95 "
+    "error growing as c · distance up to L_max gives c / 2); e_r,θ alike for the orientation "
+    "(°/m). A target of 0.1 % is e_r,p ≤ 0.001.",
+    "- DSA: the 35 parking maneuvers; DSE: the efficient maneuver's segments. Untuned: Table "
+    "1's σ's for every cell; DSE- / DSA-tuned: PSO on that set. Every number is a validation "
+    "on held-out noise.",
+    "- A paired ratio: two tunings of one cell scored on the cell's same validation noise.",
+    "- The seed band: the factor within which 90 % of the values (or paired ratios) move when "
+    "the sweep seed changes (each cell's tuning noise, swarm and validation noise with it).",
+    "- NIS: the normalized innovation squared per step (χ² expectation 9: four wheel speeds, "
+    "the yaw rate, four steering angles); NEES: the normalized estimation error squared of "
+    "(v, ω, β) against the truth (expectation 3).",
+    "",
+]
+
+
 def _factor(v: float | None) -> str:
     """A band's factor, or — where it has no ratios yet."""
     return "—" if v is None else f"{v:.3g}×"
@@ -1129,6 +1165,7 @@ def _report(
             "**Partial run: every number below is from the cells done so far and will change.**",
             "",
         ]
+    lines += TERMS
     if band is not None:
         lines += [
             "## Seed band",
@@ -1153,7 +1190,16 @@ def _report(
             result["standing_out_compared"],
             result["standing_out_by_chance"],
         )
-    lines += ["## What explains the errors", "", shares_table(rows), ""]
+    lines += [
+        "## What explains the errors",
+        "",
+        "The share of the variance of log10 e_r,p (and of log10 e_r,θ) over the cells that "
+        "each sensor's class explains alone (its main effect: the spread of the class means); "
+        "the rest is their interactions and the cells' seed noise:",
+        "",
+        shares_table(rows),
+        "",
+    ]
     lines += tuned_sigmas_section(
         result.get("tuned_sigmas", []),
         result.get("consistency", []),

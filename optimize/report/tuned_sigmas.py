@@ -277,10 +277,16 @@ def common_scale_figure(summary: list[dict], path: Path) -> Path | None:
         ax.set_yscale("log")
         ax.set_xlabel("common factor k of every tuned σ")
         ax.grid(alpha=0.3, which="both")
-    left.set_ylabel("e_r,p(k) / e_r,p(1)")
+    left.set_ylabel("e_r,p(k) / e_r,p(1): median, range over cells shaded")
     right.set_ylabel("mean NIS per step (median over cells)")
     left.legend(fontsize=8)
     right.legend(fontsize=8)
+    cells = summary[0]["probed"]
+    fig.suptitle(
+        f"Every tuned σ times one factor k, on the cells {cells[0]} … {cells[-1]} "
+        f"({len(cells)}), their validation noise",
+        fontsize=10,
+    )
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
     plt.close(fig)
