@@ -11,6 +11,8 @@ from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1, TUNED
 from odobench.optimize.report.tuned_sigmas import (
     consistency,
+    matched_steering,
+    matched_summary,
     own_sigma,
     scale_summary,
     section,
@@ -135,3 +137,27 @@ def test_the_common_scale_on_real_filters(datasets):
     assert probe.failed_share == [0.0, 0.0, 0.0]
     with pytest.raises(OdobenchError, match="scales must be finite factors > 0"):
         probe_scale(evaluator, sigmas, (0.0, 1.0))
+
+
+def test_the_matched_steering_summary_pairs_the_coarsest_encoder_with_the_finest():
+    # W1/W5 at S1: 0.2 with Table 1's σ_steer, 1.0 with the sensor's own; W3 is not paired
+    records = [
+        {"cell": "W1-S1-G4", "e_rp": [0.002, 0.004], "failed_share": [0.0, 0.0]},
+        {"cell": "W5-S1-G4", "e_rp": [0.010, 0.004], "failed_share": [0.0, 0.1]},
+        {"cell": "W3-S1-G4", "e_rp": [0.005, 0.004], "failed_share": [0.0, 0.0]},
+    ]
+    rows = [
+        {"wheel": w, "steer": 1, "gyro": 4, "tuned_on": "none", "validated_on": "DSA", "e_rp": e}
+        for w, e in ((1, 0.002), (5, 0.010), (3, 0.005))
+    ]
+    m = matched_summary(records, rows)
+    assert m["wheels"] == [1, 5] and m["closure"] == 0.0 and m["failed_share_max"] == 0.1
+    (s1,) = m["per_steer"]
+    assert (s1["steer"], s1["pairs"]) == (1, 1)
+    assert s1["table1"] == pytest.approx(0.2) and s1["matched"] == pytest.approx(1.0)
+    assert (m["e_rp_table1_median"], m["e_rp_matched_median"]) == (0.005, 0.004)
+    assert matched_summary([], rows) is None
+    # the σ's it scores: Table 1's with the steering sensor's own σ_steer
+    sigmas = matched_steering((1, 1, 4), RADIUS)
+    assert sigmas[TUNED.index("sigma_steer")] == pytest.approx(math.radians(5.0), rel=1e-3)
+    np.testing.assert_array_equal(np.delete(sigmas, 6), np.delete(TABLE1.tuned(), 6))

@@ -38,7 +38,9 @@ from odobench.optimize.report.sweep_report import tuning_label
 from odobench.optimize.report.tuned_sigmas import (
     common_scale_figure,
     consistency,
+    matched_summary,
     probe_common_scale,
+    probe_matched_steering,
     scale_summary,
     tuned_sigmas,
     tuned_sigmas_figure,
@@ -1045,7 +1047,8 @@ def write_publication(
         },
     }
     tasks = [t for t in (grid.load(task) for task in grid.spec.tasks()) if t is not None]
-    sigma_table = tuned_sigmas(tasks, default_vehicle().geometry.tyre_radius)
+    tyre_radius = default_vehicle().geometry.tyre_radius
+    sigma_table = tuned_sigmas(tasks, tyre_radius)
     probes = probe_common_scale(
         [t for t in tasks if tuple(t.cell) in subset_cells],
         out,
@@ -1054,6 +1057,10 @@ def write_publication(
         cases,
         bars,
     )
+    matched = probe_matched_steering(
+        tasks, out, grid.spec.seed, grid.spec.reps, tyre_radius, cases, bars
+    )
+    result["matched_steering"] = matched_summary(matched, rows)
     result["tuned_sigmas"] = sigma_table
     result["consistency"] = consistency(rows)
     result["common_scale"] = scale_summary(probes, rows)
@@ -1205,6 +1212,7 @@ def _report(
         result.get("consistency", []),
         result.get("common_scale", []),
         tuning_figures,
+        result.get("matched_steering"),
     )
     lines += [
         "## Which sensors reach a target",

@@ -98,14 +98,25 @@ def consistency(rows: list[dict]) -> list[dict]:
     return out
 
 
-def probe_common_scale(
-    results: list, out: Path, seed: int, reps: int, cases=None, progress: bool = False
+def _kept_probes(
+    tasks: list,
+    out: Path,
+    filename: str,
+    seed: int,
+    reps: int,
+    cases,
+    progress: bool,
+    *,
+    desc: str,
+    on_of,
+    basis_of,
+    score,
 ) -> list[dict]:
-    """``common_scale.probe_scale`` of each tuned task in ``results`` on the data set it was
-    tuned on, with its cell's validation noise (so k = 1 is the table's validation); kept in
-    out/common_scale.json and reused while a record's σ's, seed, repetitions and test cases
-    are the same. ``seed``: the sweep seed; ``cases`` as in ``sensitivity.explanations``."""
-    from odobench.optimize.tuning.common_scale import SCALES, probe_scale
+    """One scored record per task, on its cell's validation noise (``reps`` repetitions, the
+    cell's seed from the sweep ``seed``) on the data set ``on_of(task)``: ``score(evaluator,
+    task)`` -> dict, kept in out/``filename`` beside its basis (the cell, seed, repetitions,
+    test cases and ``basis_of(task)``) and reused while that is the same. ``cases``: dataset
+    name -> test cases (None: the simulated datasets)."""
     from odobench.optimize.tuning.evaluation import Evaluator
     from odobench.optimize.tuning.sweep import cell_seed
     from odobench.progress import progress as progress_bar
@@ -117,45 +128,152 @@ def probe_common_scale(
         def cases(name: str):
             return load_dataset(name).cases
 
-    path = out / "common_scale.json"
-    kept = read_json_record(path) or {}
+    kept = read_json_record(out / filename) or {}
     records, loaded = [], {}
-    tuned = [r for r in results if r.tuned_on in TUNINGS]
-    for r in progress_bar(tuned, desc="common scale", unit="tuning", enabled=progress):
-        on = r.tuned_on
+    for task in progress_bar(tasks, desc=desc, unit="cell", enabled=progress):
+        on = on_of(task)
         if on not in loaded:
             loaded[on] = cases(on)
+        cell = SensorConfig.from_classes(*task.cell).name
         basis = {
-            "cell": SensorConfig.from_classes(*r.cell).name,
-            "tuned_on": on,
+            "cell": cell,
+            "tuned_on": task.tuned_on,
             "validated_on": on,
-            "seed": cell_seed(seed, r.cell),
+            "seed": cell_seed(seed, task.cell),
             "reps": reps,
-            "sigmas": [float(s) for s in r.sigmas],
+            **basis_of(task),
             "test_cases": [[c.meta.maneuver, c.meta.model_hash] for c in loaded[on]],
         }
-        key = f"{basis['cell']}.{on}"
+        key = f"{cell}.{task.tuned_on}.on-{on}"
         record = kept.get(key)
-        if (
-            not isinstance(record, dict)
-            or any(record.get(k) != v for k, v in basis.items())
-            or record.get("scales") != list(SCALES)
-        ):
+        if not isinstance(record, dict) or any(record.get(k) != v for k, v in basis.items()):
             evaluator = Evaluator(
                 loaded[on],
-                SensorConfig.parse(basis["cell"]),
+                SensorConfig.parse(cell),
                 reps=reps,
                 seed=basis["seed"],
                 purpose="validate",
                 r_xy=default_vehicle().geometry.r_xy,
             )
-            record = {**basis, **probe_scale(evaluator, r.sigmas).to_json()}
+            record = {**basis, **score(evaluator, task)}
         records.append((key, record))
-    kept = dict(records)
-    if kept:
+    if records:
         out.mkdir(parents=True, exist_ok=True)
-        write_json_atomic(path, kept)
+        write_json_atomic(out / filename, dict(records))
     return [record for _, record in records]
+
+
+def probe_common_scale(
+    results: list, out: Path, seed: int, reps: int, cases=None, progress: bool = False
+) -> list[dict]:
+    """``common_scale.probe_scale`` of each tuned task in ``results`` on the data set it was
+    tuned on, with its cell's validation noise (so k = 1 is the table's validation); kept in
+    out/common_scale.json (``_kept_probes``)."""
+    from odobench.optimize.tuning.common_scale import SCALES, probe_scale
+
+    return _kept_probes(
+        [r for r in results if r.tuned_on in TUNINGS],
+        out,
+        "common_scale.json",
+        seed,
+        reps,
+        cases,
+        progress,
+        desc="common scale",
+        on_of=lambda task: task.tuned_on,
+        basis_of=lambda task: {
+            "sigmas": [float(v) for v in task.sigmas],
+            "scales": list(SCALES),
+        },
+        score=lambda evaluator, task: probe_scale(evaluator, task.sigmas).to_json(),
+    )
+
+
+def matched_steering(cell, tyre_radius: float) -> np.ndarray:
+    """Table 1's σ's (7,) with σ_steer set to the cell's steering sensor's own σ of a
+    sample."""
+    sigmas = TABLE1.tuned()
+    sigmas[TUNED.index("sigma_steer")] = own_sigma("sigma_steer", cell[1], tyre_radius)
+    return sigmas
+
+
+def probe_matched_steering(
+    results: list,
+    out: Path,
+    seed: int,
+    reps: int,
+    tyre_radius: float,
+    cases=None,
+    progress: bool = False,
+) -> list[dict]:
+    """Each untuned task of ``results`` scored on DSA with its cell's validation noise twice:
+    Table 1's σ's (the table's own untuned row, a closure) and ``matched_steering`` (e_rp:
+    those two); kept in out/matched_steering.json (``_kept_probes``)."""
+
+    def rows(task) -> np.ndarray:
+        return np.stack([TABLE1.tuned(), matched_steering(task.cell, tyre_radius)])
+
+    def score(evaluator, task) -> dict:
+        c = evaluator.evaluate_sigmas(rows(task), nees=False).criteria
+        return {"e_rp": c.e_rp.tolist(), "failed_share": (c.lost_share + c.diverged_share).tolist()}
+
+    return _kept_probes(
+        [r for r in results if r.tuned_on == "none"],
+        out,
+        "matched_steering.json",
+        seed,
+        reps,
+        cases,
+        progress,
+        desc="matched steering σ",
+        on_of=lambda task: "DSA",
+        basis_of=lambda task: {"sigmas": rows(task).tolist()},
+        score=score,
+    )
+
+
+def matched_summary(records: list[dict], rows: list[dict]) -> dict | None:
+    """Per steering class, the coarsest encoder over the finest (same steering and gyro
+    class) on DSA, untuned with Table 1's σ_steer and with the sensor's own, as medians over
+    the pairs; the median e_r,p over all probed cells both ways; and the largest relative
+    difference between a record's Table 1 e_r,p and the table's untuned row (a closure)."""
+    if not records:
+        return None
+    by = {tuple(int(c[1:]) for c in r["cell"].split("-")): r for r in records}
+    table = {
+        (r["wheel"], r["steer"], r["gyro"]): r["e_rp"]
+        for r in rows
+        if r["tuned_on"] == "none" and r["validated_on"] == "DSA"
+    }
+    wheels = sorted({c[0] for c in by})
+    closure = [abs(r["e_rp"][0] / table[c] - 1.0) for c, r in by.items() if c in table]
+    per_steer = []
+    if len(wheels) > 1:
+        lo, hi = wheels[0], wheels[-1]
+        for s in sorted({c[1] for c in by}):
+            pairs = [
+                (by[(lo, s, g)]["e_rp"], by[(hi, s, g)]["e_rp"])
+                for g in sorted({c[2] for c in by})
+                if (lo, s, g) in by and (hi, s, g) in by
+            ]
+            if pairs:
+                per_steer.append(
+                    {
+                        "steer": s,
+                        "pairs": len(pairs),
+                        "table1": float(np.median([a[0] / b[0] for a, b in pairs])),
+                        "matched": float(np.median([a[1] / b[1] for a, b in pairs])),
+                    }
+                )
+    return {
+        "wheels": [wheels[0], wheels[-1]],
+        "per_steer": per_steer,
+        "cells": len(records),
+        "e_rp_table1_median": float(np.median([r["e_rp"][0] for r in records])),
+        "e_rp_matched_median": float(np.median([r["e_rp"][1] for r in records])),
+        "failed_share_max": float(max(max(r["failed_share"]) for r in records)),
+        "closure": float(max(closure)) if closure else None,
+    }
 
 
 def _values(probes: list[dict], key: str) -> np.ndarray:
@@ -342,7 +460,51 @@ def _scale_sentence(summary: list[dict], tuned: str) -> str:
     return text + "."
 
 
-def section(table: list[dict], checks: list[dict], summary: list[dict], figures) -> list[str]:
+def _matched_lines(matched: dict | None, table: list[dict]) -> list[str]:
+    """The untuned filter with the steering sensor's own σ_steer against Table 1's."""
+    steer = [r for r in table if r["sigma"] == "sigma_steer"]
+    if not matched or not steer:
+        return []
+    lo, hi = steer[0], steer[-1]
+    closure = matched["closure"]
+    if closure is None:
+        reproduced = ""
+    elif closure == 0.0:
+        reproduced = "; Table 1's score reproduces the table's untuned e_r,p to the last bit"
+    else:
+        reproduced = f"; Table 1's score reproduces the table's untuned e_r,p within {closure:.1g}"
+    w_lo, w_hi = matched["wheels"]
+    lines = [
+        "",
+        f"Untuned, every cell's filter weighs the steering angles with Table 1's σ_steer = "
+        f"{_sig(lo['table1'])} rad, whatever the sensor: "
+        f"{_sig(lo['own'] / lo['table1'])}× below class {lo['class']}'s own σ, "
+        f"{_sig(hi['table1'] / hi['own'])}× above class {hi['class']}'s. The untuned filter "
+        "again with σ_steer set to the sensor's own σ (the rest Table 1), on DSA with each "
+        f"cell's validation noise ({matched['cells']} cells{reproduced}): median e_r,p "
+        f"{matched['e_rp_table1_median']:.3g} with Table 1's σ_steer, "
+        f"{matched['e_rp_matched_median']:.3g} with the sensor's own (lost or diverged: at most "
+        f"{100 * matched['failed_share_max']:.2g} %). Untuned comparisons between classes mix "
+        "a sensor's quality with how far Table 1's σ lies from it; the wheel sensor's, "
+        f"W{w_lo}/W{w_hi} at the same steering and gyro classes (median over the gyro classes):",
+    ]
+    if matched["per_steer"]:
+        lines += [
+            "",
+            f"| steering class | W{w_lo}/W{w_hi} untuned, Table 1's σ_steer | with the sensor's "
+            "own σ_steer | pairs |",
+            "| --- | --- | --- | --- |",
+            *(
+                f"| {r['steer']} | {r['table1']:.3g} | {r['matched']:.3g} | {r['pairs']} |"
+                for r in matched["per_steer"]
+            ),
+        ]
+    return lines
+
+
+def section(
+    table: list[dict], checks: list[dict], summary: list[dict], figures, matched=None
+) -> list[str]:
     """report.md's "What the tuning chose"."""
     lines = [
         "## What the tuning chose",
@@ -396,6 +558,7 @@ def section(table: list[dict], checks: list[dict], summary: list[dict], figures)
             "Each cell's σ's also carry a common scale that the criterion hardly fixes (the "
             "probe below): read the classes' trends, not single values.",
         ]
+    lines += _matched_lines(matched, table)
     if checks:
         tuned = [c for c in checks if c["tuned_on"] != "none"]
         untuned = [c for c in checks if c["tuned_on"] == "none"]
