@@ -17,60 +17,81 @@ def tuning_label(tuned_on: str) -> str:
     return "untuned" if tuned_on == "none" else f"{tuned_on}-tuned"
 
 
+GYRO_GROUPS_PER_ROW = 4  # a figure row holds this many gyro classes, so that it stays legible
+
+
 def sweep_figures(rows: list[dict], out: Path) -> list[Path]:
-    """One figure per validation dataset: e_r,p and e_r,θ on a log axis, x = steering class
-    grouped by gyro class, marker by wheel class, colour by tuning."""
+    """One figure per validation dataset (the paper's Fig. 18/19): e_r,p and e_r,θ on log
+    axes, x = steering class grouped by gyro class (``GYRO_GROUPS_PER_ROW`` groups a row, a
+    metric's rows on one y scale), marker by wheel class, colour by tuning."""
     plt = pyplot()
     paths = []
     steer = sorted({r["steer"] for r in rows})
     gyro = sorted({r["gyro"] for r in rows})
+    per_row = min(GYRO_GROUPS_PER_ROW, len(gyro))
+    chunks = [gyro[i : i + per_row] for i in range(0, len(gyro), per_row)]
+    width = len(steer) + 1  # x positions of a gyro group, with its gap
+    metrics = (
+        ("e_rp", "e_r,p (m/m)"),
+        ("e_rtheta_deg_per_m", "e_r,θ (°/m)"),
+    )
     for on in sorted({r["validated_on"] for r in rows}):
+        sel = [r for r in rows if r["validated_on"] == on]
+        n_panels = len(metrics) * len(chunks)
         fig, axes = plt.subplots(
-            2, 1, figsize=(max(8, 1.2 * len(steer) * len(gyro)), 8), sharex=True
+            n_panels, 1, figsize=(max(8, 0.55 * per_row * width), 2.9 * n_panels), squeeze=False
         )
-        for ax, key, label in (
-            (axes[0], "e_rp", "relative position error e_r,p (m/m)"),
-            (axes[1], "e_rtheta_deg_per_m", "relative orientation error (°/m)"),
-        ):
-            for r in rows:
-                if r["validated_on"] != on:
-                    continue
-                gi, si = gyro.index(r["gyro"]), steer.index(r["steer"])
-                offset = {"none": -0.2, "DSE": 0.0, "DSA": 0.2}[r["tuned_on"]]
-                x = gi * (len(steer) + 1) + si + offset
-                ax.scatter(
-                    x,
-                    r[key],
-                    marker=WHEEL_MARKERS[r["wheel"]],
-                    s=28,
-                    color=TUNING_COLOURS[r["tuned_on"]],
-                    alpha=0.85,
-                )
-            ax.set_yscale("log")
-            ax.set_ylabel(label)
-            ax.grid(alpha=0.3, which="both", axis="y")
-        ticks = [gi * (len(steer) + 1) + si for gi in range(len(gyro)) for si in range(len(steer))]
-        axes[1].set_xticks(ticks, [f"S{s}" for _ in gyro for s in steer], fontsize=7)
-        for gi, g in enumerate(gyro):
-            axes[0].text(
-                gi * (len(steer) + 1) + (len(steer) - 1) / 2,
-                1.02,
-                f"YRS {g}",
-                transform=axes[0].get_xaxis_transform(),
-                ha="center",
-            )
+        axes = axes[:, 0]
+        for m, (key, label) in enumerate(metrics):
+            values = [r[key] for r in sel if r[key] > 0]
+            for c, chunk in enumerate(chunks):
+                ax = axes[m * len(chunks) + c]
+                for r in sel:
+                    if r["gyro"] not in chunk:
+                        continue
+                    gi, si = chunk.index(r["gyro"]), steer.index(r["steer"])
+                    offset = {"none": -0.2, "DSE": 0.0, "DSA": 0.2}[r["tuned_on"]]
+                    ax.scatter(
+                        gi * width + si + offset,
+                        r[key],
+                        marker=WHEEL_MARKERS[r["wheel"]],
+                        s=28,
+                        color=TUNING_COLOURS[r["tuned_on"]],
+                        alpha=0.85,
+                    )
+                ax.set_yscale("log")
+                if values:  # one y scale for the metric's rows
+                    ax.set_ylim(min(values) / 1.3, max(values) * 1.3)
+                ax.set_xlim(-0.6, per_row * width - 1.4)
+                ax.set_ylabel(label)
+                ax.grid(alpha=0.3, which="both", axis="y")
+                ticks = [gi * width + si for gi in range(len(chunk)) for si in range(len(steer))]
+                ax.set_xticks(ticks, [f"S{s}" for _ in chunk for s in steer], fontsize=8)
+                for gi, g in enumerate(chunk):
+                    ax.text(
+                        gi * width + (len(steer) - 1) / 2,
+                        1.02,
+                        f"gyro class {g}",
+                        transform=ax.get_xaxis_transform(),
+                        ha="center",
+                        fontsize=9,
+                    )
         handles = [
-            plt.Line2D([], [], ls="", marker="o", color=c, label=f"tuned: {t}")
+            plt.Line2D([], [], ls="", marker="o", color=c, label=tuning_label(t))
             for t, c in TUNING_COLOURS.items()
         ]
         handles += [
-            plt.Line2D([], [], ls="", marker=m, color="k", label=f"wheel {w}")
+            plt.Line2D([], [], ls="", marker=m, color="k", label=f"wheel class {w}")
             for w, m in WHEEL_MARKERS.items()
             if w in {r["wheel"] for r in rows}
         ]
-        axes[0].legend(handles=handles, fontsize=7, ncol=2, loc="upper right")
-        fig.suptitle(f"Validation on {on} (steering class along x, grouped by gyro class)", y=1.0)
-        fig.tight_layout()
+        fig.legend(handles=handles, fontsize=8, ncol=len(handles), loc="lower center")
+        fig.suptitle(
+            f"Validation on {on} (Fig. {18 if on == 'DSA' else 19}): steering class along x, "
+            "grouped by gyro class",
+            y=0.995,
+        )
+        fig.tight_layout(rect=(0, 0.03, 1, 0.985))
         path = out / f"sweep_{on}.png"
         save_figure(fig, path, dpi=110)
         plt.close(fig)
