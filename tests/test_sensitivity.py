@@ -256,6 +256,10 @@ def test_a_partial_runs_findings_are_pending_with_their_numbers():
     full, partial = paper_findings(table(), BANDS), paper_findings(table(), BANDS, complete=False)
     assert {c.verdict for c in partial} == {PENDING}
     assert [c.ours for c in partial] == [c.ours for c in full]
+    # beside it what the cells so far give, verdict and reason
+    assert [c.reason for c in partial] == [
+        f"a partial run; so far {c.verdict}: {c.reason}" for c in full
+    ]
 
 
 def test_seed_band_of_known_ratios():

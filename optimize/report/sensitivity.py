@@ -14,8 +14,9 @@ how consistently a ratio keeps its sign (noise alone would flip about half the c
 Each finding is judged on e_r,p and on e_r,θ (the two panels of Fig. 18/19). Verdicts are
 those of ``claims`` plus *partly reproduced* for a finding with two parts (or two metrics) of
 which one holds, and *pending* for every finding of a partial run (its cells are not a balanced
-design yet: shares and medians over them mislead). A finding that needs two classes of a
-sensor where the grid has one is *inconclusive* and says so.
+design yet: shares and medians over them mislead), beside the verdict its cells give so far.
+A finding that needs two classes of a sensor where the grid has one is *inconclusive* and says
+so.
 """
 
 import math
@@ -576,7 +577,7 @@ def paper_findings(
 ) -> list[Claim]:
     """Findings (a)–(e) and the steering share (``bands``: the seed band of each metric of
     ``METRICS``); ``complete`` False (a partial run) turns every verdict into *pending*, the
-    numbers stay for a first look."""
+    numbers and the verdict they give so far stay for a first look."""
     check_rows(rows)
     found = [
         gyro_dominates(rows),
@@ -588,7 +589,10 @@ def paper_findings(
     ]
     if complete:
         return found
-    return [replace(c, verdict=PENDING, reason="a partial run") for c in found]
+    return [
+        replace(c, verdict=PENDING, reason=f"a partial run; so far {c.verdict}: {c.reason}")
+        for c in found
+    ]
 
 
 # paired ratios whose cells stand out beyond the seed band: (numerator tuning, denominator
