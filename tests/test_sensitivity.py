@@ -15,6 +15,8 @@ from odobench.optimize.report.sensitivity import (
     SeedBand,
     chance_beyond,
     cheapest,
+    class_steps,
+    class_steps_table,
     dsa_worse_on_dse,
     dse_as_good_on_dsa,
     explanations,
@@ -422,3 +424,20 @@ def test_a_killed_run_records_its_wall_time_too(tmp_path, monkeypatch, odobench_
     (run,) = json.loads((out / "sensitivity-runs.json").read_text())
     assert run["completed"] is False and run["wall_s"] >= 0
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_what_one_class_better_buys_on_a_known_table():
+    # tuned: the gyro halves the error per class, wheel class 1 is 3× worse than 2, the rest
+    # of the wheel and the steering buy nothing; untuned from gyro 2 to 3 it depends on the
+    # wheel (10/9, 5/3, 2 at wheel 1, 2, 3): the median over the six pairs is 5/3
+    rows = table(tuned_wheel_1=3.0)
+    steps = {(s["factor"], s["from"]): s for s in class_steps(rows, "DSE", "DSA")}
+    assert steps[("wheel", 1)]["median"] == pytest.approx(3.0)
+    assert steps[("wheel", 2)]["median"] == pytest.approx(1.0)
+    assert steps[("steer", 1)]["median"] == pytest.approx(1.0)
+    assert all(steps[("gyro", g)]["median"] == pytest.approx(2.0) for g in (1, 2, 3, 4))
+    assert steps[("gyro", 1)]["pairs"] == len(WHEELS) * len(STEERS)
+    untuned = {(s["factor"], s["from"]): s for s in class_steps(rows, "none", "DSA")}
+    assert untuned[("gyro", 2)]["median"] == pytest.approx(5 / 3)
+    text = class_steps_table(rows)
+    assert "| gyro | 1 → 2 | 2 [2, 2] | 2 [2, 2] | 2 [2, 2] | 6 |" in text

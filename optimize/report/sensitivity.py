@@ -19,6 +19,7 @@ A finding that needs two classes of a sensor where the grid has one is *inconclu
 so.
 """
 
+import itertools
 import math
 import os
 from dataclasses import dataclass, replace
@@ -302,12 +303,20 @@ def gyro_dominates(rows: list[dict]) -> Claim:
 
 
 def _class_pairs(
-    rows: list[dict], factor: str, tuned_on: str, on: str, key: str = "e_rp"
+    rows: list[dict],
+    factor: str,
+    tuned_on: str,
+    on: str,
+    key: str = "e_rp",
+    lo: int | None = None,
+    hi: int | None = None,
 ) -> list[float]:
-    """Per combination of the other sensors' classes: ``key`` with the factor's lowest class
-    over that with its highest (the two extremes of one sensor, all else equal)."""
+    """Per combination of the other sensors' classes: ``key`` with the factor's class ``lo``
+    over that with its class ``hi`` (default: its lowest and its highest in the table, the two
+    extremes of one sensor, all else equal)."""
     table = index(rows)
-    lo, hi = classes(rows, factor)[0], classes(rows, factor)[-1]
+    lo = classes(rows, factor)[0] if lo is None else lo
+    hi = classes(rows, factor)[-1] if hi is None else hi
     out = []
     for c in cells(rows):
         if c[FACTORS.index(factor)] != lo:
@@ -318,6 +327,47 @@ def _class_pairs(
         if a is not None and b is not None:
             out.append(a[key] / b[key])
     return out
+
+
+def class_steps(rows: list[dict], tuned_on: str, on: str, key: str = "e_rp") -> list[dict]:
+    """What one class better buys: per sensor and pair of neighbouring classes in the table,
+    ``key`` with the lower class over that with the next, all else equal (the cells paired
+    by the other sensors' classes), as the median over the pairs with its bootstrap
+    interval; the factor, the two classes and the number of pairs with it."""
+    out = []
+    for factor in FACTORS:
+        present = classes(rows, factor)
+        for a, b in itertools.pairwise(present):
+            r = _class_pairs(rows, factor, tuned_on, on, key, lo=a, hi=b)
+            if r:
+                out.append(
+                    {"factor": factor, "from": a, "to": b, "pairs": len(r)}
+                    | median_interval(r).to_json()
+                )
+    return out
+
+
+def class_steps_table(rows: list[dict], on: str = "DSA") -> str:
+    """Markdown: ``class_steps`` of e_r,p on ``on`` untuned, DSE- and DSA-tuned side by side."""
+    by = {
+        t: {(s["factor"], s["from"]): s for s in class_steps(rows, t, on)} for t in ("none", *TUNED)
+    }
+    keys = sorted(
+        {k for steps in by.values() for k in steps}, key=lambda k: (FACTORS.index(k[0]), k[1])
+    )
+    lines = [
+        f"| sensor | class step | {' | '.join(tuning_label(t) for t in by)} | pairs |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for k in keys:
+        steps = [by[t].get(k) for t in by]
+        first = next(s for s in steps if s is not None)
+        cols = ["—" if s is None else interval_text(s) for s in steps]
+        lines.append(
+            f"| {SENSOR[k[0]]} | {first['from']} → {first['to']} | {' | '.join(cols)} | "
+            f"{max(s['pairs'] for s in steps if s is not None)} |"
+        )
+    return "\n".join(lines)
 
 
 def _within(v: dict) -> bool:
@@ -879,9 +929,10 @@ def class_map_figure(rows: list[dict], path: Path, tuned_on: str = "DSE", on: st
     axes[0][0].set_ylabel("wheel class")
     fig.subplots_adjust(bottom=0.17, top=0.84)
     bar = fig.colorbar(image, ax=axes[0].tolist(), shrink=0.9)
-    bar.set_label("log10 e_r,p (m/m)")
+    bar.set_label("log10 e_r,p (m/m), lower is better")
+    blank = ", blank: not run" if np.isnan(values).any() else ""
     fig.suptitle(
-        f"{tuned_on}-tuned, validated on {on}: ● ≤ 0.1 %, ◐ ≤ 0.3 %, ○ ≤ 1 % of the distance",
+        f"{tuned_on}-tuned, validated on {on}: ● e_r,p ≤ 0.1 %, ◐ ≤ 0.3 %, ○ ≤ 1 %{blank}",
         fontsize=10,
     )
     save_figure(fig, path, dpi=110)
@@ -1038,6 +1089,8 @@ def write_publication(
         # how many ratios were weighed, how many noise alone would put beyond the band
         "standing_out_compared": compared,
         "standing_out_by_chance": round(by_chance, 2),
+        # what one class better buys on DSA: tuning -> steps of every sensor
+        "class_steps": {t: class_steps(rows, t, "DSA") for t in ("none", *TUNED)},
         "cheapest": {  # target e_rp -> "DSE-tuned on DSA" -> cells; None: no such rows yet
             f"{t:g}": {
                 f"{tuning_label(tuned)} on DSA": [
@@ -1219,6 +1272,15 @@ def _report(
         result.get("matched_steering"),
     )
     lines += [
+        "## What one class better buys",
+        "",
+        "e_r,p on DSA (the parking maneuvers) with a sensor's class over that with the next "
+        "class up, all else equal: the median over the cells paired by the other two sensors' "
+        "classes [90 % bootstrap interval of the median]; 2 means one class better halves the "
+        "error, 1 that it buys nothing:",
+        "",
+        class_steps_table(rows),
+        "",
         "## Which sensors reach a target",
         "",
         "The class combinations that reach each e_r,p on DSA (the parking maneuvers) after "
