@@ -15,6 +15,7 @@ from odobench.optimize.report.sensitivity import (
     SeedBand,
     chance_beyond,
     cheapest,
+    cheapest_table,
     class_steps,
     class_steps_table,
     dsa_worse_on_dse,
@@ -311,6 +312,10 @@ def test_the_cheapest_classes_are_the_pareto_minimal_ones():
     assert cheapest(rows, 0.0026) == [(1, 1, 3), (2, 1, 2)]
     assert cheapest(rows, 0.0004) == [(2, 1, 5)]  # 0.00031; wheel 1's 0.00047 misses it
     assert cheapest(rows, 1e-9) == []
+    # one that reaches its target by less than the seed band is marked: another seed may miss
+    rows = table()  # DSE-tuned on DSA gyro 2: 0.0025 against 0.003; DSA-tuned: 0.00238
+    assert "| 0.3 % | W1-S1-G2 | W1-S1-G2 |" in cheapest_table(rows, near=1.1)
+    assert "| 0.3 % | W1-S1-G2* | W1-S1-G2 |" in cheapest_table(rows, near=1.22)
 
 
 def test_the_command_end_to_end_on_a_tiny_real_sweep(tmp_path, datasets, odobench_cli):

@@ -843,9 +843,12 @@ def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "
     ]
 
 
-def cheapest_table(rows: list[dict], targets=TARGETS) -> str:
+def cheapest_table(rows: list[dict], targets=TARGETS, near: float | None = None) -> str:
     """Markdown: per target accuracy, the Pareto-minimal class combinations, DSE- and
-    DSA-tuned, validated on DSA (the parking maneuvers)."""
+    DSA-tuned, validated on DSA (the parking maneuvers); with ``near`` (the seed band of a
+    single e_r,p) a combination that reaches its target by less than that factor is marked
+    with *: another seed may miss it."""
+    table = index(rows)
     lines = [
         "| target e_r,p | DSE-tuned, on DSA | DSA-tuned, on DSA |",
         "| --- | --- | --- |",
@@ -856,8 +859,13 @@ def cheapest_table(rows: list[dict], targets=TARGETS) -> str:
             found = cheapest(rows, target, tuned, "DSA") if _has(rows, tuned, "DSA") else None
             if found is None:
                 cols.append("not run")
-            else:
-                cols.append(", ".join(cell_name(c) for c in found) or "none reaches it")
+                continue
+            names = [
+                cell_name(c)
+                + ("*" if near and table[(*c, tuned, "DSA")]["e_rp"] * near > target else "")
+                for c in found
+            ]
+            cols.append(", ".join(names) or "none reaches it")
         lines.append(f"| {100 * target:g} % | {cols[0]} | {cols[1]} |")
     return "\n".join(lines)
 
@@ -1287,13 +1295,14 @@ def _report(
         "tuning and that no other reaching combination undercuts (lower or equal classes "
         "throughout):",
         "",
-        cheapest_table(rows),
+        cheapest_table(rows, near=None if band is None else band["single"]),
         "",
     ]
     if band is not None:
         lines += [
             f"Each cell has one seed: one within {band['single']:.3g}× of a target (the seed "
-            "band of a single e_r,p) may land on the other side of it with another seed.",
+            "band of a single e_r,p; marked *) may land on the other side of it with another "
+            "seed.",
             "",
         ]
     if class_map is not None:
