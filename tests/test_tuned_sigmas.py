@@ -157,6 +157,8 @@ def test_the_matched_steering_summary_pairs_the_coarsest_encoder_with_the_finest
     assert s1["table1"] == pytest.approx(0.2) and s1["matched"] == pytest.approx(1.0)
     assert (m["e_rp_table1_median"], m["e_rp_matched_median"]) == (0.005, 0.004)
     assert matched_summary([], rows) is None
+    lost = {"cell": "W2-S1-G4", "e_rp": [0.003, None], "failed_share": [0.0, 1.0]}
+    assert matched_summary([*records, lost], rows)["unscored"] == 1  # counted, not averaged
     # the σ's it scores: Table 1's with the steering sensor's own σ_steer
     sigmas = matched_steering((1, 1, 4), RADIUS)
     assert sigmas[TUNED.index("sigma_steer")] == pytest.approx(math.radians(5.0), rel=1e-3)

@@ -215,7 +215,10 @@ def probe_matched_steering(
 
     def score(evaluator, task) -> dict:
         c = evaluator.evaluate_sigmas(rows(task), nees=False).criteria
-        return {"e_rp": c.e_rp.tolist(), "failed_share": (c.lost_share + c.diverged_share).tolist()}
+        return {  # JSON-ready: a value that is not finite is None
+            key: [float(v) if np.isfinite(v) else None for v in values]
+            for key, values in (("e_rp", c.e_rp), ("failed_share", c.lost_share + c.diverged_share))
+        }
 
     return _kept_probes(
         [r for r in results if r.tuned_on == "none"],
@@ -237,6 +240,8 @@ def matched_summary(records: list[dict], rows: list[dict]) -> dict | None:
     class) on DSA, untuned with Table 1's σ_steer and with the sensor's own, as medians over
     the pairs; the median e_r,p over all probed cells both ways; and the largest relative
     difference between a record's Table 1 e_r,p and the table's untuned row (a closure)."""
+    scored = [r for r in records if None not in r["e_rp"]]  # both ways finite
+    unscored, records = len(records) - len(scored), scored
     if not records:
         return None
     by = {tuple(int(c[1:]) for c in r["cell"].split("-")): r for r in records}
@@ -269,9 +274,10 @@ def matched_summary(records: list[dict], rows: list[dict]) -> dict | None:
         "wheels": [wheels[0], wheels[-1]],
         "per_steer": per_steer,
         "cells": len(records),
+        "unscored": unscored,
         "e_rp_table1_median": float(np.median([r["e_rp"][0] for r in records])),
         "e_rp_matched_median": float(np.median([r["e_rp"][1] for r in records])),
-        "failed_share_max": float(max(max(r["failed_share"]) for r in records)),
+        "failed_share_max": float(max(max(v or 0.0 for v in r["failed_share"]) for r in records)),
         "closure": float(max(closure)) if closure else None,
     }
 
@@ -481,7 +487,9 @@ def _matched_lines(matched: dict | None, table: list[dict]) -> list[str]:
         f"{_sig(lo['own'] / lo['table1'])}× below class {lo['class']}'s own σ, "
         f"{_sig(hi['table1'] / hi['own'])}× above class {hi['class']}'s. The untuned filter "
         "again with σ_steer set to the sensor's own σ (the rest Table 1), on DSA with each "
-        f"cell's validation noise ({matched['cells']} cells{reproduced}): median e_r,p "
+        f"cell's validation noise ({matched['cells']} cells"
+        + (f", {matched['unscored']} more without a finite e_r,p" if matched["unscored"] else "")
+        + f"{reproduced}): median e_r,p "
         f"{matched['e_rp_table1_median']:.3g} with Table 1's σ_steer, "
         f"{matched['e_rp_matched_median']:.3g} with the sensor's own (lost or diverged: at most "
         f"{100 * matched['failed_share_max']:.2g} %). Untuned comparisons between classes mix "
