@@ -97,9 +97,11 @@ def test_findings_a_to_d_on_a_known_table():
     narrower = gyro_dominates(table(tuned_gyro_gap=0.8))  # 1.6⁴ = 6.55× tuned: it narrows
     assert narrower.verdict == PARTLY and "6.55× DSE-tuned" in narrower.ours
     # tuned, steering class 1 costs 100×: of log10 e_r,p's variance on DSA (steering ±1, gyro
-    # classes 1–5 by log10 2 each) it explains 1 / (1 + 2 (log10 2)²) = 85 %, the gyro 15 %
+    # classes 1–5 by log10 2 each) it explains 1 / (1 + 2 (log10 2)²) = 85 %, the gyro 15 %;
+    # the gyro's gap, paired at the same wheel and steering classes, still widens (16×): partly
     steered = gyro_dominates(table(tuned_steer_1=100.0))
-    assert steered.verdict == NOT_REPRODUCED and "exceeds the gyro's in 4 of 6" in steered.reason
+    assert steered.verdict == PARTLY and "exceeds the gyro's in 4 of 6" in steered.reason
+    assert "(median) 13.3× untuned, 16× DSE-tuned" in steered.ours
     assert "on DSA DSA-tuned the steering sensor's 85 % against 15 %" in steered.reason
     b = wheel_stops_mattering(rows)  # tuned, the wheel class does not matter at all
     assert b.verdict == REPRODUCED and "DSE-tuned on DSA 1 [1, 1]" in b.ours

@@ -127,17 +127,15 @@ def variance_shares(rows: list[dict], tuned_on: str, on: str, key: str) -> dict[
 
 
 def class_effect(rows: list[dict], factor: str, tuned_on: str, on: str, key="e_rp") -> float:
-    """The median ``key`` over the cells of the factor's lowest (worst) class in the table
-    over that of its highest (best): how far the poorest sensor lies behind the best, < 1
-    where the better sensor does worse; NaN with one class, or where this tuning and
-    validation lack either extreme (a partial run)."""
-    lo, hi = classes(rows, factor)[0], classes(rows, factor)[-1]
-    by: dict[int, list[float]] = {}
-    for r in _select(rows, tuned_on, on):
-        by.setdefault(r[factor], []).append(r[key])
-    if lo == hi or lo not in by or hi not in by:
+    """How far the poorest sensor lies behind the best: ``key`` with the factor's lowest
+    (worst) class in the table over that with its highest (best), all else equal (the cells
+    paired by the other sensors' classes), the median over the pairs; < 1 where the better
+    sensor does worse; NaN with one class, or where this tuning and validation have no such
+    pair (a partial run)."""
+    if len(classes(rows, factor)) < 2:
         return float("nan")
-    return float(np.median(by[lo]) / np.median(by[hi]))
+    pairs = _class_pairs(rows, factor, tuned_on, on, key)
+    return float(np.median(pairs)) if pairs else float("nan")
 
 
 @dataclass(frozen=True)
@@ -222,8 +220,9 @@ def gyro_dominates(rows: list[dict]) -> Claim:
     optimization, the potential of high-precision yaw rate sensors is fully exploited"). Per
     metric, on both validations: *dominates* where the gyro's variance share is the largest of
     the three sensors untuned and after each tuning; *more so after tuning* where its worst
-    class lies further behind its best after each tuning than untuned (class 1's median over
-    the highest class's). Both: reproduced for that metric; one: partly; neither: not."""
+    class lies further behind its best after each tuning than untuned (``class_effect``: class
+    1 over the highest class, all else equal). Both: reproduced for that metric; one: partly;
+    neither: not."""
     claim = (
         "(a) the yaw-rate sensor dominates position and orientation accuracy, more so after tuning"
     )
@@ -276,7 +275,7 @@ def gyro_dominates(rows: list[dict]) -> Claim:
             parts.append(
                 f"on {on} gyro share "
                 + ", ".join(f"{100 * shares[t]['gyro']:.0f} % {tuning_label(t)}" for t in shares)
-                + f", G{gyros[0]}/G{gyros[-1]} median "
+                + f", G{gyros[0]}/G{gyros[-1]} at the same wheel and steering classes (median) "
                 + ", ".join(f"{gaps[t]:.3g}× {tuning_label(t)}" for t in gaps)
             )
         said = []
@@ -598,7 +597,8 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | No
 
 def steering_share(rows: list[dict]) -> Claim:
     """The steering sensor's part (the paper shows it on the x-axis but states nothing): its
-    variance share and class 1's median over the highest class's, both metrics."""
+    variance share and ``class_effect`` (class 1 over the highest, all else equal), both
+    metrics."""
     steers = classes(rows, "steer")
     parts = []
     for key, name in METRICS.items():
@@ -610,7 +610,10 @@ def steering_share(rows: list[dict]) -> Claim:
                     e = class_effect(rows, "steer", t, on, key)
                     said.append(f"{tuning_label(t)} on {on} {100 * s:.0f} %, {e:.3g}×")
         parts.append(f"{name}: " + ", ".join(said))
-    ours = f"variance share and S{steers[0]}/S{steers[-1]} median: " + "; ".join(parts)
+    ours = (
+        f"variance share and S{steers[0]}/S{steers[-1]} at the same wheel and gyro classes "
+        "(median): " + "; ".join(parts)
+    )
     if len(steers) < 2:
         ours = "one steering class in the grid"
     return Claim(
