@@ -393,6 +393,7 @@ def common_scale_figure(summary: list[dict], path: Path) -> Path | None:
             [s["e_rp_ratio_max"] for s in sel],
             color=colour,
             alpha=0.2,
+            label=f"{tuned}-tuned: range over the cells",
         )
         right.plot(k, [s["nis_median"] for s in sel], "o-", color=colour, label=f"{tuned}-tuned")
     right.axhline(9.0, color="k", ls=":", label="χ² expectation 9")
@@ -401,7 +402,7 @@ def common_scale_figure(summary: list[dict], path: Path) -> Path | None:
         ax.set_yscale("log")
         ax.set_xlabel("common factor k of every tuned σ")
         ax.grid(alpha=0.3, which="both")
-    left.set_ylabel("e_r,p(k) / e_r,p(1): median, range over cells shaded")
+    left.set_ylabel("e_r,p(k) / e_r,p(1), median over cells")
     right.set_ylabel("mean NIS per step (median over cells)")
     left.legend(fontsize=8)
     right.legend(fontsize=8)
