@@ -358,6 +358,7 @@ def test_the_command_end_to_end_on_a_tiny_real_sweep(tmp_path, datasets, odobenc
     assert [t["class"] for t in wheel] == [5] and wheel[0]["DSE"]["cells"] == 1
     matched = result["matched_steering"]  # one cell: no wheel pair, but the closure
     assert matched["cells"] == 1 and matched["closure"] == 0.0 and not matched["per_steer"]
+    assert "median over the gyro classes" not in report  # no pair, no table announced
     runs = json.loads((out / "sensitivity-runs.json").read_text())
     assert len(runs) == 1 and runs[0]["completed"] and runs[0]["wall_s"] > 0
     verdicts = [c["verdict"] for c in result["findings"]]

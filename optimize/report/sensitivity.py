@@ -574,9 +574,10 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | No
             judged[name] = (
                 ours,
                 NOT_REPRODUCED,
-                "tuning helps in every cell with gyro 1–2 (PSO scores Table 1's σ's as one "
-                "of its first particles, so a PSO tuning never ends worse than untuned on its "
-                "own tuning noise; only the held-out validation noise could make it so)",
+                "tuning helps in every cell with gyro 1–2 (the tuner scores Table 1's σ's "
+                "among its first points, PSO, CMA-ES and random search alike, so a tuning never "
+                "ends worse than untuned on its own tuning noise; only the held-out validation "
+                "noise could make it so)",
             )
         elif not has_band:
             judged[name] = (ours, INCONCLUSIVE, "such cells exist; no seed band to weigh them")

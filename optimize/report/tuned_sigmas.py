@@ -494,9 +494,13 @@ def _matched_lines(matched: dict | None, table: list[dict]) -> list[str]:
         f"{matched['e_rp_table1_median']:.3g} with Table 1's σ_steer, "
         f"{matched['e_rp_matched_median']:.3g} with the sensor's own (lost or diverged: at most "
         f"{100 * matched['failed_share_max']:.2g} %). Untuned comparisons between classes mix "
-        "a sensor's quality with how far Table 1's σ lies from it. The wheel sensor's effect "
-        f"untuned both ways, W{w_lo}/W{w_hi} at the same steering and gyro classes (median "
-        "over the gyro classes):",
+        "a sensor's quality with how far Table 1's σ lies from it."
+        + (
+            f" The wheel sensor's effect untuned both ways, W{w_lo}/W{w_hi} at the same "
+            "steering and gyro classes (median over the gyro classes):"
+            if matched["per_steer"]
+            else ""
+        ),
     ]
     if matched["per_steer"]:
         lines += [
