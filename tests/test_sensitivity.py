@@ -22,6 +22,7 @@ from odobench.optimize.report.sensitivity import (
     dse_as_good_on_dsa,
     explanations,
     gyro_dominates,
+    missed_above,
     paper_findings,
     seed_band,
     standing_out,
@@ -314,6 +315,18 @@ def test_the_cheapest_classes_are_the_pareto_minimal_ones():
     assert cheapest(rows, 0.0026) == [(1, 1, 3), (2, 1, 2)]
     assert cheapest(rows, 0.0004) == [(2, 1, 5)]  # 0.00031; wheel 1's 0.00047 misses it
     assert cheapest(rows, 1e-9) == []
+    # above (1, 1, 3) or (2, 1, 2): gyro ≥ 3 at every wheel and steering class (18), and
+    # wheels 2–3 at gyro 2 (4); all reach it, until one of them is made to miss
+    assert missed_above(rows, 0.0026) == (22, 0)
+    (worse,) = [
+        r
+        for r in rows
+        if (r["wheel"], r["steer"], r["gyro"], r["tuned_on"], r["validated_on"])
+        == (3, 2, 5, "DSE", "DSA")
+    ]
+    worse["e_rp"] = 0.01
+    assert missed_above(rows, 0.0026) == (22, 1)
+    assert cheapest(rows, 0.0026) == [(1, 1, 3), (2, 1, 2)]  # a miss above moves no floor
     # one that reaches its target by less than the seed band is marked: another seed may miss
     rows = table()  # DSE-tuned on DSA gyro 2: 0.0025 against 0.003; DSA-tuned: 0.00238
     assert "| 0.3 % | W1-S1-G2 | W1-S1-G2 |" in cheapest_table(rows, near=1.1)

@@ -364,7 +364,7 @@ def class_steps_table(rows: list[dict], on: str = "DSA") -> str:
         cols = ["—" if s is None else interval_text(s) for s in steps]
         lines.append(
             f"| {SENSOR[k[0]]} | {first['from']} → {first['to']} | {' | '.join(cols)} | "
-            f"{max(s['pairs'] for s in steps if s is not None)} |"
+            f"{' / '.join(str(n) for n in dict.fromkeys(s['pairs'] for s in steps if s))} |"
         )
     return "\n".join(lines)
 
@@ -847,6 +847,22 @@ def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "
     ]
 
 
+def missed_above(
+    rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "DSA"
+) -> tuple[int, int]:
+    """How many class combinations have every class ≥ one that reaches e_r,p ≤ ``target``
+    (so ≥ one of ``cheapest``'s), and how many of those miss it: a higher class need not
+    help a tuned filter (its own tuning noise and seed), so the list is not a floor."""
+    table = index(rows)
+    if not _has(rows, tuned_on, on):
+        return 0, 0
+    tuned = [c for c in cells(rows) if (*c, tuned_on, on) in table]
+    found = cheapest(rows, target, tuned_on, on)
+    above = [c for c in tuned if any(all(x >= y for x, y in zip(c, f, strict=True)) for f in found)]
+    missed = [c for c in above if table[(*c, tuned_on, on)]["e_rp"] > target]
+    return len(above), len(missed)
+
+
 def cheapest_table(rows: list[dict], targets=TARGETS, near: float | None = None) -> str:
     """Markdown: per target accuracy, the Pareto-minimal class combinations, DSE- and
     DSA-tuned, validated on DSA (the parking maneuvers); with ``near`` (the seed band of a
@@ -1103,6 +1119,15 @@ def write_publication(
         "standing_out_by_chance": round(by_chance, 2),
         # what one class better buys on DSA: tuning -> steps of every sensor
         "class_steps": {t: class_steps(rows, t, "DSA") for t in ("none", *TUNED)},
+        # target e_rp -> "DSE-tuned on DSA" -> [combinations at or above a listed one, of
+        # them missing the target]
+        "missed_above": {
+            f"{t:g}": {
+                f"{tuning_label(tuned)} on DSA": list(missed_above(rows, t, tuned, "DSA"))
+                for tuned in TUNED
+            }
+            for t in TARGETS
+        },
         "cheapest": {  # target e_rp -> "DSE-tuned on DSA" -> cells; None: no such rows yet
             f"{t:g}": {
                 f"{tuning_label(tuned)} on DSA": [
@@ -1289,7 +1314,9 @@ def _report(
         "e_r,p on DSA (the parking maneuvers) with a sensor's class over that with the next "
         "class up, all else equal: the median over the cells paired by the other two sensors' "
         "classes [90 % bootstrap interval of the median]; 2 means one class better halves the "
-        "error, 1 that it buys nothing:",
+        "error, 1 that it buys nothing. Untuned, every steering class is weighed with "
+        "Table 1's one σ_steer (see What the tuning chose), which is why untuned wheel steps "
+        "can lie below 1:",
         "",
         class_steps_table(rows),
         "",
@@ -1300,6 +1327,20 @@ def _report(
         "throughout):",
         "",
         cheapest_table(rows, near=None if band is None else band["single"]),
+        "",
+        "A combination with every class at or above a listed one need not reach the target "
+        "itself (a tuning's noise and seed; each cell has one): "
+        + "; ".join(
+            f"{tuning_label(tuned)}: "
+            + ", ".join(
+                f"{100 * t:g} % {m} of {n}"
+                for t in TARGETS
+                for n, m in [missed_above(rows, t, tuned, "DSA")]
+            )
+            for tuned in TUNED
+            if _has(rows, tuned, "DSA")
+        )
+        + " miss it.",
         "",
     ]
     if band is not None:
