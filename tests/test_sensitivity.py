@@ -462,3 +462,13 @@ def test_what_one_class_better_buys_on_a_known_table():
     assert untuned[("gyro", 2)]["median"] == pytest.approx(5 / 3)
     text = class_steps_table(rows)
     assert "| gyro | 1 → 2 | 2 [2, 2] | 2 [2, 2] | 2 [2, 2] | 6 |" in text
+    # a partial run: one DSA-tuned cell missing leaves that tuning one pair fewer, said per tuning
+    partial = [
+        r
+        for r in rows
+        if (r["wheel"], r["steer"], r["gyro"], r["tuned_on"], r["validated_on"])
+        != (1, 1, 1, "DSA", "DSA")
+    ]
+    assert "| gyro | 1 → 2 | 2 [2, 2] | 2 [2, 2] | 2 [2, 2] | 6 / 6 / 5 |" in class_steps_table(
+        partial
+    )

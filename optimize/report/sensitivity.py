@@ -362,9 +362,10 @@ def class_steps_table(rows: list[dict], on: str = "DSA") -> str:
         steps = [by[t].get(k) for t in by]
         first = next(s for s in steps if s is not None)
         cols = ["—" if s is None else interval_text(s) for s in steps]
+        pairs = [0 if s is None else s["pairs"] for s in steps]  # one per tuning where they differ
         lines.append(
             f"| {SENSOR[k[0]]} | {first['from']} → {first['to']} | {' | '.join(cols)} | "
-            f"{' / '.join(str(n) for n in dict.fromkeys(s['pairs'] for s in steps if s))} |"
+            f"{pairs[0] if len(set(pairs)) == 1 else ' / '.join(map(str, pairs))} |"
         )
     return "\n".join(lines)
 
