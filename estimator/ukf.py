@@ -35,13 +35,17 @@ from odobench import conventions
 from odobench.errors import OdobenchError
 from odobench.estimator import fastmath, model, sigma_points
 from odobench.estimator.fastmath import FLAGS, atan2, atan_quotient, sincos
-from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, weights
+from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, FLOORED, weights
 
 # Lanes per chunk, a compile-time constant: every array is flat, indexed (component · C + lane),
 # so LLVM sees constant distances between rows and vectorizes without runtime alias checks.
 C = 64  # ~1 MiB of working set
 N = model.N_STATE
 M = model.N_MEAS
+# Eq. 2's wheel speeds (rows 0–3) are the only measurements nonlinear in the state; rows 4–8
+# read ω and ε_0…3 directly, so their moments are the predicted state's (``_linear_rows``)
+# and only the wheel speeds are propagated through the sigma points.
+ML = 4
 NS = 2 * N + 1
 NP = N * (N + 1) // 2
 MP = M * (M + 1) // 2
@@ -49,8 +53,11 @@ WM, WC, SCALE = weights(N)
 assert np.all(WC[1:] == WC[1]) and np.all(WM[1:] == WC[1])  # Merwe: one weight off the centre
 MU_WEIGHT = WC.sum() - 2.0  # of μ μᵀ in _moments
 HALF_PI = math.pi / 2
+INV_PI = 1.0 / math.pi
 BETA_LO, BETA_HI = model.BETA_GAP
 BETA_ROW = model.BETA
+FLOOR_FROM = FLOORED.start  # the square root floors the variances of β and the ε from here on
+assert FLOORED.stop == N
 JIT = dict(cache=True, error_model="numpy", fastmath=FLAGS)
 
 
@@ -115,7 +122,7 @@ def _min(a, b):
 
 @numba.njit(inline="always", **JIT)
 def _wrap_half_pi(a):
-    return a - math.pi * math.floor(a / math.pi + 0.5)
+    return a - math.pi * math.floor(a * INV_PI + 0.5)  # a multiplication: no divider
 
 
 @numba.njit(inline="always", **JIT)
@@ -207,19 +214,15 @@ def _upper_factor(a, out, scale, floor_from, floor, ok, tmp, inv):
 
 
 @numba.njit(inline="always", **JIT)
-def _shares(x, z, g, wb, we):
-    """model.hold_shares for every lane and its measurement z (M, C): wb (C,) the share of β,
-    we (C,) the encoder gate of ε (each sigma point's own contact speed scales it further)."""
+def _shares(z, gap, wb, we):
+    """model.hold_shares for every lane from its measurement z (M, C) and f_β's eigenvalue gap
+    (C,) at the centre's directions (``_centre_trig``): wb (C,) the share of β, we (C,) the
+    encoder gate of ε (each sigma point's own contact speed scales it further)."""
     h2 = model.HOLD_SPEED * model.HOLD_SPEED
     for i in range(C):
         zw = _max(_max(abs(z[i]), abs(z[C + i])), _max(abs(z[2 * C + i]), abs(z[3 * C + i])))
         we[i] = zw * zw / (zw * zw + h2)
-        s0, c0 = sincos(x[6 * C + i])
-        s1, c1 = sincos(x[7 * C + i])
-        s2, c2 = sincos(x[8 * C + i])
-        s3, c3 = sincos(x[9 * C + i])
-        _, gap = _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g)
-        u = _min(_max((gap - BETA_LO) / (BETA_HI - BETA_LO), 0.0), 1.0)
+        u = _min(_max((gap[i] - BETA_LO) * (1.0 / (BETA_HI - BETA_LO)), 0.0), 1.0)
         wb[i] = u * u * (3.0 - 2.0 * u)
 
 
@@ -264,7 +267,7 @@ def _point(x, chol, k, sign, pt):
 def _point_trig(pt, k, g, centre, trig, with_phi):
     """trig (TRIG, C): the direction terms of the sigma point pt along U's column k; those of
     the states after k, which the point shares with the centre, are copied from ``centre``;
-    φ is computed only ``with_phi`` (eq. 2 does not need it)."""
+    φ only ``with_phi`` (eq. 2 does not need it)."""
     for w in range(4):
         if 6 + w <= k:
             for i in range(C):
@@ -284,7 +287,9 @@ def _point_trig(pt, k, g, centre, trig, with_phi):
         for i in range(C):
             trig[SIN_B * C + i] = centre[SIN_B * C + i]
             trig[COS_B * C + i] = centre[COS_B * C + i]
-    if 6 <= k and with_phi:
+    if not with_phi:
+        return
+    if 6 <= k:
         for i in range(C):
             trig[PHI * C + i], _ = _rigid_direction(
                 trig[SIN_E * C + i],
@@ -305,7 +310,8 @@ def _point_trig(pt, k, g, centre, trig, with_phi):
 @numba.njit(inline="always", **JIT)
 def _process_point(pt, trig, out, g, dt, wb, we, branch):
     """model.process of the sigma point pt (N, C) into out (N, C), its direction terms given
-    (trig); branch: the mean states (β's branch)."""
+    (trig); branch: the mean states (β's branch). Rows 3, 4 (v, ω: unchanged) are not
+    written."""
     rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
     for i in range(C):
         px, py, th = pt[i], pt[C + i], pt[2 * C + i]
@@ -322,8 +328,6 @@ def _process_point(pt, trig, out, g, dt, wb, we, branch):
         out[i] = px + v * dt * ch
         out[C + i] = py + v * dt * sh
         out[2 * C + i] = th + w * dt
-        out[3 * C + i] = v
-        out[4 * C + i] = w
         bb = branch[5 * C + i]
         gate = we[i]
         out[5 * C + i] = b + wb[i] * (bb + _wrap_half_pi(phi - bb) - b)
@@ -334,20 +338,34 @@ def _process_point(pt, trig, out, g, dt, wb, we, branch):
 
 
 @numba.njit(inline="always", **JIT)
-def _centre_trig(x, g, centre):
-    """The direction terms (TRIG, C) of the centre point x."""
+def _centre_trig(x, g, centre, gap, with_phi):
+    """The direction terms (TRIG, C) of the centre point x, and (``with_phi``: for the
+    propagation) φ and f_β's eigenvalue gap (C,); without, φ is left as it was (eq. 2 does
+    not read it)."""
     for i in range(C):
         s0, c0 = sincos(x[6 * C + i])
         s1, c1 = sincos(x[7 * C + i])
         s2, c2 = sincos(x[8 * C + i])
         s3, c3 = sincos(x[9 * C + i])
         sb, cb = sincos(x[5 * C + i])
-        phi, _ = _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g)
         centre[SIN_E * C + i], centre[(SIN_E + 1) * C + i] = s0, s1
         centre[(SIN_E + 2) * C + i], centre[(SIN_E + 3) * C + i] = s2, s3
         centre[COS_E * C + i], centre[(COS_E + 1) * C + i] = c0, c1
         centre[(COS_E + 2) * C + i], centre[(COS_E + 3) * C + i] = c2, c3
-        centre[SIN_B * C + i], centre[COS_B * C + i], centre[PHI * C + i] = sb, cb, phi
+        centre[SIN_B * C + i], centre[COS_B * C + i] = sb, cb
+    if with_phi:
+        for i in range(C):
+            centre[PHI * C + i], gap[i] = _rigid_direction(
+                centre[SIN_E * C + i],
+                centre[(SIN_E + 1) * C + i],
+                centre[(SIN_E + 2) * C + i],
+                centre[(SIN_E + 3) * C + i],
+                centre[COS_E * C + i],
+                centre[(COS_E + 1) * C + i],
+                centre[(COS_E + 2) * C + i],
+                centre[(COS_E + 3) * C + i],
+                g,
+            )
 
 
 @numba.njit(inline="always", **JIT)
@@ -355,8 +373,9 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
     """model.process of the sigma points x, x ± columns of U (chol: ``_upper_factor``) for
     every lane into out (NS, N, C). U's column k leaves the states after k at the centre's
     values: the points along columns 0, 1 (x, y) and 2 (θ) differ from the centre's result in
-    the pose alone, and the others recompute only the directions they change."""
-    _centre_trig(x, g, centre)
+    the pose alone, and the others recompute only the directions they change. centre: x's
+    direction terms with φ (``_centre_trig``). v and ω pass unchanged (rows 3, 4 of eq. 1):
+    those rows of out are not written (``_process_moments`` takes them from x)."""
     heading = trig  # sin, cos of the centre's heading, before trig is needed for the others
     for i in range(C):
         heading[i], heading[C + i] = sincos(x[5 * C + i] + x[2 * C + i] + x[4 * C + i] * dt * 0.5)
@@ -366,7 +385,7 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
             sign = 1.0 - 2.0 * side
             o = (1 + k + side * N) * N * C
             _point(x, chol, k, sign, pt)
-            for s in range(3, N):
+            for s in range(BETA_ROW, N):
                 for i in range(C):
                     out[o + s * C + i] = out[s * C + i]
             for i in range(C):
@@ -387,28 +406,30 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
 
 
 @numba.njit(inline="always", **JIT)
-def _observe(x, chol, out, g, centre, trig, pt):
-    """model.observe of the sigma points x, x ± columns of U (chol: ``_upper_factor``) for
-    every lane into out (NS, M, C); eq. 2 does not read the pose, so the points along U's
-    columns 0–2 predict the centre's measurement."""
-    _centre_trig(x, g, centre)
-    _observe_point(x, centre, out[: M * C], g)
+def _observe(x, chol, out, g, centre, trig, pt, gap):
+    """The wheel speeds of model.observe (its first ML rows) at the sigma points x, x ± columns
+    of U (chol: ``_upper_factor``) for every lane into out (NS, ML, C); eq. 2 does not read
+    the pose, so the points along U's columns 0–2 predict the centre's measurement (gap:
+    unused scratch)."""
+    _centre_trig(x, g, centre, gap, False)
+    _observe_point(x, centre, out[: ML * C], g)
     for k in range(N):
         for side in range(2):
-            q = (1 + k + side * N) * M * C
+            q = (1 + k + side * N) * ML * C
             if k < 3:
-                for m in range(M):
+                for m in range(ML):
                     for i in range(C):
                         out[q + m * C + i] = out[m * C + i]
             else:
                 _point(x, chol, k, 1.0 - 2.0 * side, pt)
                 _point_trig(pt, k, g, centre, trig, False)
-                _observe_point(pt, trig, out[q : q + M * C], g)
+                _observe_point(pt, trig, out[q : q + ML * C], g)
 
 
 @numba.njit(inline="always", **JIT)
 def _observe_point(pt, trig, out, g):
-    """model.observe of the sigma point pt (N, C) into out (M, C), its direction terms given."""
+    """The wheel speeds of model.observe (ML, C) at the sigma point pt (N, C), its direction
+    terms given."""
     rx0, rx1, rx2, rx3, ry0, ry1, ry2, ry3 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
     for i in range(C):
         v, w = pt[3 * C + i], pt[4 * C + i]
@@ -421,52 +442,103 @@ def _observe_point(pt, trig, out, g):
         out[C + i] = v * (c1 * cb + s1 * sb) + w * (rx1 * s1 - ry1 * c1)
         out[2 * C + i] = v * (c2 * cb + s2 * sb) + w * (rx2 * s2 - ry2 * c2)
         out[3 * C + i] = v * (c3 * cb + s3 * sb) + w * (rx3 * s3 - ry3 * c3)
-        out[4 * C + i] = w
-        out[5 * C + i] = pt[6 * C + i]
-        out[6 * C + i] = pt[7 * C + i]
-        out[7 * C + i] = pt[8 * C + i]
-        out[8 * C + i] = pt[9 * C + i]
 
 
 @numba.njit(inline="always", **JIT)
-def _moments(pts, n, pose_rows, noise, mean, out):
-    """Weighted mean (n, C) and covariance (packed, + diag(noise)) of the propagated sigma
-    points pts (NS, n, C), taken about the centre point: with D_j = pts_j − pts_0,
+def _centre_deviations(pts, n, s, mean):
+    """Row s of the sigma points pts (NS, n, C): D_j = pts_j − pts_0 in place for j ≥ 1, the
+    centre's entry turned into μ = Σ_j WM_j D_j, and the mean pts_0 + μ into mean (the points
+    after the centre weigh WM_j = WC_1)."""
+    for i in range(C):
+        centre = pts[s * C + i]
+        acc = 0.0
+        for j in range(1, NS):
+            d = pts[(j * n + s) * C + i] - centre
+            pts[(j * n + s) * C + i] = d
+            acc += d
+        mu = WC[1] * acc
+        mean[s * C + i] = centre + mu
+        pts[s * C + i] = mu
+
+
+@numba.njit(inline="always", **JIT)
+def _deviation_sum(pts, n, a, b, pose, out, ab):
+    """out[ab] = WC_1 Σ_j D_aj D_bj + (Σ_j WC_j − 2) μ_a μ_b over the points along U's columns
+    3 … N − 1, and along columns 0–2 as well in the ``pose`` block (those differ from the
+    centre in the pose alone); rows a, b of pts (NS, n, C) after ``_centre_deviations``.
+    Every loop over points has constant bounds: unrolled, so the lane loop vectorizes."""
+    pa, pb = (1 + 3) * n * C + a * C, (1 + 3) * n * C + b * C
+    ma, mb = (1 + N + 3) * n * C + a * C, (1 + N + 3) * n * C + b * C
+    qa, qb = n * C + a * C, n * C + b * C
+    ra, rb = (1 + N) * n * C + a * C, (1 + N) * n * C + b * C
+    for i in range(C):
+        acc = pts[pa + i] * pts[pb + i] + pts[ma + i] * pts[mb + i]
+        for k in range(1, N - 3):
+            d = k * n * C + i
+            acc += pts[pa + d] * pts[pb + d] + pts[ma + d] * pts[mb + d]
+        if pose:
+            for k in range(3):
+                d = k * n * C + i
+                acc += pts[qa + d] * pts[qb + d] + pts[ra + d] * pts[rb + d]
+        out[ab + i] = WC[1] * acc + MU_WEIGHT * pts[a * C + i] * pts[b * C + i]
+
+
+@numba.njit(inline="always", **JIT)
+def _moments(pts, noise, mean, out):
+    """Weighted mean (ML, C) and covariance (packed, + diag(noise)) of the predicted wheel
+    speeds pts (NS, ML, C), taken about the centre point: with D_j = pts_j − pts_0,
     μ = Σ_j WM_j D_j, the mean is pts_0 + μ and the covariance Σ_j WC_j (D_j − μ)(D_j − μ)ᵀ
-    = WC_1 Σ_{j≥1} D_j D_jᵀ + (Σ_j WC_j − 2) μ μᵀ (the points after the centre weigh
-    WM_j = WC_j = WC_1). The points along U's columns 0–2 equal the centre's outside their
-    first ``pose_rows`` rows (3 for the process, 0 for the measurement: their D_j is exactly
-    0 there), so they enter only the pose block. pts is left holding the D_j."""
-    for s in range(n):
+    = WC_1 Σ_{j≥1} D_j D_jᵀ + (Σ_j WC_j − 2) μ μᵀ; the points along U's columns 0–2 predict
+    the centre's (D_j = 0). pts is left holding the D_j."""
+    for s in range(ML):
+        _centre_deviations(pts, ML, s, mean)
+    for a in range(ML):
+        for b in range(a + 1):
+            _deviation_sum(pts, ML, a, b, False, out, (a * (a + 1) // 2 + b) * C)
+        aa = (a * (a + 1) // 2 + a) * C
         for i in range(C):
-            centre = pts[s * C + i]
-            acc = 0.0
-            for j in range(1, NS):
-                d = pts[(j * n + s) * C + i] - centre
-                pts[(j * n + s) * C + i] = d
-                acc += d
-            mu = WC[1] * acc
-            mean[s * C + i] = centre + mu
-            pts[s * C + i] = mu  # the centre's row now holds μ
-    for a in range(n):
+            out[aa + i] += noise[a * C + i]
+
+
+@numba.njit(inline="always", **JIT)
+def _passed_through(r):
+    """State r passes eq. 1 unchanged (v and ω: random walks)."""
+    return r == model.V or r == model.OMEGA
+
+
+@numba.njit(inline="always", **JIT)
+def _process_moments(pts, x, prior, chol, noise, mean, out):
+    """Weighted mean (N, C) and covariance (packed, + diag(noise)) of the propagated sigma
+    points pts (NS, N, C) (``_process``), as ``_moments``: the points along U's columns 0–2
+    equal the centre's outside the pose (D_j = 0 there), so they enter only the pose block.
+    v and ω pass eq. 1 unchanged, so in exact arithmetic their mean is x's, their own block
+    the prior's (U Uᵀ = SCALE · P there: the floor is on β, ε) and their covariance with a
+    row c is WC_1 Σ_k U[r, k] (D_c,1+k − D_c,1+N+k), a cross-covariance (μ_r = 0): that is
+    how they are computed, not summed over the 21 points. prior: P before the step, chol: its
+    factor (``_upper_factor``). pts is left holding the D_j."""
+    for s in range(N):
+        if _passed_through(s):
+            for i in range(C):
+                mean[s * C + i] = x[s * C + i]
+        else:
+            _centre_deviations(pts, N, s, mean)
+    for a in range(N):
         for b in range(a + 1):
             ab = (a * (a + 1) // 2 + b) * C
-            pa, pb = (1 + 3) * n * C + a * C, (1 + 3) * n * C + b * C
-            ma, mb = (1 + N + 3) * n * C + a * C, (1 + N + 3) * n * C + b * C
-            for i in range(C):
-                acc = pts[pa + i] * pts[pb + i] + pts[ma + i] * pts[mb + i]
-                for k in range(1, N - 3):
-                    d = k * n * C + i
-                    acc += pts[pa + d] * pts[pb + d] + pts[ma + d] * pts[mb + d]
-                out[ab + i] = acc
-            if a < pose_rows:
-                for k in range(3):
-                    qa, qb = (1 + k) * n * C + a * C, (1 + k) * n * C + b * C
-                    ra, rb = (1 + N + k) * n * C + a * C, (1 + N + k) * n * C + b * C
-                    for i in range(C):
-                        out[ab + i] += pts[qa + i] * pts[qb + i] + pts[ra + i] * pts[rb + i]
-            for i in range(C):
-                out[ab + i] = WC[1] * out[ab + i] + MU_WEIGHT * pts[a * C + i] * pts[b * C + i]
+            if _passed_through(a) and _passed_through(b):
+                for i in range(C):
+                    out[ab + i] = prior[ab + i]
+            elif _passed_through(a) or _passed_through(b):
+                r, c = (a, b) if _passed_through(a) else (b, a)
+                for i in range(C):
+                    acc = 0.0
+                    for k in range(3, N):  # U[r, k] = 0 for k < r (constant bounds: unrolled)
+                        u = chol[(k * (k + 1) // 2 + r) * C + i] if k >= r else 0.0
+                        dp = pts[((1 + k) * N + c) * C + i]
+                        acc += u * (dp - pts[((1 + N + k) * N + c) * C + i])
+                    out[ab + i] = WC[1] * acc
+            else:
+                _deviation_sum(pts, N, a, b, a < 3, out, ab)
         aa = (a * (a + 1) // 2 + a) * C
         for i in range(C):
             out[aa + i] += noise[a * C + i]
@@ -474,24 +546,62 @@ def _moments(pts, n, pose_rows, noise, mean, out):
 
 @numba.njit(inline="always", **JIT)
 def _cross_covariance(chol, dz, pxz):
-    """Pxz (N, M, C) of the resampled points, whose state deviations are ±(columns of U):
-    Pxz = WC Σ_k U_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ (chol: ``_upper_factor``). Columns 0–2 predict
-    the centre's measurement (their differences are 0); ΔZ_{1+k} is overwritten by the
-    difference, and the sum over k runs in registers."""
+    """The wheel-speed columns of Pxz (N, M, C; columns 0 … ML − 1) from the resampled points,
+    whose state deviations are ±(columns of U): Pxz = WC Σ_k U_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ
+    (chol: ``_upper_factor``; dz (NS, ML, C)). Columns 0–2 predict the centre's measurement
+    (their differences are 0); ΔZ_{1+k} is overwritten by the difference, and the sum over k
+    runs in registers."""
     for k in range(3, N):
-        for m in range(M):
-            zp, zn = ((1 + k) * M + m) * C, ((1 + N + k) * M + m) * C
+        for m in range(ML):
+            zp, zn = ((1 + k) * ML + m) * C, ((1 + N + k) * ML + m) * C
             for i in range(C):
                 dz[zp + i] -= dz[zn + i]
     for a in range(N):
-        for m in range(M):
+        for m in range(ML):
             am = (a * M + m) * C
             for i in range(C):
                 acc = 0.0
                 for k in range(3, N):  # U[a, k] = 0 for k < a
                     u = chol[(k * (k + 1) // 2 + a) * C + i] if k >= a else 0.0
-                    acc += u * dz[((1 + k) * M + m) * C + i]
+                    acc += u * dz[((1 + k) * ML + m) * C + i]
                 pxz[am + i] = WC[1] * acc
+
+
+@numba.njit(inline="always", **JIT)
+def _read_state(m):
+    """The state that measurement row m ≥ ML reads (eq. 2): ω for the yaw rate, ε_i after it."""
+    return model.OMEGA if m == ML else m + 1
+
+
+@numba.njit(inline="always", **JIT)
+def _linear_rows(xm, p, noise, zm, szz, pxz):
+    """The moments of the measurements that read a state s directly (rows ML … M − 1, eq. 2):
+    their mean is x⁻_s, their cross-covariance with the state P̃[:, s], and their covariance
+    with row b Pxz[s, b] (+ R on the diagonal), where P̃ is the predicted P (packed) with the
+    square root's floor on the β, ε variances (U Uᵀ = SCALE · P̃). This is what the sums over
+    the sigma points give in exact arithmetic (their ±U_k deviations cancel in the mean and
+    weigh 2 · WC · SCALE = 1 in the covariances); here it costs copies instead of sums, and the
+    wheel-speed columns of Pxz (``_cross_covariance``) must be in place."""
+    for m in range(ML, M):
+        s = _read_state(m)
+        for i in range(C):
+            zm[m * C + i] = xm[s * C + i]
+        for a in range(N):
+            hi, lo = _max(a, s), _min(a, s)
+            ab = (hi * (hi + 1) // 2 + lo) * C
+            am = (a * M + m) * C
+            if a == s and s >= FLOOR_FROM:
+                for i in range(C):
+                    pxz[am + i] = _max(p[ab + i], DIRECTION_VARIANCE_FLOOR)
+            else:
+                for i in range(C):
+                    pxz[am + i] = p[ab + i]
+        mb = m * (m + 1) // 2 * C
+        for b in range(m + 1):
+            for i in range(C):
+                szz[mb + b * C + i] = pxz[(s * M + b) * C + i]
+        for i in range(C):
+            szz[mb + m * C + i] += noise[m * C + i]
 
 
 @numba.njit(inline="always", **JIT)
@@ -639,11 +749,11 @@ def _filter_chunk(
     p, p_old, chol = np.empty(NP * C), np.empty(NP * C), np.empty(NP * C)
     prop, centre, trig = np.empty(NS * N * C), np.empty(TRIG * C), np.empty(TRIG * C)
     pt = np.empty(N * C)
-    zs, zm, z = np.empty(NS * M * C), np.empty(M * C), np.empty(M * C)
+    zs, zm, z = np.empty(NS * ML * C), np.empty(M * C), np.empty(M * C)
     szz, schol = np.empty(MP * C), np.empty(MP * C)
     pxz, gain, y = np.empty(N * M * C), np.empty(N * M * C), np.empty(M * C)
     qt, qs, rt = np.ones(N * C), np.ones(N * C), np.ones(M * C)
-    wb, we = np.empty(C), np.empty(4 * C)
+    wb, we, gap = np.empty(C), np.empty(4 * C), np.empty(C)
     ok, active, alive = np.ones(C, np.bool_), np.zeros(C, np.bool_), np.zeros(C, np.bool_)
     tmp, inv, dinv = np.empty(C), np.empty(C), np.empty(M * C)
     next_g = np.zeros(C, np.int64)
@@ -703,17 +813,19 @@ def _filter_chunk(
         p_old[:] = p
 
         # predict
-        _shares(x, z, g, wb, we)
-        _upper_factor(p, chol, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
+        _centre_trig(x, g, centre, gap, True)
+        _shares(z, gap, wb, we)
+        _upper_factor(p, chol, SCALE, FLOOR_FROM, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
         _process(x, chol, prop, g, dt, wb, we, centre, trig, pt)
         for i in range(C):  # model.process_noise: a held β does not spread
             qs[5 * C + i] = qt[5 * C + i] * wb[i]
-        _moments(prop, N, 3, qs, xm, p)
+        _process_moments(prop, x, p_old, chol, qs, xm, p)
         # update
-        _upper_factor(p, chol, SCALE, 5, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
-        _observe(xm, chol, zs, g, centre, trig, pt)
-        _moments(zs, M, 0, rt, zm, szz)
+        _upper_factor(p, chol, SCALE, FLOOR_FROM, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
+        _observe(xm, chol, zs, g, centre, trig, pt, gap)
+        _moments(zs, rt, zm, szz)  # the wheel speeds' block: szz's first rows
         _cross_covariance(chol, zs, pxz)
+        _linear_rows(xm, p, rt, zm, szz, pxz)
         _cholesky(szz, schol, dinv, ok, tmp)
         _whiten(pxz, schol, dinv, gain, tmp)
         _correct(xm, gain, schol, dinv, z, zm, x, p, y, tmp)
