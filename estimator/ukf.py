@@ -723,14 +723,26 @@ def _nees(x, p, i, v, w, b):
 
 
 @numba.njit(inline="always", **JIT)
-def _out_of_bounds(x, x_old, z, i, dt):
-    """model.out_of_bounds for lane i: the state leaves what its wheels and gyro allow."""
-    zw = _max(_max(abs(z[i]), abs(z[C + i])), _max(abs(z[2 * C + i]), abs(z[3 * C + i])))
-    speed = model.LOST_FACTOR * zw + model.LOST_SPEED
-    rate = model.LOST_FACTOR * abs(z[4 * C + i]) + model.LOST_RATE
-    dx, dy = x[i] - x_old[i], x[C + i] - x_old[C + i]
-    jump = math.sqrt(dx * dx + dy * dy) > speed * dt + model.LOST_JUMP
-    return abs(x[3 * C + i]) > speed or abs(x[4 * C + i]) > rate or jump
+def _checks(x, x_old, p, z, dt, ok, finite, oob):
+    """Per lane (C,): finite — ok and every state and variance finite; oob — model.out_of_bounds:
+    the state leaves what its wheels and gyro allow. Branch-free, so that the loops over lanes
+    vectorize (the lane loop after the step only reads the flags)."""
+    for i in range(C):
+        finite[i] = ok[i]
+    for s in range(N):
+        for i in range(C):
+            finite[i] = finite[i] & (x[s * C + i] - x[s * C + i] == 0.0)
+    for a in range(N):
+        aa = (a * (a + 1) // 2 + a) * C
+        for i in range(C):
+            finite[i] = finite[i] & (p[aa + i] - p[aa + i] == 0.0)
+    for i in range(C):
+        zw = _max(_max(abs(z[i]), abs(z[C + i])), _max(abs(z[2 * C + i]), abs(z[3 * C + i])))
+        speed = model.LOST_FACTOR * zw + model.LOST_SPEED
+        rate = model.LOST_FACTOR * abs(z[4 * C + i]) + model.LOST_RATE
+        dx, dy = x[i] - x_old[i], x[C + i] - x_old[C + i]
+        jump = math.sqrt(dx * dx + dy * dy) > speed * dt + model.LOST_JUMP
+        oob[i] = (abs(x[3 * C + i]) > speed) | (abs(x[4 * C + i]) > rate) | jump
 
 
 @numba.njit(nogil=True, **JIT)
@@ -755,6 +767,7 @@ def _filter_chunk(
     qt, qs, rt = np.ones(N * C), np.ones(N * C), np.ones(M * C)
     wb, we, gap = np.empty(C), np.empty(4 * C), np.empty(C)
     ok, active, alive = np.ones(C, np.bool_), np.zeros(C, np.bool_), np.zeros(C, np.bool_)
+    finite, oob = np.zeros(C, np.bool_), np.zeros(C, np.bool_)
     tmp, inv, dinv = np.empty(C), np.empty(C), np.empty(M * C)
     next_g = np.zeros(C, np.int64)
     nis, strikes = np.empty(C), np.zeros(C, np.int64)
@@ -830,6 +843,7 @@ def _filter_chunk(
         _whiten(pxz, schol, dinv, gain, tmp)
         _correct(xm, gain, schol, dinv, z, zm, x, p, y, tmp)
         _nis(y, nis)
+        _checks(x, x_old, p, z, dt, ok, finite, oob)
 
         for i in range(C):
             if not active[i]:
@@ -839,13 +853,7 @@ def _filter_chunk(
                     p[ab * C + i] = p_old[ab * C + i]
                 continue
             f, ti = lane[i], t - off[i]
-            good = ok[i]
-            for s in range(N):
-                good = good and (x[s * C + i] - x[s * C + i] == 0.0)
-            for a in range(N):
-                aa = (a * (a + 1) // 2 + a) * C + i
-                good = good and (p[aa] - p[aa] == 0.0)
-            if good:
+            if finite[i]:
                 stats[1, f] += nis[i]
                 stats[2, f] += 1
                 if has_truth:
@@ -855,7 +863,7 @@ def _filter_chunk(
                         if nees - nees == 0.0:  # finite (P's block may have lost rank)
                             stats[3, f] += nees
                             stats[4, f] += 1
-                strikes[i] = strikes[i] + 1 if _out_of_bounds(x, x_old, z, i, dt) else 0
+                strikes[i] = strikes[i] + 1 if oob[i] else 0
                 lost = strikes[i] >= model.LOST_STEPS
                 if lost:  # lost from the first step out of bounds (run_filters blanks poses)
                     stats[0, f] = ti - model.LOST_STEPS + 1

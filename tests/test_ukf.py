@@ -62,6 +62,69 @@ def test_agrees_with_filterpy_and_the_reference_in_every_state(circle_meas, vehi
     assert np.hypot(*oracle[-1, :2]) > 10 and abs(oracle[-1, 2]) > 1
 
 
+def test_measurement_moments_from_the_covariance_equal_the_sums_over_the_sigma_points(vehicle):
+    """The kernel sums only the wheel speeds over the sigma points and takes the yaw-rate and
+    steering rows' mean, covariance and cross-covariance from P̃ (``ukf._linear_rows``). On
+    random states and covariances, half of them with ε variances below the square root's floor
+    (P̃ ≠ P there), they equal numpy's weighted sums over the points of
+    ``sigma_points.sigma_points`` through ``model.observe``."""
+    from odobench.estimator import model, ukf
+    from odobench.estimator.sigma_points import sigma_points
+
+    c, n, m = ukf.C, ukf.N, ukf.M
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=(n, c)) * [[1], [1], [1], [1.5], [0.4], [0.5], [0.3], [0.3], [0.3], [0.3]]
+    a = rng.normal(size=(c, n, n)) * 0.1
+    cov = a @ a.transpose(0, 2, 1) + 1e-4 * np.eye(n)
+    cov[: c // 2, 6:, :] *= 1e-4  # ε variances ~1e-10 rad²: floored at 1e-8
+    cov[: c // 2, :, 6:] *= 1e-4
+    r_diag = rng.uniform(1e-4, 1e-2, (m, c))
+    tril = np.tril_indices(n)
+    p = np.ascontiguousarray(cov[:, tril[0], tril[1]].T).ravel()
+    g = np.concatenate([vehicle.geometry.r_xy[:, 0], vehicle.geometry.r_xy[:, 1]])
+    chol, ok = np.empty(ukf.NP * c), np.ones(c, np.bool_)
+    ukf._upper_factor(
+        p,
+        chol,
+        ukf.SCALE,
+        ukf.FLOOR_FROM,
+        ukf.DIRECTION_VARIANCE_FLOOR,
+        ok,
+        np.empty(c),
+        np.empty(c),
+    )
+    assert ok.all()
+    zs = np.empty(ukf.NS * ukf.ML * c)
+    ukf._observe(
+        x.ravel(),
+        chol,
+        zs,
+        g,
+        np.empty(ukf.TRIG * c),
+        np.empty(ukf.TRIG * c),
+        np.empty(n * c),
+        np.empty(c),
+    )
+    zm, szz, pxz = np.empty(m * c), np.empty(ukf.MP * c), np.empty(n * m * c)
+    ukf._moments(zs, r_diag.ravel(), zm, szz)
+    ukf._cross_covariance(chol, zs, pxz)
+    ukf._linear_rows(x.ravel(), p, r_diag.ravel(), zm, szz, pxz)
+    wm, wc, scale = ukf.WM, ukf.WC, ukf.SCALE
+    mtril = np.tril_indices(m)
+    for lane in range(c):
+        pts = sigma_points(x[:, lane], cov[lane], scale)
+        z = model.observe(pts, vehicle.geometry.r_xy)
+        mean = wm @ z
+        dz, dx = z - mean, pts - wm @ pts
+        s_ref = (dz * wc[:, None]).T @ dz + np.diag(r_diag[:, lane])
+        pxz_ref = (dx * wc[:, None]).T @ dz
+        np.testing.assert_allclose(zm.reshape(m, c)[:, lane], mean, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(
+            szz.reshape(ukf.MP, c)[:, lane], s_ref[mtril], rtol=1e-10, atol=1e-16
+        )
+        np.testing.assert_allclose(pxz.reshape(n, m, c)[:, :, lane], pxz_ref, rtol=1e-9, atol=1e-16)
+
+
 @pytest.fixture(scope="module")
 def crab_meas():
     """(drive, 1 noisy repetition) of crab at β = +90° and then −90°, the steering stop."""
