@@ -9,6 +9,12 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
   L2 for the whole time loop; threads run in parallel, each on its share of the filters (the
   kernel releases the GIL; see ``_filter_all`` for why not ``prange``);
 - covariances are stored as packed lower triangles (55 and 45 numbers);
+- what is linear is not summed over the 21 sigma points: the yaw-rate and steering
+  measurements read ω and ε directly (eq. 2), and v, ω pass eq. 1 unchanged, so their means,
+  covariances and cross-covariances come from the covariance itself (``_linear_rows``,
+  ``_process_moments``) — the same numbers in exact arithmetic, other last bits than the sums
+  (filterpy and the reference agree to 1e-8; tests/test_ukf.py checks the moments against
+  numpy's sums over the points, floored direction variances included);
 - every filter has its own Q and R and reads its measurements through ``rows``, so
   P particles × R repetitions share R measurement series without copies;
 - a filter whose covariance stops being positive definite, or whose state or measurement is not
