@@ -76,7 +76,7 @@ def test_measurement_moments_from_the_covariance_equal_the_sums_over_the_sigma_p
     x = rng.normal(size=(n, c)) * [[1], [1], [1], [1.5], [0.4], [0.5], [0.3], [0.3], [0.3], [0.3]]
     a = rng.normal(size=(c, n, n)) * 0.1
     cov = a @ a.transpose(0, 2, 1) + 1e-4 * np.eye(n)
-    cov[: c // 2, 6:, :] *= 1e-4  # ε variances ~1e-10 rad²: floored at 1e-8
+    cov[: c // 2, 6:, :] *= 1e-4  # ε variances ~1e-9 rad²: floored at 1e-8
     cov[: c // 2, :, 6:] *= 1e-4
     r_diag = rng.uniform(1e-4, 1e-2, (m, c))
     tril = np.tril_indices(n)
