@@ -125,6 +125,61 @@ def test_measurement_moments_from_the_covariance_equal_the_sums_over_the_sigma_p
         np.testing.assert_allclose(pxz.reshape(n, m, c)[:, :, lane], pxz_ref, rtol=1e-9, atol=1e-16)
 
 
+def test_process_moments_with_v_and_omega_from_the_prior_equal_the_sums_over_the_points(vehicle):
+    """The kernel takes v's and ω's mean and covariances in the prediction from the prior (they
+    pass eq. 1 unchanged: ``ukf._process_moments``) and sums the other states over the sigma
+    points; on random states, covariances and wheel speeds this equals numpy's weighted sums
+    over ``model.process`` of ``sigma_points.sigma_points`` plus ``model.process_noise``."""
+    from odobench.estimator import model, ukf
+    from odobench.estimator.sigma_points import sigma_points
+
+    c, n, m = ukf.C, ukf.N, ukf.M
+    rng = np.random.default_rng(8)
+    x = rng.normal(size=(n, c)) * [[1], [1], [1], [1.5], [0.4], [0.5], [0.3], [0.3], [0.3], [0.3]]
+    a = rng.normal(size=(c, n, n)) * 0.05
+    cov = a @ a.transpose(0, 2, 1) + 1e-4 * np.eye(n)
+    z = rng.normal(size=(m, c)) * 0.5  # wheel speeds around the standstill gate's u₀ = 0.1 m/s
+    q_diag = rng.uniform(1e-6, 1e-3, (n, c))
+    tril = np.tril_indices(n)
+    p = np.ascontiguousarray(cov[:, tril[0], tril[1]].T).ravel()
+    g = np.concatenate([vehicle.geometry.r_xy[:, 0], vehicle.geometry.r_xy[:, 1]])
+    centre, trig, gap = np.empty(ukf.TRIG * c), np.empty(ukf.TRIG * c), np.empty(c)
+    wb, we = np.empty(c), np.empty(4 * c)
+    ukf._centre_trig(x.ravel(), g, centre, gap, True)
+    ukf._shares(z.ravel(), gap, wb, we)
+    chol, ok = np.empty(ukf.NP * c), np.ones(c, np.bool_)
+    ukf._upper_factor(
+        p,
+        chol,
+        ukf.SCALE,
+        ukf.FLOOR_FROM,
+        ukf.DIRECTION_VARIANCE_FLOOR,
+        ok,
+        np.empty(c),
+        np.empty(c),
+    )
+    assert ok.all()
+    prop = np.empty(ukf.NS * n * c)
+    ukf._process(x.ravel(), chol, prop, g, DT, wb, we, centre, trig, np.empty(n * c))
+    qs = q_diag.copy()
+    qs[5] *= wb
+    mean, cov_out = np.empty(n * c), np.empty(ukf.NP * c)
+    ukf._process_moments(prop, x.ravel(), p, chol, qs.ravel(), mean, cov_out)
+    wm, wc, scale = ukf.WM, ukf.WC, ukf.SCALE
+    for lane in range(c):
+        holds = model.hold_shares(x[:, lane], vehicle.geometry.r_xy, z[:4, lane])
+        pts = model.process(
+            sigma_points(x[:, lane], cov[lane], scale), DT, vehicle.geometry.r_xy, holds
+        )
+        mu = wm @ pts
+        dev = pts - mu
+        p_ref = (dev * wc[:, None]).T @ dev + np.diag(model.process_noise(q_diag[:, lane], holds))
+        np.testing.assert_allclose(mean.reshape(n, c)[:, lane], mu, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            cov_out.reshape(ukf.NP, c)[:, lane], p_ref[tril], rtol=1e-9, atol=1e-15
+        )
+
+
 @pytest.fixture(scope="module")
 def crab_meas():
     """(drive, 1 noisy repetition) of crab at β = +90° and then −90°, the steering stop."""
