@@ -7,7 +7,9 @@
 Caches live under the user's cache directory (``CACHE_DIR``, e.g. ``~/.cache/odobench``), never
 in the installed package or the source tree: the Drive cache in ``drives/`` (unless
 ``$ODOBENCH_CACHE`` names another folder) and numba's compiled kernels in ``numba/`` (unless
-``$NUMBA_CACHE_DIR`` names another; set here, before any odobench module imports numba).
+``$NUMBA_CACHE_DIR`` names another; set here, before any odobench module imports numba). On
+CPUs with AVX-512 numba's code generator is told to prefer 512-bit vectors (``vector_width``:
+faster, the same results), also before numba starts.
 """
 
 import os
@@ -15,6 +17,8 @@ import sys
 from pathlib import Path
 
 import platformdirs
+
+from odobench.vector_width import prefer_wide_vectors
 
 __version__ = "0.1.0"
 
@@ -25,3 +29,5 @@ if "numba" in sys.modules:  # numba read its environment before this: tell its c
     _numba_config = sys.modules["numba"].config
     if not _numba_config.CACHE_DIR:
         _numba_config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
+
+prefer_wide_vectors()

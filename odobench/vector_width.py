@@ -1,0 +1,52 @@
+"""512-bit vectors for the compiled kernels on CPUs with AVX-512.
+
+LLVM's x86 tuning prefers 256-bit vectors even where AVX-512 is present (on older Xeons the
+wide units lowered the clock); numba passes that choice on. The UKF's loops over lanes are
+compute-bound, and on this bench's Xeon (AVX-512, 2 cores) they run 8 % faster with 512-bit
+vectors (BENCHMARKS.md). The results are the same to the last bit: every lane does the same
+IEEE operations whatever the vector width (contraction into FMAs is the only floating-point
+flag, and no sum is reassociated across lanes), which a tune iteration's 1280 filters confirm,
+the lost and diverged ones included. So where the host has AVX-512F, numba's CPU features get
+LLVM's tuning flag ``-prefer-256-bit`` turned off, unless ``$NUMBA_CPU_FEATURES`` is set (the
+user's choice is kept) or ``$NUMBA_ENABLE_AVX`` is 0.
+
+It must run before numba compiles or loads its first function in the process: numba reads the
+features when it sets up its code generator. ``odobench`` calls it on import; in a process
+where numba compiled something earlier it changes nothing (the kernels run at 256 bit, with the
+same results).
+"""
+
+import os
+import sys
+
+WIDE = "-prefer-256-bit"
+
+
+def wide_features(host: dict[str, bool]) -> str | None:
+    """numba's CPU feature string with 512-bit vectors preferred, from LLVM's host feature map
+    ({"avx512f": True, ...}); None where the host has no AVX-512F."""
+    if not host.get("avx512f"):
+        return None
+    listed = ",".join(f"{'+' if on else '-'}{name}" for name, on in sorted(host.items()))
+    return f"{listed},{WIDE}"
+
+
+def prefer_wide_vectors() -> str | None:
+    """Set numba's CPU features to prefer 512-bit vectors (``$NUMBA_CPU_FEATURES`` and, if
+    numba is imported already, its config); returns the string set, or None where nothing is
+    changed (no AVX-512F, no llvmlite, or the user set the features or disabled AVX)."""
+    if "NUMBA_CPU_FEATURES" in os.environ or os.environ.get("NUMBA_ENABLE_AVX") == "0":
+        return None
+    try:
+        import llvmlite.binding as llvm
+
+        host = dict(llvm.get_host_cpu_features())
+    except (ImportError, RuntimeError):
+        return None
+    features = wide_features(host)
+    if features is None:
+        return None
+    os.environ["NUMBA_CPU_FEATURES"] = features
+    if "numba" in sys.modules:  # numba read its environment before this: tell its config
+        sys.modules["numba"].config.CPU_FEATURES = features
+    return features
