@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from odobench import vector_width
-from odobench.vector_width import WIDE, prefer_wide_vectors, wide_features
+from odobench.vector_width import NARROW, WIDE, prefer_wide_vectors, wide_features
 
 
 def host_features() -> dict[str, bool]:
@@ -82,8 +82,12 @@ TRANSCENDENTALS = textwrap.dedent(
 )
 
 
-def run_with_features(features: str, script: str, out, cache) -> dict:
-    env = dict(os.environ, NUMBA_CPU_FEATURES=features, NUMBA_CACHE_DIR=str(cache))
+def run_with_features(features: str, script: str, out, cache=None) -> dict:
+    """Run script (argv[1]: out) in a fresh process with numba's CPU features and, if given,
+    its cache folder; returns the JSON of its last line of output."""
+    env = dict(os.environ, NUMBA_CPU_FEATURES=features)
+    if cache is not None:
+        env["NUMBA_CACHE_DIR"] = str(cache)
     done = subprocess.run(
         [sys.executable, "-c", script, str(out)], env=env, capture_output=True, text=True
     )
@@ -94,7 +98,7 @@ def run_with_features(features: str, script: str, out, cache) -> dict:
 @needs_avx512
 def test_the_transcendentals_give_the_same_bits_at_512_and_256_bit(tmp_path):
     host = vector_width.wide_features(host_features())
-    narrow = host.removesuffix("," + WIDE)
+    narrow = host.removesuffix(WIDE) + NARROW
     wide = run_with_features(host, TRANSCENDENTALS, tmp_path / "wide.npy", tmp_path / "c1")
     plain = run_with_features(narrow, TRANSCENDENTALS, tmp_path / "narrow.npy", tmp_path / "c2")
     assert wide["zmm"] > 0 and plain["zmm"] == 0  # the two builds do differ in width
@@ -133,9 +137,11 @@ KERNEL = textwrap.dedent(
 @needs_avx512
 def test_the_ukf_gives_the_same_bits_at_512_and_256_bit(tmp_path, drive_cache):
     host = vector_width.wide_features(host_features())
-    narrow = host.removesuffix("," + WIDE)
+    narrow = host.removesuffix(WIDE) + NARROW
     script = KERNEL.replace("CACHE", repr(str(drive_cache)))
-    wide = run_with_features(host, script, tmp_path / "wide.npy", tmp_path / "c1")
+    # the 512-bit kernel from the user's cache, where the default suite put it (one cold
+    # compile less); the 256-bit one compiles into a folder of its own
+    wide = run_with_features(host, script, tmp_path / "wide.npy")
     plain = run_with_features(narrow, script, tmp_path / "narrow.npy", tmp_path / "c2")
     a, b = np.load(tmp_path / "wide.npy"), np.load(tmp_path / "narrow.npy")
     assert np.isfinite(a).any() and np.isnan(a).any()  # kept and lost filters alike
