@@ -11,7 +11,7 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
 - covariances are stored as packed lower triangles (55 and 45 numbers);
 - what is linear is not summed over the 21 sigma points: the yaw-rate and steering
   measurements read ω and ε directly (eq. 2), and v, ω pass eq. 1 unchanged, so their means,
-  covariances and cross-covariances come from the covariance itself (``_linear_rows``,
+  covariances and cross-covariances come from the covariance itself (``linear_rows``,
   ``_process_moments``) — the same numbers in exact arithmetic, other last bits than the sums
   (filterpy and the reference agree to 1e-8; tests/test_ukf.py checks the moments against
   numpy's sums over the points, floored direction variances included);
@@ -39,19 +39,26 @@ import numpy as np
 
 from odobench import conventions
 from odobench.errors import OdobenchError
-from odobench.estimator import fastmath, model, sigma_points
+from odobench.estimator import fastmath, lane_algebra, model, sigma_points
 from odobench.estimator.fastmath import FLAGS, atan2, atan_quotient, sincos
-from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, FLOORED, weights
+from odobench.estimator.lane_algebra import (
+    ML,
+    C,
+    M,
+    N,
+    cholesky,
+    correct,
+    cross_covariance,
+    linear_rows,
+    upper_factor,
+    whiten,
+)
+from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, weights
 
-# Lanes per chunk, a compile-time constant: every array is flat, indexed (component · C + lane),
-# so LLVM sees constant distances between rows and vectorizes without runtime alias checks.
-C = 64  # ~1 MiB of working set
-N = model.N_STATE
-M = model.N_MEAS
-# Eq. 2's wheel speeds (rows 0–3) are the only measurements nonlinear in the state; rows 4–8
-# read ω and ε_0…3 directly, so their moments are the predicted state's (``_linear_rows``)
-# and only the wheel speeds are propagated through the sigma points.
-ML = 4
+# C lanes per chunk (lane_algebra). Eq. 2's wheel speeds (rows 0–ML − 1) are the only
+# measurements nonlinear in the state; rows ML … M − 1 read ω and ε_0…3 directly, so their
+# moments are the predicted state's (``linear_rows``) and only the wheel speeds are propagated
+# through the sigma points.
 NS = 2 * N + 1
 NP = N * (N + 1) // 2
 MP = M * (M + 1) // 2
@@ -62,8 +69,6 @@ HALF_PI = math.pi / 2
 INV_PI = 1.0 / math.pi
 BETA_LO, BETA_HI = model.BETA_GAP
 BETA_ROW = model.BETA
-FLOOR_FROM = FLOORED.start  # the square root floors the variances of β and the ε from here on
-assert FLOORED.stop == N
 JIT = dict(cache=True, error_model="numpy", fastmath=FLAGS)
 
 
@@ -87,7 +92,7 @@ def _drop_stale_kernels(folder: Path | None = None) -> None:
     sources."""
     folder = kernel_folder() if folder is None else folder
     deps = hashlib.sha256()
-    for module in (model, fastmath, sigma_points, conventions):
+    for module in (model, fastmath, sigma_points, lane_algebra, conventions):
         deps.update(Path(module.__file__).read_bytes())
     stamp = folder / f"ukf.deps-{deps.hexdigest()[:16]}.stamp"
     if stamp.exists():
@@ -152,74 +157,6 @@ def _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g):
 
 
 @numba.njit(inline="always", **JIT)
-def _cholesky(a, out, dinv, ok, tmp):
-    """Lane-wise Cholesky S = L Lᵀ of the innovation covariance (packed lower, MP rows of C
-    lanes) into ``out``, the reciprocals of L's diagonal into dinv (M, C). A lane whose pivot
-    is not > 0 gets ok = False (its factor is then garbage, but finite)."""
-    for j in range(M):
-        jj = (j * (j + 1) // 2 + j) * C
-        for i in range(C):
-            tmp[i] = a[jj + i]
-        for k in range(j):
-            jk = (j * (j + 1) // 2 + k) * C
-            for i in range(C):
-                tmp[i] -= out[jk + i] * out[jk + i]
-        for i in range(C):
-            good = tmp[i] > 0.0 and tmp[i] < np.inf
-            ok[i] = ok[i] and good
-            piv = math.sqrt(tmp[i]) if good else 1.0
-            out[jj + i] = piv
-            dinv[j * C + i] = 1.0 / piv
-        for r in range(j + 1, M):
-            rj = (r * (r + 1) // 2 + j) * C
-            for i in range(C):
-                tmp[i] = a[rj + i]
-            for k in range(j):
-                rk = (r * (r + 1) // 2 + k) * C
-                jk = (j * (j + 1) // 2 + k) * C
-                for i in range(C):
-                    tmp[i] -= out[rk + i] * out[jk + i]
-            for i in range(C):
-                out[rj + i] = tmp[i] * dinv[j * C + i]
-
-
-@numba.njit(inline="always", **JIT)
-def _upper_factor(a, out, scale, floor_from, floor, ok, tmp, inv):
-    """Lane-wise upper triangular U, U Uᵀ = scale · A (A packed lower, NP rows of C lanes), as
-    ``sigma_points.regularized_sqrt``: U[r, k] (r ≤ k) goes to out's packed position (k, r),
-    so column k of U is out's row k, entries 0 … k. Diagonal entries from ``floor_from`` on
-    are floored at floor · scale first. A lane whose pivot is not > 0 gets ok = False (its
-    factor is then garbage, but finite)."""
-    for jr in range(N):
-        j = N - 1 - jr
-        jj = (j * (j + 1) // 2 + j) * C
-        for i in range(C):
-            v = a[jj + i] * scale
-            tmp[i] = _max(v, floor * scale) if j >= floor_from else v
-        for k in range(j + 1, N):
-            kj = (k * (k + 1) // 2 + j) * C
-            for i in range(C):
-                tmp[i] -= out[kj + i] * out[kj + i]
-        for i in range(C):
-            good = tmp[i] > 0.0 and tmp[i] < np.inf
-            ok[i] = ok[i] and good
-            piv = math.sqrt(tmp[i]) if good else 1.0
-            out[jj + i] = piv
-            inv[i] = 1.0 / piv
-        for r in range(j):
-            jr = (j * (j + 1) // 2 + r) * C
-            for i in range(C):
-                tmp[i] = a[jr + i] * scale
-            for k in range(j + 1, N):
-                kr = (k * (k + 1) // 2 + r) * C
-                kj = (k * (k + 1) // 2 + j) * C
-                for i in range(C):
-                    tmp[i] -= out[kr + i] * out[kj + i]
-            for i in range(C):
-                out[jr + i] = tmp[i] * inv[i]
-
-
-@numba.njit(inline="always", **JIT)
 def _shares(z, gap, wb, we):
     """model.hold_shares for every lane from its measurement z (M, C) and f_β's eigenvalue gap
     (C,) at the centre's directions (``_centre_trig``): wb (C,) the share of β, we (C,) the
@@ -257,7 +194,7 @@ TRIG = 11
 
 @numba.njit(inline="always", **JIT)
 def _point(x, chol, k, sign, pt):
-    """pt (N, C): sigma point x + sign · (column k of U) (chol: ``_upper_factor``); column k
+    """pt (N, C): sigma point x + sign · (column k of U) (chol: ``upper_factor``); column k
     is non-zero in rows 0 … k only."""
     col = chol[k * (k + 1) // 2 * C : (k + 1) * (k + 2) // 2 * C]  # a view: offsets ≥ 0
     for r in range(N):
@@ -376,7 +313,7 @@ def _centre_trig(x, g, centre, gap, with_phi):
 
 @numba.njit(inline="always", **JIT)
 def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
-    """model.process of the sigma points x, x ± columns of U (chol: ``_upper_factor``) for
+    """model.process of the sigma points x, x ± columns of U (chol: ``upper_factor``) for
     every lane into out (NS, N, C). U's column k leaves the states after k at the centre's
     values: the points along columns 0, 1 (x, y) and 2 (θ) differ from the centre's result in
     the pose alone, and the others recompute only the directions they change. centre: x's
@@ -414,7 +351,7 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
 @numba.njit(inline="always", **JIT)
 def _observe(x, chol, out, g, centre, trig, pt, gap):
     """The wheel speeds of model.observe (its first ML rows) at the sigma points x, x ± columns
-    of U (chol: ``_upper_factor``) for every lane into out (NS, ML, C); eq. 2 does not read
+    of U (chol: ``upper_factor``) for every lane into out (NS, ML, C); eq. 2 does not read
     the pose, so the points along U's columns 0–2 predict the centre's measurement (gap:
     unused scratch)."""
     _centre_trig(x, g, centre, gap, False)
@@ -521,7 +458,7 @@ def _process_moments(pts, x, prior, chol, noise, mean, out):
     the prior's (U Uᵀ = SCALE · P there: the floor is on β, ε) and their covariance with a
     row c is WC_1 Σ_k U[r, k] (D_c,1+k − D_c,1+N+k), a cross-covariance (μ_r = 0): that is
     how they are computed, not summed over the 21 points. prior: P before the step, chol: its
-    factor (``_upper_factor``). pts is left holding the D_j."""
+    factor (``upper_factor``). pts is left holding the D_j."""
     for s in range(N):
         if _passed_through(s):
             for i in range(C):
@@ -548,113 +485,6 @@ def _process_moments(pts, x, prior, chol, noise, mean, out):
         aa = (a * (a + 1) // 2 + a) * C
         for i in range(C):
             out[aa + i] += noise[a * C + i]
-
-
-@numba.njit(inline="always", **JIT)
-def _cross_covariance(chol, dz, pxz):
-    """The wheel-speed columns of Pxz (N, M, C; columns 0 … ML − 1) from the resampled points,
-    whose state deviations are ±(columns of U): Pxz = WC Σ_k U_k (ΔZ_{1+k} − ΔZ_{1+N+k})ᵀ
-    (chol: ``_upper_factor``; dz (NS, ML, C)). Columns 0–2 predict the centre's measurement
-    (their differences are 0); ΔZ_{1+k} is overwritten by the difference, and the sum over k
-    runs in registers."""
-    for k in range(3, N):
-        for m in range(ML):
-            zp, zn = ((1 + k) * ML + m) * C, ((1 + N + k) * ML + m) * C
-            for i in range(C):
-                dz[zp + i] -= dz[zn + i]
-    for a in range(N):
-        for m in range(ML):
-            am = (a * M + m) * C
-            for i in range(C):
-                acc = 0.0
-                for k in range(3, N):  # U[a, k] = 0 for k < a
-                    u = chol[(k * (k + 1) // 2 + a) * C + i] if k >= a else 0.0
-                    acc += u * dz[((1 + k) * ML + m) * C + i]
-                pxz[am + i] = WC[1] * acc
-
-
-@numba.njit(inline="always", **JIT)
-def _read_state(m):
-    """The state that measurement row m ≥ ML reads (eq. 2): ω for the yaw rate, ε_i after it."""
-    return model.OMEGA if m == ML else m + 1
-
-
-@numba.njit(inline="always", **JIT)
-def _linear_rows(xm, p, noise, zm, szz, pxz):
-    """The moments of the measurements that read a state s directly (rows ML … M − 1, eq. 2):
-    their mean is x⁻_s, their cross-covariance with the state P̃[:, s], and their covariance
-    with row b Pxz[s, b] (+ R on the diagonal), where P̃ is the predicted P (packed) with the
-    square root's floor on the β, ε variances (U Uᵀ = SCALE · P̃). This is what the sums over
-    the sigma points give in exact arithmetic (their ±U_k deviations cancel in the mean and
-    weigh 2 · WC · SCALE = 1 in the covariances); here it costs copies instead of sums, and the
-    wheel-speed columns of Pxz (``_cross_covariance``) must be in place."""
-    for m in range(ML, M):
-        s = _read_state(m)
-        for i in range(C):
-            zm[m * C + i] = xm[s * C + i]
-        for a in range(N):
-            hi, lo = _max(a, s), _min(a, s)
-            ab = (hi * (hi + 1) // 2 + lo) * C
-            am = (a * M + m) * C
-            if a == s and s >= FLOOR_FROM:
-                for i in range(C):
-                    pxz[am + i] = _max(p[ab + i], DIRECTION_VARIANCE_FLOOR)
-            else:
-                for i in range(C):
-                    pxz[am + i] = p[ab + i]
-        mb = m * (m + 1) // 2 * C
-        for b in range(m + 1):
-            for i in range(C):
-                szz[mb + b * C + i] = pxz[(s * M + b) * C + i]
-        for i in range(C):
-            szz[mb + m * C + i] += noise[m * C + i]
-
-
-@numba.njit(inline="always", **JIT)
-def _whiten(pxz, schol, dinv, u, tmp):
-    """U = Pxz L⁻ᵀ (N, M, C) for S = L Lᵀ: forward substitution L u_a = pxz_a per state row
-    (dinv: the reciprocals of L's diagonal).
-
-    With it K = U L⁻¹, K (z − ẑ) = U (L⁻¹ (z − ẑ)) and K S Kᵀ = U Uᵀ: no inverse, no back
-    substitution."""
-    for a in range(N):
-        for m in range(M):
-            for i in range(C):
-                tmp[i] = pxz[(a * M + m) * C + i]
-            for k in range(m):
-                mk = (m * (m + 1) // 2 + k) * C
-                for i in range(C):
-                    tmp[i] -= schol[mk + i] * u[(a * M + k) * C + i]
-            for i in range(C):
-                u[(a * M + m) * C + i] = tmp[i] * dinv[m * C + i]
-
-
-@numba.njit(inline="always", **JIT)
-def _correct(xm, u, schol, dinv, z, zm, x, p, y, tmp):
-    """x = xm + U L⁻¹ (z − ẑ); P −= U Uᵀ (sums over the measurements in registers)."""
-    for m in range(M):
-        for i in range(C):
-            tmp[i] = z[m * C + i] - zm[m * C + i]
-        for k in range(m):
-            mk = (m * (m + 1) // 2 + k) * C
-            for i in range(C):
-                tmp[i] -= schol[mk + i] * y[k * C + i]
-        for i in range(C):
-            y[m * C + i] = tmp[i] * dinv[m * C + i]
-    for a in range(N):
-        for i in range(C):
-            acc = xm[a * C + i]
-            for m in range(M):
-                acc += u[(a * M + m) * C + i] * y[m * C + i]
-            x[a * C + i] = acc
-    for a in range(N):
-        for b in range(a + 1):
-            ab = (a * (a + 1) // 2 + b) * C
-            for i in range(C):
-                acc = p[ab + i]
-                for m in range(M):
-                    acc -= u[(a * M + m) * C + i] * u[(b * M + m) * C + i]
-                p[ab + i] = acc
 
 
 @numba.njit(inline="always", **JIT)
@@ -774,7 +604,7 @@ def _filter_chunk(
     wb, we, gap = np.empty(C), np.empty(4 * C), np.empty(C)
     ok, active, alive = np.ones(C, np.bool_), np.zeros(C, np.bool_), np.zeros(C, np.bool_)
     finite, oob = np.zeros(C, np.bool_), np.zeros(C, np.bool_)
-    tmp, inv, dinv = np.empty(C), np.empty(C), np.empty(M * C)
+    dinv = np.empty(M * C)
     next_g = np.zeros(C, np.int64)
     nis, strikes = np.empty(C), np.zeros(C, np.int64)
     has_truth = truth.shape[0] > 0
@@ -834,20 +664,20 @@ def _filter_chunk(
         # predict
         _centre_trig(x, g, centre, gap, True)
         _shares(z, gap, wb, we)
-        _upper_factor(p, chol, SCALE, FLOOR_FROM, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
+        upper_factor(p, chol, SCALE, DIRECTION_VARIANCE_FLOOR, ok)
         _process(x, chol, prop, g, dt, wb, we, centre, trig, pt)
         for i in range(C):  # model.process_noise: a held β does not spread
             qs[5 * C + i] = qt[5 * C + i] * wb[i]
         _process_moments(prop, x, p_old, chol, qs, xm, p)
         # update
-        _upper_factor(p, chol, SCALE, FLOOR_FROM, DIRECTION_VARIANCE_FLOOR, ok, tmp, inv)
+        upper_factor(p, chol, SCALE, DIRECTION_VARIANCE_FLOOR, ok)
         _observe(xm, chol, zs, g, centre, trig, pt, gap)
         _moments(zs, rt, zm, szz)  # the wheel speeds' block: szz's first rows
-        _cross_covariance(chol, zs, pxz)
-        _linear_rows(xm, p, rt, zm, szz, pxz)
-        _cholesky(szz, schol, dinv, ok, tmp)
-        _whiten(pxz, schol, dinv, gain, tmp)
-        _correct(xm, gain, schol, dinv, z, zm, x, p, y, tmp)
+        cross_covariance(chol, zs, pxz)
+        linear_rows(xm, p, rt, zm, szz, pxz)
+        cholesky(szz, schol, dinv, ok)
+        whiten(pxz, schol, dinv, gain)
+        correct(xm, gain, schol, dinv, z, zm, x, p, y)
         _nis(y, nis)
         _checks(x, x_old, p, z, dt, ok, finite, oob)
 

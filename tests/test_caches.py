@@ -54,7 +54,7 @@ def test_numba_imported_first_still_caches_in_the_user_cache(tmp_path):
 
 def test_kernel_folder_is_where_numba_caches_the_kernels():
     assert numba.config.CACHE_DIR  # odobench set it
-    assert Path(ukf._cholesky._cache._cache_path) == ukf.kernel_folder()
+    assert Path(ukf._filter_chunk._cache._cache_path) == ukf.kernel_folder()
     assert not ukf.kernel_folder().resolve().is_relative_to(SOURCE_TREE)
 
 

@@ -64,7 +64,7 @@ def test_agrees_with_filterpy_and_the_reference_in_every_state(circle_meas, vehi
 
 def test_measurement_moments_from_the_covariance_equal_the_sums_over_the_sigma_points(vehicle):
     """The kernel sums only the wheel speeds over the sigma points and takes the yaw-rate and
-    steering rows' mean, covariance and cross-covariance from P̃ (``ukf._linear_rows``). On
+    steering rows' mean, covariance and cross-covariance from P̃ (``lane_algebra.linear_rows``). On
     random states and covariances, half of them with ε variances below the square root's floor
     (P̃ ≠ P there), they equal numpy's weighted sums over the points of
     ``sigma_points.sigma_points`` through ``model.observe``."""
@@ -83,16 +83,7 @@ def test_measurement_moments_from_the_covariance_equal_the_sums_over_the_sigma_p
     p = np.ascontiguousarray(cov[:, tril[0], tril[1]].T).ravel()
     g = np.concatenate([vehicle.geometry.r_xy[:, 0], vehicle.geometry.r_xy[:, 1]])
     chol, ok = np.empty(ukf.NP * c), np.ones(c, np.bool_)
-    ukf._upper_factor(
-        p,
-        chol,
-        ukf.SCALE,
-        ukf.FLOOR_FROM,
-        ukf.DIRECTION_VARIANCE_FLOOR,
-        ok,
-        np.empty(c),
-        np.empty(c),
-    )
+    ukf.upper_factor(p, chol, ukf.SCALE, ukf.DIRECTION_VARIANCE_FLOOR, ok)
     assert ok.all()
     zs = np.empty(ukf.NS * ukf.ML * c)
     ukf._observe(
@@ -107,8 +98,8 @@ def test_measurement_moments_from_the_covariance_equal_the_sums_over_the_sigma_p
     )
     zm, szz, pxz = np.empty(m * c), np.empty(ukf.MP * c), np.empty(n * m * c)
     ukf._moments(zs, r_diag.ravel(), zm, szz)
-    ukf._cross_covariance(chol, zs, pxz)
-    ukf._linear_rows(x.ravel(), p, r_diag.ravel(), zm, szz, pxz)
+    ukf.cross_covariance(chol, zs, pxz)
+    ukf.linear_rows(x.ravel(), p, r_diag.ravel(), zm, szz, pxz)
     wm, wc, scale = ukf.WM, ukf.WC, ukf.SCALE
     mtril = np.tril_indices(m)
     for lane in range(c):
@@ -148,16 +139,7 @@ def test_process_moments_with_v_and_omega_from_the_prior_equal_the_sums_over_the
     ukf._centre_trig(x.ravel(), g, centre, gap, True)
     ukf._shares(z.ravel(), gap, wb, we)
     chol, ok = np.empty(ukf.NP * c), np.ones(c, np.bool_)
-    ukf._upper_factor(
-        p,
-        chol,
-        ukf.SCALE,
-        ukf.FLOOR_FROM,
-        ukf.DIRECTION_VARIANCE_FLOOR,
-        ok,
-        np.empty(c),
-        np.empty(c),
-    )
+    ukf.upper_factor(p, chol, ukf.SCALE, ukf.DIRECTION_VARIANCE_FLOOR, ok)
     assert ok.all()
     prop = np.empty(ukf.NS * n * c)
     ukf._process(x.ravel(), chol, prop, g, DT, wb, we, centre, trig, np.empty(n * c))
