@@ -194,16 +194,20 @@ TRIG = 11
 
 @numba.njit(inline="always", **JIT)
 def _point(x, chol, k, sign, pt):
-    """pt (N, C): sigma point x + sign · (column k of U) (chol: ``upper_factor``); column k
-    is non-zero in rows 0 … k only."""
+    """pt (N, C): sigma point x + sign · (column k of U) (chol: ``upper_factor``). Column k is
+    non-zero in rows 0 … k only, and only those are written: pt's rows after k must hold x's
+    (``_points_from``: the points are made in ascending k)."""
     col = chol[k * (k + 1) // 2 * C : (k + 1) * (k + 2) // 2 * C]  # a view: offsets ≥ 0
-    for r in range(N):
-        if r <= k:
-            for i in range(C):
-                pt[r * C + i] = x[r * C + i] + sign * col[r * C + i]
-        else:
-            for i in range(C):
-                pt[r * C + i] = x[r * C + i]
+    for r in range(k + 1):
+        for i in range(C):
+            pt[r * C + i] = x[r * C + i] + sign * col[r * C + i]
+
+
+@numba.njit(inline="always", **JIT)
+def _points_from(x, pt):
+    """pt = x: the rows that ``_point`` for ascending k leaves as they are."""
+    for r in range(N * C):
+        pt[r] = x[r]
 
 
 @numba.njit(inline="always", **JIT)
@@ -320,6 +324,7 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
     direction terms with φ (``_centre_trig``). v and ω pass unchanged (rows 3, 4 of eq. 1):
     those rows of out are not written (``_process_moments`` takes them from x)."""
     heading = trig  # sin, cos of the centre's heading, before trig is needed for the others
+    _points_from(x, pt)
     for i in range(C):
         heading[i], heading[C + i] = sincos(x[5 * C + i] + x[2 * C + i] + x[4 * C + i] * dt * 0.5)
     _process_point(x, centre, out[: N * C], g, dt, wb, we, x)
@@ -356,6 +361,7 @@ def _observe(x, chol, out, g, centre, trig, pt, gap):
     unused scratch)."""
     _centre_trig(x, g, centre, gap, False)
     _observe_point(x, centre, out[: ML * C], g)
+    _points_from(x, pt)
     for k in range(N):
         for side in range(2):
             q = (1 + k + side * N) * ML * C
@@ -659,12 +665,12 @@ def _filter_chunk(
                 ok[i] = ok[i] and (v - v == 0.0)  # finite
                 z[k * C + i] = v if active[i] else 0.0
         x_old[:] = x
-        p_old[:] = p
+        p, p_old = p_old, p  # the prior stays in p_old; _process_moments writes all of p
 
         # predict
         _centre_trig(x, g, centre, gap, True)
         _shares(z, gap, wb, we)
-        upper_factor(p, chol, SCALE, DIRECTION_VARIANCE_FLOOR, ok)
+        upper_factor(p_old, chol, SCALE, DIRECTION_VARIANCE_FLOOR, ok)
         _process(x, chol, prop, g, dt, wb, we, centre, trig, pt)
         for i in range(C):  # model.process_noise: a held β does not spread
             qs[5 * C + i] = qt[5 * C + i] * wb[i]
