@@ -211,32 +211,24 @@ def _points_from(x, pt):
 
 
 @numba.njit(inline="always", **JIT)
-def _point_trig(pt, k, g, centre, trig, with_phi):
-    """trig (TRIG, C): the direction terms of the sigma point pt along U's column k; those of
-    the states after k, which the point shares with the centre, are copied from ``centre``;
-    φ only ``with_phi`` (eq. 2 does not need it)."""
+def _point_trig(pt, k, g, trig, with_phi):
+    """trig (TRIG, C): the direction terms of the sigma point pt along U's column k, φ only
+    ``with_phi`` (eq. 2 does not need it). Only the terms of the states up to k are computed:
+    those after k the point shares with the centre, and trig must hold the centre's there
+    (``_trig_from``: the points are made in ascending k, and a term once computed is computed
+    for every later k)."""
     for w in range(4):
         if 6 + w <= k:
             for i in range(C):
                 sn, cs = sincos(pt[(6 + w) * C + i])
                 trig[(SIN_E + w) * C + i] = sn
                 trig[(COS_E + w) * C + i] = cs
-        else:
-            for i in range(C):
-                trig[(SIN_E + w) * C + i] = centre[(SIN_E + w) * C + i]
-                trig[(COS_E + w) * C + i] = centre[(COS_E + w) * C + i]
     if BETA_ROW <= k:
         for i in range(C):
             sb, cb = sincos(pt[BETA_ROW * C + i])
             trig[SIN_B * C + i] = sb
             trig[COS_B * C + i] = cb
-    else:
-        for i in range(C):
-            trig[SIN_B * C + i] = centre[SIN_B * C + i]
-            trig[COS_B * C + i] = centre[COS_B * C + i]
-    if not with_phi:
-        return
-    if 6 <= k:
+    if with_phi and 6 <= k:
         for i in range(C):
             trig[PHI * C + i], _ = _rigid_direction(
                 trig[SIN_E * C + i],
@@ -249,9 +241,13 @@ def _point_trig(pt, k, g, centre, trig, with_phi):
                 trig[(COS_E + 3) * C + i],
                 g,
             )
-    else:
-        for i in range(C):
-            trig[PHI * C + i] = centre[PHI * C + i]
+
+
+@numba.njit(inline="always", **JIT)
+def _trig_from(centre, trig):
+    """trig = centre: the terms that ``_point_trig`` for ascending k leaves as they are."""
+    for r in range(TRIG * C):
+        trig[r] = centre[r]
 
 
 @numba.njit(inline="always", **JIT)
@@ -345,10 +341,11 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
                 out[o + i] = pt[i] + v * dt * ch
                 out[o + C + i] = pt[C + i] + v * dt * sh
                 out[o + 2 * C + i] = th + w * dt
+    _trig_from(centre, trig)  # heading's rows are read: trig is free now
     for k in range(3, N):
         for side in range(2):
             _point(x, chol, k, 1.0 - 2.0 * side, pt)
-            _point_trig(pt, k, g, centre, trig, True)
+            _point_trig(pt, k, g, trig, True)
             o = (1 + k + side * N) * N * C
             _process_point(pt, trig, out[o : o + N * C], g, dt, wb, we, x)
 
@@ -362,6 +359,7 @@ def _observe(x, chol, out, g, centre, trig, pt, gap):
     _centre_trig(x, g, centre, gap, False)
     _observe_point(x, centre, out[: ML * C], g)
     _points_from(x, pt)
+    _trig_from(centre, trig)
     for k in range(N):
         for side in range(2):
             q = (1 + k + side * N) * ML * C
@@ -371,7 +369,7 @@ def _observe(x, chol, out, g, centre, trig, pt, gap):
                         out[q + m * C + i] = out[m * C + i]
             else:
                 _point(x, chol, k, 1.0 - 2.0 * side, pt)
-                _point_trig(pt, k, g, centre, trig, False)
+                _point_trig(pt, k, g, trig, False)
                 _observe_point(pt, trig, out[q : q + ML * C], g)
 
 
@@ -394,17 +392,23 @@ def _observe_point(pt, trig, out, g):
 
 
 @numba.njit(inline="always", **JIT)
-def _centre_deviations(pts, n, s, mean):
+def _centre_deviations(pts, n, s, mean, first):
     """Row s of the sigma points pts (NS, n, C): D_j = pts_j − pts_0 in place for j ≥ 1, the
     centre's entry turned into μ = Σ_j WM_j D_j, and the mean pts_0 + μ into mean (the points
-    after the centre weigh WM_j = WC_1)."""
+    after the centre weigh WM_j = WC_1). first: 0, or 3 where the points along U's columns
+    0–2 equal the centre in row s: their D_j = +0 add nothing to the sum (it starts at +0, so
+    it is never −0) and are neither summed nor written (nothing reads them). A constant at
+    every call: the loops over points keep constant bounds (unrolled, the lane loop
+    vectorizes)."""
     for i in range(C):
         centre = pts[s * C + i]
         acc = 0.0
-        for j in range(1, NS):
-            d = pts[(j * n + s) * C + i] - centre
-            pts[(j * n + s) * C + i] = d
-            acc += d
+        for side in range(2):  # the points in order: j = 1 … N, then N + 1 … 2N
+            for k in range(first, N):
+                j = 1 + k + side * N
+                d = pts[(j * n + s) * C + i] - centre
+                pts[(j * n + s) * C + i] = d
+                acc += d
         mu = WC[1] * acc
         mean[s * C + i] = centre + mu
         pts[s * C + i] = mu
@@ -438,9 +442,9 @@ def _moments(pts, noise, mean, out):
     speeds pts (NS, ML, C), taken about the centre point: with D_j = pts_j − pts_0,
     μ = Σ_j WM_j D_j, the mean is pts_0 + μ and the covariance Σ_j WC_j (D_j − μ)(D_j − μ)ᵀ
     = WC_1 Σ_{j≥1} D_j D_jᵀ + (Σ_j WC_j − 2) μ μᵀ; the points along U's columns 0–2 predict
-    the centre's (D_j = 0). pts is left holding the D_j."""
+    the centre's (D_j = 0). pts is left holding the D_j of the points along columns 3 … N − 1."""
     for s in range(ML):
-        _centre_deviations(pts, ML, s, mean)
+        _centre_deviations(pts, ML, s, mean, 3)
     for a in range(ML):
         for b in range(a + 1):
             _deviation_sum(pts, ML, a, b, False, out, (a * (a + 1) // 2 + b) * C)
@@ -464,13 +468,16 @@ def _process_moments(pts, x, prior, chol, noise, mean, out):
     the prior's (U Uᵀ = SCALE · P there: the floor is on β, ε) and their covariance with a
     row c is WC_1 Σ_k U[r, k] (D_c,1+k − D_c,1+N+k), a cross-covariance (μ_r = 0): that is
     how they are computed, not summed over the 21 points. prior: P before the step, chol: its
-    factor (``upper_factor``). pts is left holding the D_j."""
-    for s in range(N):
+    factor (``upper_factor``). pts is left holding the D_j (of every point in the pose rows, of
+    the points along columns 3 … N − 1 in the others)."""
+    for s in range(3):  # the pose: the points along columns 0–2 differ there
+        _centre_deviations(pts, N, s, mean, 0)
+    for s in range(3, N):
         if _passed_through(s):
             for i in range(C):
                 mean[s * C + i] = x[s * C + i]
         else:
-            _centre_deviations(pts, N, s, mean)
+            _centre_deviations(pts, N, s, mean, 3)
     for a in range(N):
         for b in range(a + 1):
             ab = (a * (a + 1) // 2 + b) * C
