@@ -8,7 +8,9 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
   ``estimator.fastmath``, which vectorize, not libm); the lanes' working set (~1 MiB) stays in
   L2 for the whole time loop; threads run in parallel, each on its share of the filters (the
   kernel releases the GIL; see ``_filter_all`` for why not ``prange``);
-- covariances are stored as packed lower triangles (55 and 45 numbers);
+- covariances are stored as packed lower triangles (55 and 45 numbers); the factorizations,
+  the solves and the update are written out with constant indices and their sums in
+  registers (``estimator.lane_algebra``), as are the moments' copies of the linear rows;
 - what is linear is not summed over the 21 sigma points: the yaw-rate and steering
   measurements read ω and ε directly (eq. 2), and v, ω pass eq. 1 unchanged, so their means,
   covariances and cross-covariances come from the covariance itself (``linear_rows``,
