@@ -755,7 +755,7 @@ def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, tr
     process that compiled them resolves to its own separately optimized copies and one that
     loads the cache to the cached ones — the two differed in the last bits. One njit entry
     with every helper inlined leaves no symbol to resolve: a cold run equals a warm one."""
-    # a read-only input would be another signature, i.e. another 90 s compile
+    # a read-only input would be another signature, i.e. another 110 s compile
     meas, rows, lengths, q, r, start, record_at, g, truth = (
         a if a.flags.writeable else a.copy()
         for a in (meas, rows, lengths, q, r, start, record_at, g, truth)
@@ -831,8 +831,8 @@ def _array(name, value, shape, dtype=np.float64):
 
 
 def compile_kernel() -> None:
-    """Compile the kernel (or load it from numba's cache) with one tiny call: ~90 s and
-    ~2.5 GB once per machine and source folder, then a second. Run it once before starting
+    """Compile the kernel (or load it from numba's cache) with one tiny call: ~110 s and
+    ~2 GB once per machine and source folder, then a second. Run it once before starting
     processes that share this machine's cache (a sweep's local workers), so that they load
     the kernel instead of compiling it side by side."""
     zeros = np.zeros((1, 2, M))
