@@ -746,11 +746,25 @@ def _record(x, row, record_at, next_g, t, out, f, i, n_record):
     next_g[i] = k
 
 
+def thread_shares(filter_lengths: np.ndarray, threads: int) -> list[np.ndarray]:
+    """The filters (indices into filter_lengths (F,), each filter's series length) each of
+    ``threads`` threads runs, in the order its lanes take them: longest first, dealt in blocks
+    of C round robin, so every thread gets long and short ones. Longest first (the LPT rule of
+    scheduling) leaves the short filters for the end, where they fill the lanes that lost
+    filters freed, so a thread's lanes end at about the same step; short first, the last long
+    ones run on with the other lanes idle. A tuning call of 1280 filters on DSE, 139 of them
+    lost: 98.8 % of the lane-steps busy on one thread and 97.6 % on two, against 94.5 % and
+    90.1 % short first (BENCHMARKS.md, "Longest first"). A filter's numbers do not depend on
+    its lane or when it starts, so the order changes no bit."""
+    longest_first = np.argsort(-filter_lengths, kind="stable")
+    block = np.arange(filter_lengths.size) // C
+    return [longest_first[block % threads == k] for k in range(threads)]
+
+
 def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, truth, stats):
-    """Run every filter through ``_filter_chunk`` on numba's thread count and return the
-    filter-steps: the filters are dealt to the threads in blocks of C, round robin (a tuning
-    call orders them by series length, so every thread gets short and long ones), and each
-    thread keeps its C lanes busy (``_filter_chunk`` releases the GIL). Threads from Python
+    """Run every filter through ``_filter_chunk`` on numba's thread count, in
+    ``thread_shares``, and return the filter-steps; each thread keeps its C lanes busy
+    (``_filter_chunk`` releases the GIL). Threads from Python
     rather than ``prange``: a parallel kernel links its callees in as weak symbols, which a
     process that compiled them resolves to its own separately optimized copies and one that
     loads the cache to the cached ones — the two differed in the last bits. One njit entry
@@ -762,14 +776,13 @@ def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, tr
     )
     n_blocks = (rows.size + C - 1) // C
     threads = max(1, min(numba.get_num_threads(), n_blocks))
-    block = np.arange(rows.size) // C
-    shares = [np.flatnonzero(block % threads == k) for k in range(threads)]
 
     def share(filters: np.ndarray) -> int:
         return _filter_chunk(
             meas, rows, lengths, q, r, start, record_at, g, dt, filters, out, div, truth, stats
         )
 
+    shares = thread_shares(lengths[rows], threads)
     if threads == 1:
         return share(shares[0])
     with ThreadPoolExecutor(threads) as pool:

@@ -232,6 +232,23 @@ def test_a_lane_freed_early_takes_a_waiting_filter_which_gets_its_solo_result(ci
     assert by_three.filter_steps == solo_steps
 
 
+def test_threads_take_the_longest_filters_first_in_blocks_dealt_round_robin():
+    """thread_shares: every filter once; each share longest first; blocks of C alternate."""
+    from odobench.estimator.lane_algebra import C
+    from odobench.estimator.ukf import thread_shares
+
+    lengths = np.repeat([300, 2000, 1, 1400], [70, 100, 30, 60])  # 260 filters: 5 blocks
+    shares = thread_shares(lengths, 2)
+    np.testing.assert_array_equal(np.sort(np.concatenate(shares)), np.arange(lengths.size))
+    for share in shares:
+        assert np.all(np.diff(lengths[share]) <= 0)
+    assert [s.size for s in shares] == [2 * C + 4, 2 * C]  # blocks 0, 2, 4 and 1, 3
+    np.testing.assert_array_equal(shares[0][:C], np.arange(70, 70 + C))  # stable: given order
+    assert lengths[shares[1][0]] == 2000 and lengths[shares[1][-1]] == 1
+    (alone,) = thread_shares(lengths, 1)
+    np.testing.assert_array_equal(lengths[alone], np.sort(lengths)[::-1])
+
+
 def test_threads_change_nothing_and_one_signature_serves_every_call(circle_meas, vehicle):
     """Chunks on 1 or 2 threads give the same bits (lanes never mix, chunks write their own
     rows); read-only inputs and compile_kernel's tiny call reuse the one compiled signature."""

@@ -157,17 +157,12 @@ class Evaluator:
         # poses and errors on the grid, several arrays of (P, K, G+1, 3)
         grid_bytes = n_conf * n_series * self.record_at.shape[1] * 3 * 8 * 6
         check_memory(grid_bytes, f"{n_conf} configurations × {n_series} series")
-        # filters ordered by series length, then configuration: the kernel's threads, dealt
-        # blocks of them round robin, get alike shares, and the lanes still running when a
-        # share runs out of filters end at about the same step
-        by_length = np.argsort(self.lengths, kind="stable")
-        rows = np.repeat(by_length, n_conf)
-        conf = np.tile(np.arange(n_conf), n_series)
+        # filters by series, then configuration (the kernel schedules them longest first)
         result = run_filters(
             self.measurements,
-            rows=rows,
-            q_diag=q_diag[conf],
-            r_diag=r_diag[conf],
+            rows=np.repeat(np.arange(n_series), n_conf),
+            q_diag=np.tile(q_diag, (n_series, 1)),
+            r_diag=np.tile(r_diag, (n_series, 1)),
             start_poses=self.start,
             r_xy=self.r_xy,
             dt=self.dt,
@@ -175,14 +170,12 @@ class Evaluator:
             record_at=self.record_at,
             truth=self.twist if nees else None,
         )
-        poses = np.empty((n_conf, n_series, result.poses.shape[1], 3))
-        poses[:, by_length] = result.poses.reshape(n_series, n_conf, -1, 3).transpose(1, 0, 2, 3)
+        # (P, K, …) in C order as before: numpy sums pairwise only along a contiguous axis
+        poses = np.ascontiguousarray(result.poses.reshape(n_series, n_conf, -1, 3).swapaxes(0, 1))
         pos, yaw = pose_errors(poses, self.truth)
 
         def per_configuration(values: np.ndarray) -> np.ndarray:
-            out = np.empty((n_conf, n_series), values.dtype)
-            out[:, by_length] = values.reshape(n_series, n_conf).T
-            return out
+            return np.ascontiguousarray(values.reshape(n_series, n_conf).T)
 
         crit = criteria(
             pos[..., :-1],
