@@ -10,7 +10,9 @@ DIR also DIR/tyre_curves.png), sensors (corruption throughput for a
 and the peak memory of a tuning-sized call), tune (one PSO iteration as tune() makes it, on one
 core and on all), datasets (DSA + DSE from a cold cache), sweep (cells per hour at the default
 budget on a LocalCluster with 1 and 2 workers, 4 real cells end to end: ~10 minutes).
-Timings are the best of --repeat runs (sweep: one run).
+Timings are the best of --repeat runs (sweep: one run). ``host_steal_share``: the share of
+all CPU time the hypervisor gave to other guests during each part (Linux; null elsewhere),
+so that a timing from a loaded host reads as one.
 """
 
 import json
@@ -24,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from odobench.commands.common import JSON_FORMAT_VERSION, ArgumentParser, add_json_arg
+from odobench.host_steal import cpu_times, steal_share
 from odobench.progress import say
 
 
@@ -238,6 +241,7 @@ def bench_tune(repeat: int) -> dict:
             numba.set_num_threads(n_threads)
             ev.evaluate_sigmas(swarm[:2], nees=False)  # compiled, caches warm
             best = (float("inf"), 0.0, 0)
+            before = cpu_times()
             for _ in range(repeat):
                 kernel_s[0] = 0.0
                 start = time.perf_counter()
@@ -249,6 +253,7 @@ def bench_tune(repeat: int) -> dict:
                 "wall_s": round(wall, 3),
                 "steps_per_s": round(steps / wall),
                 "kernel_share": round(kern / wall, 3),
+                "host_steal_share": _rounded(steal_share(before, cpu_times())),
             }
         numba.set_num_threads(1)
         reference_call()
@@ -267,6 +272,10 @@ def bench_tune(repeat: int) -> dict:
     if threads > 1:
         result["speedup_all_cores"] = round(out[str(threads)]["steps_per_s"] / one, 2)
     return {"tune_iteration": result}
+
+
+def _rounded(share: float | None) -> float | None:
+    return None if share is None else round(share, 3)
 
 
 def _rate(call) -> float:
@@ -311,15 +320,16 @@ def bench_sweep(repeat: int) -> dict:
     out = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as d, connect(None, workers) as client:
-            start = time.perf_counter()
+            before, start = cpu_times(), time.perf_counter()
             summary = run_sweep(spec, Path(d), client=client)
-            wall = time.perf_counter() - start
+            wall, after = time.perf_counter() - start, cpu_times()
         cells = len(spec.cells)
         out[str(workers)] = {
             "cells": cells,
             "wall_s": round(wall, 1),
             "tasks_ran": summary["ran"],
             "cells_per_hour": round(3600 * cells / wall, 1),
+            "host_steal_share": _rounded(steal_share(before, after)),
         }
     return {
         "sweep_budget": {
@@ -364,10 +374,13 @@ def main(argv=None) -> int:
         },
         "date": time.strftime("%Y-%m-%d"),
     }
+    steal = results["host_steal_share"] = {}
     for part in args.parts or list(PARTS):
         if not args.json:
             say(f"benchmarking {part} ...", file=sys.stderr)
         extra = {"figures": args.figures} if part == "tyre" else {}
+        before = cpu_times()
         results.update(PARTS[part](args.repeat, **extra))
+        steal[part] = _rounded(steal_share(before, cpu_times()))
     print(json.dumps(results, indent=2))
     return 0
