@@ -249,6 +249,18 @@ def test_threads_take_the_longest_filters_first_in_blocks_dealt_round_robin():
     np.testing.assert_array_equal(lengths[alone], np.sort(lengths)[::-1])
 
 
+def test_the_lane_replay_of_bench_schedule_knows_its_answers():
+    """C lanes take the next filter as their own ends; the chunk runs to its last lane."""
+    from odobench.commands.bench import _lane_span
+    from odobench.estimator.lane_algebra import C
+
+    assert _lane_span(np.full(C, 10)) == 10
+    assert _lane_span(np.full(C + 1, 10)) == 20  # one filter waits for a lane
+    short_first = np.array([1] * (C - 1) * 100 + [100])
+    assert _lane_span(short_first) == 198  # 98 or 99 steps of short ones, then 100 on one lane
+    assert _lane_span(short_first[::-1]) == 100  # longest first: the short ones fill in
+
+
 def test_threads_change_nothing_and_one_signature_serves_every_call(circle_meas, vehicle):
     """Chunks on 1 or 2 threads give the same bits (lanes never mix, chunks write their own
     rows); read-only inputs and compile_kernel's tiny call reuse the one compiled signature."""

@@ -8,11 +8,13 @@ slip stiffness, friction limit and relaxation length against the parameters; wit
 DIR also DIR/tyre_curves.png), sensors (corruption throughput for a
 10-minute Drive and 32 repetitions), ukf (filter-steps per second on one core against filterpy,
 and the peak memory of a tuning-sized call), tune (one PSO iteration as tune() makes it, on one
-core and on all), datasets (DSA + DSE from a cold cache), sweep (cells per hour at the default
-budget on a LocalCluster with 1 and 2 workers, 4 real cells end to end: ~10 minutes).
-Timings are the best of --repeat runs (sweep: one run). ``host_steal_share``: the share of
-all CPU time the hypervisor gave to other guests during each part (Linux; null elsewhere),
-so that a timing from a loaded host reads as one.
+core and on all), schedule (that call's lanes busy and its speed with the filters longest
+first against short first, timed alternately), datasets (DSA + DSE from a cold cache), sweep
+(cells per hour at the default budget on a LocalCluster with 1 and 2 workers, 4 real cells
+end to end: ~10 minutes).
+Timings are the best of --repeat runs (schedule: --repeat pairs; sweep: one run).
+``host_steal_share``: the share of all CPU time the hypervisor gave to other guests during
+each part (Linux; null elsewhere), so that a timing from a loaded host reads as one.
 """
 
 import json
@@ -180,22 +182,15 @@ def bench_ukf(repeat: int) -> dict:
     }
 
 
-def bench_tune(repeat: int) -> dict:
-    """One PSO iteration as ``tune()`` makes it: the default swarm (16 particles) × 8
-    repetitions × the 10 DSE segments in one Evaluator call; its filter-steps/s on one core and
-    on all, the share of its wall time spent in the kernel, and the kernel's N = 1024 rate on
-    one core measured in the same run (the call should reach ≥ 80 % of it per core)."""
-    import numba
-
+def _tune_call():
+    """bench tune's call: the Evaluator of real-um7 on DSE at the default repetitions, and a
+    swarm of the default size (P, 7) drawn log-uniform in the bounds, Table 1 first."""
     from odobench.estimator.noise import TABLE1
-    from odobench.estimator.ukf import run_filters
-    from odobench.optimize.tuning import evaluation
     from odobench.optimize.tuning.evaluation import Evaluator
     from odobench.optimize.tuning.tune import TuneSettings
     from odobench.sim.datasets import load_dataset
     from odobench.sim.drive import default_vehicle
     from odobench.sim.sensors.config import SensorConfig
-    from odobench.sim.sensors.corrupt import corrupt
 
     settings = TuneSettings()
     r_xy = default_vehicle().geometry.r_xy
@@ -207,7 +202,23 @@ def bench_tune(repeat: int) -> dict:
     lo, hi = settings.bounds.lower, settings.bounds.upper
     swarm = 10.0 ** rng.uniform(lo, hi, (settings.particles, len(lo)))
     swarm[0] = TABLE1.tuned()  # as PSO's first particle
+    return ev, swarm
 
+
+def bench_tune(repeat: int) -> dict:
+    """One PSO iteration as ``tune()`` makes it: the default swarm (16 particles) × 8
+    repetitions × the 10 DSE segments in one Evaluator call; its filter-steps/s on one core and
+    on all, the share of its wall time spent in the kernel, and the kernel's N = 1024 rate on
+    one core measured in the same run (the call should reach ≥ 80 % of it per core)."""
+    import numba
+
+    from odobench.estimator.noise import TABLE1
+    from odobench.estimator.ukf import run_filters
+    from odobench.optimize.tuning import evaluation
+    from odobench.sim.sensors.corrupt import corrupt
+
+    ev, swarm = _tune_call()
+    r_xy, config = ev.r_xy, ev.config
     kernel_s = [0.0]
 
     def timed(*args, **kwargs):
@@ -263,7 +274,7 @@ def bench_tune(repeat: int) -> dict:
         numba.set_num_threads(threads)
     one = out["1"]["steps_per_s"]
     result = {
-        "filters": settings.particles * settings.reps * len(ev.cases),
+        "filters": len(swarm) * ev.reps * len(ev.cases),
         "filter_steps": steps,
         "threads": out,
         "kernel_1024_steps_per_s_one_core": round(ref),
@@ -272,6 +283,107 @@ def bench_tune(repeat: int) -> dict:
     if threads > 1:
         result["speedup_all_cores"] = round(out[str(threads)]["steps_per_s"] / one, 2)
     return {"tune_iteration": result}
+
+
+def bench_schedule(repeat: int) -> dict:
+    """The kernel's schedule on bench tune's call (one PSO iteration, 1280 filters, random
+    particles: some lose their track): the lane-steps busy when each thread's filters run
+    longest first (``ukf.thread_shares``) and short first (the order before), replayed from
+    every filter's own steps on the C lanes (checked against the kernel's filter-step count),
+    and the two orders timed on the same inputs, alternately, on one thread and on all:
+    ``repeat`` pairs, the median and range of the paired ratios. Both orders must give the
+    same bits; they are compared."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numba
+
+    from odobench.estimator import model, ukf
+    from odobench.estimator.lane_algebra import C
+
+    ev, swarm = _tune_call()
+    captured = {}
+    run_all = ukf._filter_all
+
+    def capture(*args):
+        captured["args"] = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
+        return run_all(*args)
+
+    ukf._filter_all = capture
+    try:
+        ev.evaluate_sigmas(swarm, nees=False)
+    finally:
+        ukf._filter_all = run_all
+    meas, rows, lengths, q, r, start, record_at, g, dt, out, div, truth, stats = captured["args"]
+    filter_lengths = lengths[rows]
+    orders = {
+        "longest_first": None,  # thread_shares' own
+        "short_first": np.argsort(filter_lengths, kind="stable"),
+    }
+
+    def shares(order, threads):
+        if order is None:
+            return ukf.thread_shares(filter_lengths, threads)
+        block = np.arange(order.size) // C
+        return [order[block % threads == k] for k in range(threads)]
+
+    def run(order, threads):
+        o, d, s = out.copy(), div.copy(), stats.copy()
+
+        def share(filters):
+            return ukf._filter_chunk(
+                meas, rows, lengths, q, r, start, record_at, g, dt, filters, o, d, truth, s
+            )
+
+        begin = time.perf_counter()
+        with ThreadPoolExecutor(threads) as pool:
+            steps = sum(pool.map(share, shares(order, threads)))
+        return steps / (time.perf_counter() - begin), (o, d, s, steps)
+
+    _, (o, d, s, steps) = run(None, 1)
+    for name, order in orders.items():  # the same bits in either order
+        _, other = run(order, 1)
+        if any(a.tobytes() != b.tobytes() for a, b in zip((o, d, s), other[:3], strict=True)):
+            raise AssertionError(f"bench schedule: {name} changed the kernel's outputs")
+    # each filter's steps: its series', or up to the step it diverged or was found lost at
+    own = np.where(d >= 0, d, np.where(s[0] >= 0, s[0] + model.LOST_STEPS - 1, filter_lengths - 1))
+    if own.sum() != steps:
+        raise AssertionError(f"bench schedule: replayed {own.sum()} filter-steps, ran {steps}")
+    threads = numba.get_num_threads()
+    result = {"filters": int(rows.size), "lost": int((s[0] >= 0).sum()), "filter_steps": steps}
+    for n in sorted({1, threads}):
+        busy = {}
+        for name, order in orders.items():
+            spans = [_lane_span(own[f]) for f in shares(order, n)]
+            busy[name] = round(steps / (max(spans) * C * n), 4)
+        rates = {name: [] for name in orders}
+        for _ in range(repeat):
+            for name, order in orders.items():
+                rates[name].append(run(order, n)[0])
+        ratio = np.array(rates["longest_first"]) / np.array(rates["short_first"])
+        result[str(n)] = {
+            "lane_steps_busy": busy,
+            "steps_per_s_best": {name: round(max(v)) for name, v in rates.items()},
+            "longest_over_short_first": {
+                "median": round(float(np.median(ratio)), 3),
+                "min": round(float(ratio.min()), 3),
+                "max": round(float(ratio.max()), 3),
+            },
+        }
+    return {"schedule": result}
+
+
+def _lane_span(steps: np.ndarray) -> int:
+    """Steps a thread's C lanes run for filters of ``steps`` each, taken in this order: each
+    lane takes the next filter when its own ends (as ``_filter_chunk`` does), and the chunk
+    runs until its last lane ends."""
+    import heapq
+
+    from odobench.estimator.lane_algebra import C
+
+    lanes = [0] * C
+    for n in steps.tolist():
+        heapq.heappush(lanes, heapq.heappop(lanes) + n)
+    return max(lanes)
 
 
 def _rounded(share: float | None) -> float | None:
@@ -350,6 +462,7 @@ PARTS: dict[str, Callable[..., dict]] = {
     "sensors": bench_sensors,
     "ukf": bench_ukf,
     "tune": bench_tune,
+    "schedule": bench_schedule,
     "datasets": bench_datasets,
     "sweep": bench_sweep,
 }
