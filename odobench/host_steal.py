@@ -2,9 +2,10 @@
 column of Linux's ``/proc/stat``, as a share of all CPU time over an interval.
 
 On a shared virtual machine a benchmark's wall time moves with the host's load (on the
-development machine the same code ran 40 % slower from one run to the next, with 26 % of the
-busy core's time stolen); a timing published with its steal share says which runs saw a
-loaded host. None where the kernel does not report it (not Linux, or no access).
+development machine the same code ran 40 % slower from one run to the next while about a
+quarter of the busy core's time was stolen); a timing published with its steal share says
+which runs saw a loaded host. None where the kernel does not report it (not Linux, or no
+access).
 """
 
 from pathlib import Path
