@@ -756,9 +756,14 @@ def thread_shares(filter_lengths: np.ndarray, threads: int) -> list[np.ndarray]:
     lost: 98.8 % of the lane-steps busy on one thread and 97.6 % on two, against 94.5 % and
     90.1 % short first (BENCHMARKS.md, "Longest first"). A filter's numbers do not depend on
     its lane or when it starts, so the order changes no bit."""
-    longest_first = np.argsort(-filter_lengths, kind="stable")
-    block = np.arange(filter_lengths.size) // C
-    return [longest_first[block % threads == k] for k in range(threads)]
+    return deal_blocks(np.argsort(-filter_lengths, kind="stable"), threads)
+
+
+def deal_blocks(order: np.ndarray, threads: int) -> list[np.ndarray]:
+    """The filters of ``order`` (F,) dealt to ``threads`` threads in blocks of C, round robin,
+    each thread's in the given order."""
+    block = np.arange(order.size) // C
+    return [order[block % threads == k] for k in range(threads)]
 
 
 def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, truth, stats):

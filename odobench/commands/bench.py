@@ -323,8 +323,7 @@ def bench_schedule(repeat: int) -> dict:
     def shares(order, threads):
         if order is None:
             return ukf.thread_shares(filter_lengths, threads)
-        block = np.arange(order.size) // C
-        return [order[block % threads == k] for k in range(threads)]
+        return ukf.deal_blocks(order, threads)
 
     def run(order, threads):
         o, d, s = out.copy(), div.copy(), stats.copy()
