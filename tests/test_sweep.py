@@ -473,3 +473,62 @@ def test_a_cell_of_two_sweeps_has_two_dask_keys():
     assert a.name == b.name == c.name
     assert len({task_key(a), task_key(b), task_key(c)}) == 3
     assert task_key(a) == task_key(SMALL.tasks()[1])
+
+
+def test_timed_tasks_on_a_local_cluster_change_no_result_and_time_every_task(small, tmp_path):
+    """bench sweep's timing wrapper: the results of the untimed run, one record per task."""
+    from odobench.optimize.tuning.sweep_task import run_task
+    from odobench.optimize.tuning.task_timeline import TimedTask, summarize, timeline
+
+    times = tmp_path / "timeline"
+    times.mkdir()
+    with connect(None, workers=2, processes=False) as client:
+        start = time.time()
+        summary = run_sweep(
+            SMALL, tmp_path / "s", client=client, task_fn=TimedTask(str(times), run_task)
+        )
+        end = time.time()
+    assert summary == {"ran": 2, "skipped": 0, "failed": {}}
+    same_results(tmp_path / "s", small, SMALL)
+    records = timeline(times)
+    assert sorted(r["task"] for r in records) == sorted(t.name for t in SMALL.tasks())
+    parts = summarize(records, start, end, workers=2, cells=1)
+    assert 0 < parts["busy_share"] <= 1 and 0 < parts["cpu_over_wall"] <= 1.01
+    assert 0 <= parts["first_start_s"] and 0 <= parts["tail_s"] <= end - start
+
+
+def _monitor_intervals(dask_worker=None, dask_scheduler=None) -> dict:
+    """The monitors' intervals a Dask server runs: its configuration's (read as a worker
+    process starts) and its loop's tick and system monitor callbacks (ms)."""
+    import dask
+
+    from odobench.optimize.tuning.sweep import QUIET_MONITORS
+
+    server = dask_worker or dask_scheduler
+    callbacks = {k: server.periodic_callbacks[k].callback_time for k in ("tick", "monitor")}
+    config = {key: dask.config.get(key) for key in QUIET_MONITORS}
+    return {"callbacks_ms": callbacks, "config": config}
+
+
+def test_a_local_clusters_scheduler_and_worker_processes_run_the_quiet_monitors():
+    from odobench.optimize.tuning.sweep import QUIET_MONITORS
+
+    with connect(None, workers=2) as client:
+        on_workers = client.run(_monitor_intervals)
+        on_scheduler = client.run_on_scheduler(_monitor_intervals)
+    quiet = {"tick": 1000, "monitor": 5000}  # QUIET_MONITORS' 1 s and 5 s
+    assert len(on_workers) == 2
+    for got in on_workers.values():  # worker processes: their whole configuration
+        assert got == {"callbacks_ms": quiet, "config": QUIET_MONITORS}
+    assert on_scheduler["callbacks_ms"] == quiet  # in this process: what it started with
+
+
+def test_a_monitor_interval_the_user_set_is_kept():
+    import dask
+
+    from odobench.optimize.tuning.sweep import QUIET_MONITORS, quiet_monitors
+
+    assert quiet_monitors() == QUIET_MONITORS  # Dask's shipped values here
+    with dask.config.set({"distributed.admin.tick.interval": "50ms"}):
+        kept = quiet_monitors()
+    assert "distributed.admin.tick.interval" not in kept and len(kept) == len(QUIET_MONITORS) - 1

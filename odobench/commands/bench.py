@@ -11,7 +11,8 @@ and the peak memory of a tuning-sized call), tune (one PSO iteration as tune() m
 core and on all), schedule (that call's lanes busy and its speed with the filters longest
 first against short first, timed alternately), datasets (DSA + DSE from a cold cache), sweep
 (cells per hour at the default budget on a LocalCluster with 1 and 2 workers, 4 real cells
-end to end: ~10 minutes).
+end to end: ~10 minutes; each task timed on its worker, so the wall splits into the workers'
+busy share, the tail, the CPU time their threads got and what Dask's own threads took).
 Timings are the best of --repeat runs (schedule: --repeat pairs; sweep: one run).
 ``host_steal_share``: the share of all CPU time the hypervisor gave to other guests during
 each part (Linux; null elsewhere), so that a timing from a loaded host reads as one.
@@ -371,6 +372,22 @@ def bench_schedule(repeat: int) -> dict:
     return {"schedule": result}
 
 
+def _process_tree_cpu_s() -> float:
+    """CPU seconds (user + system) of this process and its live children (a LocalCluster's
+    worker processes), from psutil (which Dask's distributed requires)."""
+    import psutil
+
+    me = psutil.Process()
+    total = 0.0
+    for proc in (me, *me.children(recursive=True)):
+        try:
+            times = proc.cpu_times()
+        except psutil.Error:  # a child that ended meanwhile
+            continue
+        total += times.user + times.system
+    return total
+
+
 def _lane_span(steps: np.ndarray) -> int:
     """Steps a thread's C lanes run for filters of ``steps`` each, taken in this order: each
     lane takes the next filter when its own ends (as ``_filter_chunk`` does), and the chunk
@@ -422,25 +439,41 @@ def bench_sweep(repeat: int) -> dict:
     """Sweep throughput at the default budget (``SweepSpec``'s: 16 particles × 20 iterations
     × 8 repetitions, tuned on DSE, with each cell's untuned validation) on a LocalCluster of 1
     and 2 single-threaded workers: 4 real cells (W5-S2, gyro 3–6), measured end to end, once
-    per worker count (``repeat`` is not used: one pass takes minutes)."""
+    per worker count (``repeat`` is not used: one pass takes minutes). Each task is timed on
+    its worker (``task_timeline``): the run's wall is split into the workers' busy share, the
+    tail and the CPU time the host gave them."""
     import tempfile
 
     from odobench.optimize.tuning.sweep import SweepSpec, connect, run_sweep
+    from odobench.optimize.tuning.sweep_task import run_task
+    from odobench.optimize.tuning.task_timeline import TimedTask, summarize, timeline
 
     spec = SweepSpec(**SWEEP_BENCH_CELLS)
+    cells = len(spec.cells)
     out = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as d, connect(None, workers) as client:
-            before, start = cpu_times(), time.perf_counter()
-            summary = run_sweep(spec, Path(d), client=client)
-            wall, after = time.perf_counter() - start, cpu_times()
-        cells = len(spec.cells)
+            times = Path(d) / "timeline"
+            times.mkdir()
+            before, start, t0 = cpu_times(), time.perf_counter(), time.time()
+            cpu0 = _process_tree_cpu_s()
+            summary = run_sweep(
+                spec, Path(d) / "sweep", client=client, task_fn=TimedTask(str(times), run_task)
+            )
+            wall, t1, after = time.perf_counter() - start, time.time(), cpu_times()
+            all_cpu = _process_tree_cpu_s() - cpu0
+            parts = summarize(timeline(times), t0, t1, workers, cells)
+        # what the scheduler, the client and the workers' event loops took beside the tasks
+        others = all_cpu - parts["task_cpu_s"]
         out[str(workers)] = {
             "cells": cells,
             "wall_s": round(wall, 1),
             "tasks_ran": summary["ran"],
             "cells_per_hour": round(3600 * cells / wall, 1),
             "host_steal_share": _rounded(steal_share(before, after)),
+            **parts,
+            "other_cpu_s": round(others, 1),
+            "other_cpu_share_of_machine": round(others / (wall * (os.cpu_count() or 1)), 3),
         }
     return {
         "sweep_budget": {

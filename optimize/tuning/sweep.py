@@ -400,6 +400,31 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
     return {"ran": len(todo) - len(failed), "skipped": skipped, "failed": failed}
 
 
+# Dask's monitors, at their shipped intervals, take a LocalCluster's scheduler loop every 20 ms
+# (the tick), sample each worker's stack every 10 ms (profile), poll its memory every 100 ms and
+# the system every 500 ms: 17 % of one core beside two workers' kernels on this 2-core machine
+# (8.7 % of it). At these intervals they take 2.6 % (BENCHMARKS.md, "sweep"); no result changes.
+QUIET_MONITORS = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.profile.interval": "100ms",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
+def quiet_monitors() -> dict:
+    """The ``QUIET_MONITORS`` still at Dask's shipped value here: a value the user set in their
+    Dask configuration is theirs and stays."""
+    import dask
+
+    shipped = dask.config.merge(*dask.config.defaults)
+    return {
+        key: value
+        for key, value in QUIET_MONITORS.items()
+        if dask.config.get(key, None) == dask.config.get(key, None, config=shipped)
+    }
+
+
 SCHEDULER_ADDRESS = re.compile(r"(tcp|tls|ucx|inproc)://[^\s/:]+(:\d{1,5})?")
 MAX_WORKERS = 256
 
@@ -430,7 +455,9 @@ def connect(
     timeout: str = "5s",
 ):
     """A Dask client: the scheduler at ``scheduler`` (fails after ``timeout`` if unreachable), or
-    a LocalCluster on 127.0.0.1 with one single-threaded worker per core (or ``workers``)."""
+    a LocalCluster on 127.0.0.1 with one single-threaded worker per core (or ``workers``), its
+    monitors at ``quiet_monitors`` (the scheduler and the workers read them as they start)."""
+    import dask
     from distributed import Client, LocalCluster
 
     n = check_workers(workers)
@@ -443,13 +470,14 @@ def connect(
             raise OdobenchError(f"scheduler {address!r} is not reachable ({e})") from None
     # worker processes talk over TCP on loopback only; threads (processes=False) in-process
     where = {"host": "127.0.0.1"} if processes else {}
-    cluster = LocalCluster(
-        n_workers=n,
-        threads_per_worker=1,
-        processes=processes,
-        dashboard_address="127.0.0.1:0",
-        **where,
-    )
+    with dask.config.set(quiet_monitors()):
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=processes,
+            dashboard_address="127.0.0.1:0",
+            **where,
+        )
     return Client(cluster)
 
 
