@@ -24,6 +24,7 @@ import platform
 import sys
 import time
 from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -372,6 +373,22 @@ def bench_schedule(repeat: int) -> dict:
     return {"schedule": result}
 
 
+@contextmanager
+def _local_cluster(workers: int):
+    """``sweep.connect``'s LocalCluster of ``workers`` workers, even where
+    DASK_SCHEDULER_ADDRESS names a scheduler: this part measures this machine, and its task
+    timeline is written to this machine's disk."""
+    from odobench.optimize.tuning.sweep import connect
+
+    address = os.environ.pop("DASK_SCHEDULER_ADDRESS", None)
+    try:
+        with connect(None, workers) as client:
+            yield client
+    finally:
+        if address is not None:
+            os.environ["DASK_SCHEDULER_ADDRESS"] = address
+
+
 def _process_tree_cpu_s() -> float:
     """CPU seconds (user + system) of this process and its live children (a LocalCluster's
     worker processes), from psutil (which Dask's distributed requires)."""
@@ -444,7 +461,7 @@ def bench_sweep(repeat: int) -> dict:
     tail and the CPU time the host gave them."""
     import tempfile
 
-    from odobench.optimize.tuning.sweep import SweepSpec, connect, run_sweep
+    from odobench.optimize.tuning.sweep import SweepSpec, run_sweep
     from odobench.optimize.tuning.sweep_task import run_task
     from odobench.optimize.tuning.task_timeline import TimedTask, summarize, timeline
 
@@ -452,7 +469,7 @@ def bench_sweep(repeat: int) -> dict:
     cells = len(spec.cells)
     out = {}
     for workers in (1, 2):
-        with tempfile.TemporaryDirectory() as d, connect(None, workers) as client:
+        with tempfile.TemporaryDirectory() as d, _local_cluster(workers) as client:
             times = Path(d) / "timeline"
             times.mkdir()
             before, start, t0 = cpu_times(), time.perf_counter(), time.time()
