@@ -28,6 +28,12 @@ def test_a_known_run_splits_into_its_busy_share_tail_and_cpu_time():
     }
 
 
+def test_a_worker_that_ran_nothing_was_idle_from_the_start():
+    records = [{"task": "a1", "worker": "A", "start": 1.0, "end": 41.0, "cpu_s": 36.0}]
+    parts = summarize(records, 0.0, 50.0, workers=2, cells=1)
+    assert parts["workers_seen"] == 1 and parts["tail_s"] == 50.0 and parts["busy_share"] == 0.4
+
+
 def test_no_records_or_no_time_is_an_error_not_a_number():
     with pytest.raises(OdobenchError, match="no task records"):
         summarize([], 0.0, 1.0, workers=1, cells=1)

@@ -403,7 +403,8 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
 # Dask's monitors, at their shipped intervals, take a LocalCluster's scheduler loop every 20 ms
 # (the tick), sample each worker's stack every 10 ms (profile), poll its memory every 100 ms and
 # the system every 500 ms: 17 % of one core beside two workers' kernels on this 2-core machine
-# (8.7 % of it). At these intervals they take 2.6 % (BENCHMARKS.md, "sweep"); no result changes.
+# (8.7 % of it). At these intervals, 2.6 % of one core (BENCHMARKS.md, "sweep"); no result
+# changes.
 QUIET_MONITORS = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",

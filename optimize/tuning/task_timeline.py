@@ -23,7 +23,8 @@ from odobench.errors import OdobenchError
 class TimedTask:
     """``task_fn`` (SweepTask -> TaskResult), timed: start and end (s, ``time.time``) and the
     CPU time of the thread that ran it (s, ``time.thread_time``: the task runs in one thread,
-    numba's kernel too, ``sweep_task.run_task``), appended to the worker's file in ``folder``."""
+    numba's kernel too, ``sweep_task.run_task``), appended to the worker's file in ``folder``;
+    a task that raises leaves no record."""
 
     folder: str
     task_fn: Callable
@@ -76,7 +77,9 @@ def summarize(records: list[dict], start: float, end: float, workers: int, cells
         by_worker.setdefault(r["worker"], []).append(r)
     task_wall = sum(r["end"] - r["start"] for r in records)
     task_cpu = sum(r["cpu_s"] for r in records)
-    first_idle = min(max(r["end"] for r in rs) for rs in by_worker.values())
+    # a worker that ran no task was out of tasks from the start
+    ends = [max(r["end"] for r in rs) for rs in by_worker.values()]
+    first_idle = min(ends) if len(by_worker) >= workers else start
     return {
         "workers_seen": len(by_worker),
         "task_wall_s": round(task_wall, 1),
