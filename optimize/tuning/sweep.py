@@ -400,11 +400,11 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
     return {"ran": len(todo) - len(failed), "skipped": skipped, "failed": failed}
 
 
-# Dask's monitors, at their shipped intervals, take a LocalCluster's scheduler loop every 20 ms
-# (the tick), sample each worker's stack every 10 ms (profile), poll its memory every 100 ms and
-# the system every 500 ms: 17 % of one core beside two workers' kernels on this 2-core machine
-# (8.7 % of it). At these intervals, 2.6 % of one core (BENCHMARKS.md, "sweep"); no result
-# changes.
+# Dask's monitors, at their shipped intervals, wake a LocalCluster's loops every 20 ms (the
+# tick), sample each worker's stack every 10 ms (profile), poll its memory every 100 ms and the
+# system every 500 ms: with two workers, 17 % of one core (8.4–9.6 % of this 2-core machine
+# during sweeps). At these intervals, 2.6 % of one core (2.0–3.0 % of the machine; BENCHMARKS.md,
+# "Dask's own threads"); no result changes.
 QUIET_MONITORS = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
