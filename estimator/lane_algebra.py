@@ -222,20 +222,25 @@ cross_covariance = _compile(
 
 
 def _linear_rows_source() -> list[str]:
-    lines = ["for i in range(C):"]
+    # one lane loop per destination: with zm, pxz and szz written in one loop LLVM needs more
+    # runtime alias checks than it makes and leaves the loop scalar ("too many memory checks");
+    # the loops run in the order of the writes they depend on (szz reads pxz's new columns)
+    means = ["for i in range(C):"]
+    cross = ["for i in range(C):"]
+    inner = ["for i in range(C):"]
     for m in range(ML, M):
         s = _read_state(m)
-        lines.append(f"    zm[{m * C} + i] = xm[{s * C} + i]")
+        means.append(f"    zm[{m * C} + i] = xm[{s * C} + i]")
         for a in range(N):
             value = f"p[{packed(a, s) * C} + i]"
             if a == s and s >= FLOOR_FROM:
                 floor = repr(DIRECTION_VARIANCE_FLOOR)
                 value = f"{floor} if {floor} > {value} else {value}"
-            lines.append(f"    pxz[{(a * M + m) * C} + i] = {value}")
+            cross.append(f"    pxz[{(a * M + m) * C} + i] = {value}")
         for b in range(m + 1):
-            lines.append(f"    szz[{(packed(m, b)) * C} + i] = pxz[{(s * M + b) * C} + i]")
-        lines.append(f"    szz[{packed(m, m) * C} + i] += noise[{m * C} + i]")
-    return lines
+            inner.append(f"    szz[{(packed(m, b)) * C} + i] = pxz[{(s * M + b) * C} + i]")
+        inner.append(f"    szz[{packed(m, m) * C} + i] += noise[{m * C} + i]")
+    return means + cross + inner
 
 
 linear_rows = _compile(

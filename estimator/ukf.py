@@ -331,6 +331,9 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
             sign = 1.0 - 2.0 * side
             o = (1 + k + side * N) * N * C
             _point(x, chol, k, sign, pt)
+            # nothing reads these rows (``_process_moments`` reads the pose points in the pose
+            # rows alone), but without the copy LLVM compiles the loop below otherwise and the
+            # poses change in their last bits (2026-12-20): kept for the published results
             for s in range(BETA_ROW, N):
                 for i in range(C):
                     out[o + s * C + i] = out[s * C + i]
@@ -356,23 +359,19 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
 def _observe(x, chol, out, g, centre, trig, pt, gap):
     """The wheel speeds of model.observe (its first ML rows) at the sigma points x, x ± columns
     of U (chol: ``upper_factor``) for every lane into out (NS, ML, C); eq. 2 does not read
-    the pose, so the points along U's columns 0–2 predict the centre's measurement (gap:
+    the pose, so the points along U's columns 0–2 predict the centre's measurement: their
+    rows of out are not written (``_moments`` and ``cross_covariance`` skip them; gap:
     unused scratch)."""
     _centre_trig(x, g, centre, gap, False)
     _observe_point(x, centre, out[: ML * C], g)
     _points_from(x, pt)
     _trig_from(centre, trig)
-    for k in range(N):
+    for k in range(3, N):
         for side in range(2):
             q = (1 + k + side * N) * ML * C
-            if k < 3:
-                for m in range(ML):
-                    for i in range(C):
-                        out[q + m * C + i] = out[m * C + i]
-            else:
-                _point(x, chol, k, 1.0 - 2.0 * side, pt)
-                _point_trig(pt, k, g, trig, False)
-                _observe_point(pt, trig, out[q : q + ML * C], g)
+            _point(x, chol, k, 1.0 - 2.0 * side, pt)
+            _point_trig(pt, k, g, trig, False)
+            _observe_point(pt, trig, out[q : q + ML * C], g)
 
 
 @numba.njit(inline="always", **JIT)
@@ -444,7 +443,8 @@ def _moments(pts, noise, mean, out):
     speeds pts (NS, ML, C), taken about the centre point: with D_j = pts_j − pts_0,
     μ = Σ_j WM_j D_j, the mean is pts_0 + μ and the covariance Σ_j WC_j (D_j − μ)(D_j − μ)ᵀ
     = WC_1 Σ_{j≥1} D_j D_jᵀ + (Σ_j WC_j − 2) μ μᵀ; the points along U's columns 0–2 predict
-    the centre's (D_j = 0). pts is left holding the D_j of the points along columns 3 … N − 1."""
+    the centre's (D_j = 0): they are not read (``_observe`` does not write them). pts is left
+    holding the D_j of the points along columns 3 … N − 1."""
     for s in range(ML):
         _centre_deviations(pts, ML, s, mean, 3)
     for a in range(ML):
@@ -623,6 +623,7 @@ def _filter_chunk(
     next_g = np.zeros(C, np.int64)
     nis, strikes = np.empty(C), np.zeros(C, np.int64)
     has_truth = truth.shape[0] > 0
+    samples, n_samples = meas.reshape(meas.size), meas.shape[1]  # a view: meas is C-contiguous
     n_record = record_at.shape[1]
     rows = np.zeros(C, np.int64)  # an empty lane reads series 0 and stays inactive
     length = np.zeros(C, np.int64)
@@ -667,12 +668,20 @@ def _filter_chunk(
         if n_active == 0:
             break  # every filter loaded has ended, and none is left to load
         steps += n_active
+        # each lane's sample as one offset into the flat series: a 3-D index per value cost
+        # the step 4–5 % (its negative-index checks and the short-circuit were branches)
         for i in range(C):
-            row, ti = rows[i], t - off[i]
-            for k in range(M):
-                v = meas[row, ti, k] if active[i] else 0.0
-                ok[i] = ok[i] and (v - v == 0.0)  # finite
-                z[k * C + i] = v if active[i] else 0.0
+            if active[i]:
+                first = (rows[i] * n_samples + t - off[i]) * M
+                fine = True
+                for k in range(M):
+                    v = samples[first + k]
+                    fine = fine & (v - v == 0.0)  # finite
+                    z[k * C + i] = v
+                ok[i] = fine
+            else:
+                for k in range(M):
+                    z[k * C + i] = 0.0
         x_old[:] = x
         p, p_old = p_old, p  # the prior stays in p_old; _process_moments writes all of p
 
