@@ -1,7 +1,7 @@
 """The two datasets as lists of test cases (Drives): DSA's maneuvers and DSE's segments."""
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import NamedTuple
 
@@ -26,7 +26,9 @@ class PaperSize(NamedTuple):
 PAPER_TABLE5 = {"DSA": PaperSize(515.0, 603.0), "DSE": PaperSize(219.0, 264.0)}
 
 
-class Dataset(Enum):
+class Dataset(StrEnum):
+    """The paper's two datasets; a ``str`` (``Dataset.DSA == "DSA"``), so it keys JSON."""
+
     DSA = "DSA"
     DSE = "DSE"
 
@@ -36,6 +38,10 @@ class Dataset(Enum):
             return cls(str(text).upper())
         except ValueError:
             raise OdobenchError(f"dataset: expected DSA or DSE, got {text!r}") from None
+
+
+TUNED_ON = (Dataset.DSE, Dataset.DSA)  # the order tunings run and are reported in
+VALIDATED_ON = (Dataset.DSA, Dataset.DSE)  # the order validations are reported in
 
 
 @dataclass(frozen=True)
