@@ -144,6 +144,10 @@ class World:
         body = {k: v for k, v in self.to_dict().items() if k not in ("name", "description")}
         return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()[:16]
 
+    def label(self) -> dict:
+        """What a result records of its world: name and content hash."""
+        return {"name": self.name, "hash": self.content_hash}
+
     def record(self) -> dict:
         """What Drives, measurement files and results carry of their world."""
         return {"name": self.name, "hash": self.content_hash, "world": self.to_dict()}

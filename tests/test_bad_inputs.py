@@ -172,7 +172,7 @@ def test_bad_marks(tmp_path, case):
 
 
 def test_marks_spacing_must_match_the_offsets(tmp_path):
-    from odobench.optimize.realdrive.scoring import measured_end_pose
+    from odobench.optimize.realdrive.reallog import measured_end_pose
 
     (tmp_path / "m.toml").write_text(MARKS.replace("front_m = 2.25", "front_m = 4.25"))
     with pytest.raises(OdobenchError, match=r"marks 4.500 m apart, but front_m \+ rear_m = 6.500"):

@@ -10,6 +10,7 @@ import pytest
 from odobench import progress as progress_module
 from odobench.commands import common
 from odobench.commands.main import COMMANDS
+from odobench.optimize.tuning import tune
 from odobench.optimize.tuning.sweep import dashboard_link
 
 
@@ -125,7 +126,7 @@ def test_reps_auto_is_taken_and_a_count_passes_through():
     with pytest.raises(argparse.ArgumentTypeError):
         common.reps_arg("many")
     common.check_noise_args("auto", 0)  # 'auto' passes the early check
-    assert common.resolve_reps(3, [], None, seed=0, r_xy=None) == (3, [])
+    assert tune.resolve_reps(3, [], None, seed=0, r_xy=None) == (3, [])
 
 
 class FakeClient:

@@ -9,7 +9,7 @@ import pytest
 
 from odobench.errors import OdobenchError
 from odobench.optimize.report.errorbudget import budget_figure, write_budget_markdown
-from odobench.optimize.tuning.errorbudget import (
+from odobench.optimize.studies.errorbudget import (
     BudgetDir,
     BudgetTask,
     entries,

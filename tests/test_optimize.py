@@ -13,11 +13,13 @@ from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1, TUNED
 from odobench.optimize.tuning import tune as tune_module
 from odobench.optimize.tuning.attribution import attribute
-from odobench.optimize.tuning.evaluation import PENALTY_M, Evaluator, noise_seed, pose_errors
+from odobench.optimize.tuning.evaluation import Evaluator, noise_seed
 from odobench.optimize.tuning.metrics import (
+    PENALTY_M,
     criteria,
     distance_grid,
     grid_samples,
+    pose_errors,
     quantile_line,
     relative_criterion,
 )

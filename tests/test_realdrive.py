@@ -11,18 +11,14 @@ from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1
 from odobench.optimize.realdrive.reallog import (
     DriveLog,
+    marks_for_pose,
+    measured_end_pose,
     read_log,
     read_marks,
     write_log,
     write_marks,
 )
-from odobench.optimize.realdrive.scoring import (
-    RealDriveResult,
-    end_errors,
-    filter_log,
-    marks_for_pose,
-    measured_end_pose,
-)
+from odobench.optimize.realdrive.scoring import RealDriveResult, end_errors, filter_log
 from odobench.optimize.realdrive.trilateration import distances, pose_from_marks, trilaterate
 from odobench.optimize.tuning.evaluation import noise_seed
 from odobench.optimize.tuning.results import FORMAT_VERSION

@@ -14,8 +14,9 @@ from odobench.estimator.noise import TABLE1
 from odobench.optimize.report.plots import bundle_frame, clip_band, clip_tracks
 from odobench.optimize.report.recording import WHEEL_COLOURS, layout
 from odobench.optimize.report.tum import read_lost, read_tum, sigmas_label, tum_path, write_tum
-from odobench.optimize.report.views import case_rows, export_tum
-from odobench.optimize.tuning.evaluation import PENALTY_M, Evaluator, pose_errors
+from odobench.optimize.studies.views import case_rows, export_tum
+from odobench.optimize.tuning.evaluation import Evaluator
+from odobench.optimize.tuning.metrics import PENALTY_M, pose_errors
 from odobench.sim.figures import pyplot
 from odobench.sim.sensors.config import SensorConfig
 

@@ -25,13 +25,12 @@ from odobench.commands.common import (
     add_world_arg,
     check_noise_args,
     output_dir,
-    resolve_reps,
     world_from_args,
 )
 from odobench.errors import OdobenchError
 from odobench.optimize.tuning.attribution import attribute
 from odobench.optimize.tuning.evaluation import Evaluator
-from odobench.optimize.tuning.tune import load_sigmas
+from odobench.optimize.tuning.tune import load_sigmas, resolve_reps
 from odobench.progress import say
 from odobench.sim.datasets import Dataset, load_dataset
 from odobench.sim.drive import default_vehicle

@@ -38,18 +38,9 @@ from odobench.commands.common import (
     seed_list,
     settings_from_args,
     world_from_args,
-    world_label,
 )
-from odobench.errors import OdobenchError
-from odobench.optimize.report.compare_figures import budget_figure, convergence_figure
-from odobench.optimize.report.compare_report import write_budget_report
-from odobench.optimize.tuning.results import VALIDATED_ON, BudgetStudyResult
-from odobench.optimize.tuning.studies import study_seed
-from odobench.optimize.tuning.tune import MAX_ITERATIONS, MAX_REPS
-from odobench.progress import progress
-from odobench.sim.datasets import Dataset, load_dataset
-from odobench.sim.drive import default_vehicle
-from odobench.sim.files import write_json_atomic
+from odobench.optimize.studies import budget
+from odobench.sim.datasets import VALIDATED_ON
 from odobench.sim.sensors.config import SensorConfig
 
 
@@ -63,59 +54,19 @@ def main(argv=None) -> int:
     add_world_arg(p)
     add_tuning_args(p, reps_auto=False)
     args = p.parse_args(argv)
-    world = world_from_args(args)
     config = SensorConfig.parse(args.sensors)
     settings = settings_from_args(args)
-    for what, value, most in (
-        ("--iters", settings.iterations, MAX_ITERATIONS),
-        ("--reps", settings.reps, MAX_REPS),
-    ):
-        if 2 * value > most:
-            raise OdobenchError(f"{what}: the study doubles it; {value} × 2 exceeds {most}")
-    seeds = seed_list(args)
-    out = output_dir(args.out)
-    r_xy = default_vehicle().geometry.r_xy
-    cases = {d: load_dataset(Dataset(d), cache=args.cache, world=world).cases for d in VALIDATED_ON}
-
-    runs = []
-    for s in progress(seeds, desc="budget study", unit="seed"):
-        runs.append(
-            study_seed(
-                cases,
-                config,
-                replace(settings, seed=s),
-                r_xy=r_xy,
-                out=out / f"seed-{s}",
-                progress=True,
-            )
-        )
-    result = BudgetStudyResult(
-        sensors=config.name,
-        budget={
-            "particles": settings.particles,
-            "iterations": settings.iterations,
-            "reps": settings.reps,
-            "seed": settings.seed,
-            "world": world_label(world),  # what the filter did not know
-            "optimizer": settings.optimizer,
-        },
-        runs=tuple(runs),
+    world = world_from_args(args)
+    seeds = tuple(seed_list(args))
+    spec = budget.BudgetSpec(  # checks the doubled budget before the run directory is claimed
+        configs=(config,),
+        settings=settings,
+        seeds=seeds,
+        world=world,
+        out=args.out,
+        cache=args.cache,
     )
-    report = result.to_json()
-    write_json_atomic(out / "budget.json", report)
-    i = settings.iterations
-    convergence_figure(
-        [r["convergence"]["iters*2"] for r in runs],
-        out / "convergence.png",
-        f"{config.name}: tuning on DSE ({settings.optimizer}), {settings.particles} particles × "
-        f"{settings.reps} reps, "
-        f"{len(seeds)} seeds",
-        marks=sorted({max(1, i // 2), i, 2 * i}),
-    )
-    budget_figure(
-        report["budgets"], out / "budget.png", f"{config.name}: tuned on DSE, {len(seeds)} seeds"
-    )
-    write_budget_report(out, report)
+    report = budget.run(replace(spec, out=output_dir(args.out))).to_json()
     if args.json:
         print(json.dumps(report, indent=2))
         return 0

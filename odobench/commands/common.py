@@ -11,9 +11,11 @@ from pathlib import Path
 from odobench.errors import OdobenchError
 from odobench.optimize.tuning.evaluation import noise_seed
 from odobench.optimize.tuning.optimizers import OPTIMIZERS
-from odobench.optimize.tuning.tune import MAX_REPS, TuneSettings, choose_reps
+from odobench.optimize.tuning.tune import MAX_REPS, TuneSettings
 from odobench.progress import set_quiet
 from odobench.sim.files import abandon_claims, claim_directory
+from odobench.sim.sensors.config import SensorConfig
+from odobench.sim.world import DEFAULT_WORLD, NAMED, World, load_world
 
 DEFAULT_SEEDS = 5
 MAX_SEEDS = 100
@@ -79,8 +81,6 @@ def add_sensors_arg(p: argparse.ArgumentParser, defaults: tuple[str, ...]) -> No
 
 def sensor_configs(given: list[str] | None, defaults: tuple[str, ...]) -> list:
     """The SensorConfigs of ``--sensors`` (or the defaults); one named twice is refused."""
-    from odobench.sim.sensors.config import SensorConfig
-
     names = list(given or defaults)
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
@@ -90,21 +90,13 @@ def sensor_configs(given: list[str] | None, defaults: tuple[str, ...]) -> list:
 
 def add_reps_arg(p: argparse.ArgumentParser, default: int = 8, help: str = REPS_HELP) -> None:
     """``--reps N|auto`` outside the tuning options (validate, simulate); resolve 'auto' with
-    ``resolve_reps`` once the test cases are there."""
+    ``tune.resolve_reps`` once the test cases are there."""
     p.add_argument("--reps", type=reps_arg, default=default, help=help)
-
-
-def resolve_reps(reps: int | str, cases, config, *, seed: int, r_xy) -> tuple[int, list]:
-    """(count, trace): ``reps`` itself, or for 'auto' the count ``tune --reps auto`` would
-    choose on these test cases with this seed (``tune.choose_reps``) and its trace."""
-    if reps != "auto":
-        return reps, []
-    return choose_reps(cases, config, seed=seed, r_xy=r_xy)
 
 
 def check_noise_args(reps: int | str, seed: int) -> None:
     """--reps and --seed of a validation or a view, checked before any data is loaded ('auto'
-    passes: ``resolve_reps`` turns it into a count)."""
+    passes: ``tune.resolve_reps`` turns it into a count)."""
     if reps == "auto":
         pass
     elif isinstance(reps, bool) or not isinstance(reps, int) or not 1 <= reps <= MAX_REPS:
@@ -148,8 +140,6 @@ def add_cache_arg(p: argparse.ArgumentParser) -> None:
 def add_world_arg(p: argparse.ArgumentParser) -> None:
     """``--world NAME|FILE``: what the filter does not know about the vehicle (``sim.world``);
     read it with ``world_from_args``."""
-    from odobench.sim.world import DEFAULT_WORLD, NAMED
-
     p.add_argument(
         "--world",
         default=DEFAULT_WORLD,
@@ -158,16 +148,9 @@ def add_world_arg(p: argparse.ArgumentParser) -> None:
     )
 
 
-def world_from_args(args):
+def world_from_args(args) -> World:
     """The World of ``--world`` (an OdobenchError naming the option for a bad one)."""
-    from odobench.sim.world import load_world
-
     return load_world(args.world)
-
-
-def world_label(world) -> dict:
-    """What a result records of its world: name and content hash."""
-    return {"name": world.name, "hash": world.content_hash}
 
 
 def output_dir(path: Path, what: str = "--out") -> Path:

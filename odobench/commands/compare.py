@@ -15,13 +15,11 @@ the median and 90 % bootstrap interval over seeds of each metric; the paired rat
 e_rp(DSE-tuned) / e_rp(DSA-tuned) and the share of seeds with it ≤ 1.2; the tuning cost.
 
 Writes DIR/compare.json, DIR/compare.md (the tables and the paper's claims with verdicts),
-DIR/compare-CFG.png and each tuning run under
-DIR/CFG/seed-K/tune-DSE|tune-DSA/result.json. Each dataset is validated with the repetitions
-its tuning used (with --reps auto, the count chosen on that dataset for that seed).
+DIR/compare-CFG.png and each tuning run under DIR/CFG/seed-K/tune-DSE|tune-DSA/result.json
+(``optimize.studies.compare``).
 """
 
 import json
-from dataclasses import replace
 
 from odobench.commands.common import (
     ArgumentParser,
@@ -38,29 +36,16 @@ from odobench.commands.common import (
     sensor_configs,
     settings_from_args,
     world_from_args,
-    world_label,
 )
-from odobench.optimize.report.compare_figures import comparison_figure
-from odobench.optimize.report.compare_report import dataset_samples, write_compare_report
-from odobench.optimize.report.views import EXPECTED
-from odobench.optimize.tuning.results import (
-    CANDIDATES,
-    COMPARISON_METRICS,
-    VALIDATED_ON,
-    ComparisonResult,
-)
-from odobench.optimize.tuning.studies import DATASETS, compare_seed
-from odobench.progress import progress
-from odobench.sim.datasets import Dataset, load_dataset
-from odobench.sim.drive import default_vehicle
-from odobench.sim.files import write_json_atomic
-
-DEFAULT_SENSORS = ("real-um7", "real-bno055")
+from odobench.optimize.studies import compare
+from odobench.optimize.studies.common import SeedStudySpec
+from odobench.optimize.tuning.results import CANDIDATES, COMPARISON_METRICS
+from odobench.sim.datasets import TUNED_ON, VALIDATED_ON
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__)
-    add_sensors_arg(p, DEFAULT_SENSORS)
+    add_sensors_arg(p, compare.DEFAULT_SENSORS)
     add_seeds_arg(p)
     add_out_arg(p)
     add_json_arg(p)
@@ -68,58 +53,21 @@ def main(argv=None) -> int:
     add_world_arg(p)
     add_tuning_args(p)
     args = p.parse_args(argv)
-    world = world_from_args(args)
-    configs = sensor_configs(args.sensors, DEFAULT_SENSORS)
-    settings = settings_from_args(args)
-    seeds = seed_list(args)
-    out = output_dir(args.out)
-    r_xy = default_vehicle().geometry.r_xy
-    cases = {d: load_dataset(Dataset(d), cache=args.cache, world=world).cases for d in DATASETS}
-
-    runs = {}
-    with progress(total=len(configs) * len(seeds), desc="compare", unit="seed") as bar:
-        for config in configs:
-            runs[config.name] = []
-            for s in seeds:
-                bar.set_postfix(sensors=config.name, seed=s)
-                runs[config.name].append(
-                    compare_seed(
-                        cases,
-                        config,
-                        replace(settings, seed=s),
-                        r_xy=r_xy,
-                        out=out / config.name / f"seed-{s}",
-                        progress=True,
-                    )
-                )
-                bar.update(1)
-    result = ComparisonResult(
-        budget={
-            "particles": settings.particles,
-            "iterations": settings.iterations,
-            "reps": settings.reps,
-            "seed": settings.seed,
-            "world": world_label(world),  # what the filter did not know
-            "optimizer": settings.optimizer,
-        },
-        runs={k: tuple(v) for k, v in runs.items()},
-        chi2_expectations=EXPECTED,
+    spec = SeedStudySpec(
+        configs=tuple(sensor_configs(args.sensors, compare.DEFAULT_SENSORS)),
+        settings=settings_from_args(args),
+        seeds=tuple(seed_list(args)),
+        world=world_from_args(args),
+        out=output_dir(args.out),
+        cache=args.cache,
     )
-    report = result.to_json()
-    write_json_atomic(out / "compare.json", report)
-    for cfg, entry in report["sensors"].items():
-        comparison_figure(
-            entry["validation"],
-            out / f"compare-{cfg}.png",
-            f"{cfg}: tuned on DSE vs DSA, held-out noise, {len(seeds)} seeds",
-        )
-    write_compare_report(out, report, dataset_samples(cases))
+    report = compare.run(spec).to_json()
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
     for cfg, entry in report["sensors"].items():
-        print(f"== {cfg}: {len(seeds)} seeds, median [90 % interval] over seeds")
-        for d in DATASETS:
+        print(f"== {cfg}: {len(spec.seeds)} seeds, median [90 % interval] over seeds")
+        for d in TUNED_ON:
             t = entry["tuning"][d]
             print(
                 f"tuning on {d}: {t['wall_s']:.0f} s, {t['filter_steps'] / 1e6:.3g} M filter-steps"

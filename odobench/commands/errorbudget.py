@@ -17,6 +17,7 @@ ratios), DIR/errorbudget.md and DIR/errorbudget.png.
 import json
 import shlex
 import sys
+from dataclasses import replace
 
 from odobench.commands.common import (
     ArgumentParser,
@@ -31,20 +32,9 @@ from odobench.commands.common import (
     seed_list,
     settings_from_args,
     world_from_args,
-    world_label,
 )
-from odobench.errors import OdobenchError
-from odobench.optimize.report.errorbudget import budget_figure, write_budget_markdown
-from odobench.optimize.tuning.errorbudget import (
-    FORMAT_VERSION,
-    BudgetTask,
-    entries,
-    run_error_budget,
-    summarize,
-)
-from odobench.optimize.tuning.sweep import connect
+from odobench.optimize.studies import errorbudget
 from odobench.progress import say
-from odobench.sim.files import write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.world import SOURCES
 
@@ -67,67 +57,30 @@ def main(argv=None) -> int:
     add_tuning_args(p, reps_auto=False)
     p.set_defaults(seeds=3)
     args = p.parse_args(argv)
-    config = SensorConfig.parse(args.sensors)
-    world = world_from_args(args)
-    settings = settings_from_args(args)
-    seeds = seed_list(args)
-    chosen = entries(world)
     if args.sources == "none":
-        chosen = chosen[:2]
+        sources = ()
     elif args.sources:
-        wanted = [s.strip() for s in args.sources.split(",") if s.strip()]
-        unknown = sorted(set(wanted) - set(world.sources_on()))
-        if unknown:
-            raise OdobenchError(
-                f"--sources: {', '.join(unknown)} not switched on in world '{world.name}' "
-                f"(it has {', '.join(world.sources_on()) or 'none'})"
-            )
-        chosen = [e for e in chosen if e.source is None or e.source in wanted]
-    if not world.sources_on():
-        raise OdobenchError(f"world '{world.name}' switches no error source on: nothing to budget")
-    out = output_dir(args.out)
-    tasks = [
-        BudgetTask(
-            config.name,
-            e,
-            s,
-            settings.particles,
-            settings.iterations,
-            settings.reps,
-            settings.optimizer,
-        )
-        for e in chosen
-        for s in seeds
-    ]
-    with connect(args.scheduler, args.workers) as client:
-        tuned, fixed = run_error_budget(tasks, out, client=client, cache=args.cache, progress=True)
-    report = {
-        "format_version": FORMAT_VERSION,
-        "sensors": config.name,
-        "world": world_label(world),
-        "tuned_on": "DSE",
-        "validated_on": "DSA",
-        "budget": {
-            "particles": settings.particles,
-            "iterations": settings.iterations,
-            "reps": settings.reps,
-            "optimizer": settings.optimizer,
-            "seeds": seeds,
-        },
-        "command": "odobench errorbudget " + shlex.join(sys.argv[2:] if argv is None else argv),
-        "entries": summarize(tasks, tuned, fixed),
-    }
-    write_json_atomic(out / "errorbudget.json", report)
-    figure = budget_figure(
-        report["entries"],
-        out / "errorbudget.png",
-        f"{config.name} in the {world.name} world: DSE-tuned, validated on DSA, {len(seeds)} seeds",
+        sources = tuple(s.strip() for s in args.sources.split(",") if s.strip())
+    else:
+        sources = None
+    given = sys.argv[2:] if argv is None else argv
+    spec = errorbudget.ErrorBudgetSpec(  # checks the sources before the directory is claimed
+        config=SensorConfig.parse(args.sensors),
+        world=world_from_args(args),
+        settings=settings_from_args(args),
+        seeds=tuple(seed_list(args)),
+        out=args.out,
+        sources=sources,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        cache=args.cache,
+        command="odobench errorbudget " + shlex.join(given),
     )
-    md = write_budget_markdown(out, report, figure)
+    done = errorbudget.run(replace(spec, out=output_dir(args.out)))
     if args.json:
-        print(json.dumps(report, indent=2))
+        print(json.dumps(done.report, indent=2))
         return 0
-    for label, row in report["entries"].items():
+    for label, row in done.report["entries"].items():
         m, f = row["metrics"], row["fixed"]["metrics"]
         print(
             f"{label:28} end position {format_interval(m['end_pos_mean_m'])} m "
@@ -135,5 +88,5 @@ def main(argv=None) -> int:
             f"orientation {format_interval(m['end_yaw_mean_deg'])}° "
             f"({format_interval(f['end_yaw_mean_deg'])})"
         )
-    say(f"wrote {md}, {figure} and {out}/errorbudget.json")
+    say(f"wrote {done.markdown}, {done.figure} and {spec.out}/errorbudget.json")
     return 0

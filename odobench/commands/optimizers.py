@@ -43,43 +43,14 @@ from odobench.commands.common import (
     sensor_configs,
     settings_from_args,
     world_from_args,
-    world_label,
 )
-from odobench.errors import OdobenchError
-from odobench.optimize.report.compare_figures import optimizer_figure
-from odobench.optimize.report.compare_report import write_optimizers_report
+from odobench.optimize.studies import optimizers
 from odobench.optimize.tuning.optimizers import OPTIMIZERS
-from odobench.optimize.tuning.results import (
-    CLOSE_TO_BEST,
-    VALIDATED_ON,
-    OptimizerStudyResult,
-)
-from odobench.optimize.tuning.studies import optimizer_seed
-from odobench.progress import progress
-from odobench.sim.datasets import Dataset, load_dataset
-from odobench.sim.drive import default_vehicle
-from odobench.sim.files import write_json_atomic
-
-DEFAULT_SENSORS = ("real-um7", "W3-S3-G2", "W3-S3-G7")
-REFERENCE = "pso"
-
-
-def optimizer_list(text: str) -> tuple[str, ...]:
-    names = tuple(n.strip() for n in text.split(",") if n.strip())
-    unknown = [n for n in names if n not in OPTIMIZERS]
-    if unknown or not names:
-        given = ", ".join(unknown) or "none given"
-        raise OdobenchError(f"--optimizers: {given}; choose from {', '.join(OPTIMIZERS)}")
-    if len(set(names)) != len(names):
-        raise OdobenchError(f"--optimizers: {text!r} names one twice")
-    if REFERENCE not in names:
-        raise OdobenchError(f"--optimizers: the ratios are to {REFERENCE}'s; include it")
-    return names
 
 
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__)
-    add_sensors_arg(p, DEFAULT_SENSORS)
+    add_sensors_arg(p, optimizers.DEFAULT_SENSORS)
     add_seeds_arg(p)
     p.add_argument(
         "--optimizers", default=",".join(OPTIMIZERS), help="comma-separated, pso among them"
@@ -90,59 +61,22 @@ def main(argv=None) -> int:
     add_world_arg(p)
     add_tuning_args(p, reps_auto=False, optimizer=False)
     args = p.parse_args(argv)
-    world = world_from_args(args)
-    args.optimizer = REFERENCE  # settings_from_args reads it; each run replaces it
-    names = optimizer_list(args.optimizers)
-    configs = sensor_configs(args.sensors, DEFAULT_SENSORS)
-    settings = settings_from_args(args)
-    for name in names:  # each optimizer's own checks (CMA-ES needs 2 particles) before work
-        replace(settings, optimizer=name)
-    seeds = seed_list(args)
-    out = output_dir(args.out)
-    r_xy = default_vehicle().geometry.r_xy
-    cases = {d: load_dataset(Dataset(d), cache=args.cache, world=world).cases for d in VALIDATED_ON}
-
-    runs = {}
-    jobs = [(c, s) for c in configs for s in seeds]
-    for config, s in progress(jobs, desc="optimizer study", unit="seed"):
-        runs.setdefault(config.name, []).append(
-            optimizer_seed(
-                cases,
-                config,
-                replace(settings, seed=s),
-                names,
-                r_xy=r_xy,
-                out=out / config.name / f"seed-{s}",
-                progress=True,
-            )
-        )
-    result = OptimizerStudyResult(
-        budget={
-            "particles": settings.particles,
-            "iterations": settings.iterations,
-            "reps": settings.reps,
-            "seed": settings.seed,
-            "world": world_label(world),  # what the filter did not know
-        },
-        optimizers=names,
-        runs={cfg: tuple(r) for cfg, r in runs.items()},
-        reference=REFERENCE,
+    args.optimizer = optimizers.REFERENCE  # settings_from_args reads it; each run replaces it
+    spec = optimizers.OptimizerSpec(  # checks every optimizer before the directory is claimed
+        configs=tuple(sensor_configs(args.sensors, optimizers.DEFAULT_SENSORS)),
+        settings=settings_from_args(args),
+        seeds=tuple(seed_list(args)),
+        world=world_from_args(args),
+        out=args.out,
+        cache=args.cache,
+        optimizers=tuple(n.strip() for n in args.optimizers.split(",") if n.strip()),
     )
-    report = result.to_json()
-    write_json_atomic(out / "optimizers.json", report)
-    write_optimizers_report(out, report)
-    optimizer_figure(
-        report,
-        out / "optimizers.png",
-        f"Tuning on DSE at equal budget: {settings.particles} points × {settings.iterations} "
-        f"iterations × {settings.reps} reps, {len(seeds)} seeds",
-        CLOSE_TO_BEST,
-    )
+    report = optimizers.run(replace(spec, out=output_dir(args.out))).to_json()
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
     for cfg, entry in report["sensors"].items():
-        print(f"== {cfg}: {len(seeds)} seeds, median [90 % interval] over seeds")
+        print(f"== {cfg}: {len(spec.seeds)} seeds, median [90 % interval] over seeds")
         for name, o in entry["optimizers"].items():
             reach = o["steps_to_within_5pct_of_best"]
             to_best = (

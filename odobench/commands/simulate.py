@@ -26,11 +26,10 @@ from odobench.commands.common import (
     add_world_arg,
     check_noise_args,
     output_dir,
-    resolve_reps,
     world_from_args,
-    world_label,
 )
 from odobench.errors import OdobenchError
+from odobench.optimize.tuning.tune import resolve_reps
 from odobench.progress import progress, say
 from odobench.sim.drive import default_vehicle, simulate
 from odobench.sim.library import REFERENCE, maneuver_by_name
@@ -135,7 +134,7 @@ def main(argv=None) -> int:
         described = {
             "format_version": JSON_FORMAT_VERSION,
             "sensors": config.name if config else None,
-            "world": world_label(world),
+            "world": world.label(),
             "seed": args.seed if config else None,
             "reps": reps if config else None,
             "maneuvers": rows,

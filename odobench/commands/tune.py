@@ -6,7 +6,7 @@
         [--json] [--cache DIR]
 
 Writes DIR/result.json (atomically), DIR/convergence.png, DIR/error_bands.png (Fig. 5) and
-DIR/bundles.png (Fig. 16).
+DIR/bundles.png (Fig. 16) (``optimize.studies.tune``).
 """
 
 import json
@@ -23,13 +23,9 @@ from odobench.commands.common import (
     world_from_args,
 )
 from odobench.estimator.noise import TUNED
-from odobench.optimize.report.plots import bundle_figure, convergence_figure, error_band_figure
-from odobench.optimize.report.views import bundle_cases
-from odobench.optimize.tuning.tune import tune
+from odobench.optimize.studies import tune
 from odobench.progress import say
-from odobench.sim.datasets import Dataset, load_dataset
-from odobench.sim.drive import default_vehicle
-from odobench.sim.files import write_json_atomic
+from odobench.sim.datasets import Dataset
 from odobench.sim.sensors.config import SensorConfig
 
 
@@ -44,48 +40,19 @@ def main(argv=None) -> int:
     add_tuning_args(p)
     args = p.parse_args(argv)
     config = SensorConfig.parse(args.sensors)
-    dataset = Dataset.parse(args.dataset).value
+    dataset = Dataset.parse(args.dataset)
     settings = settings_from_args(args)
+    world = world_from_args(args)
     out = output_dir(args.out)
-
-    cases = load_dataset(
-        dataset, cache=args.cache, progress=True, world=world_from_args(args)
-    ).cases
-    r_xy = default_vehicle().geometry.r_xy
-    outcome = tune(cases, config, settings, r_xy=r_xy, dataset=dataset, progress=True)
+    outcome = tune.run(tune.TuneSpec(config, dataset, settings, world, out, args.cache))
     result = outcome.record
-    label = f"{config.name} tuned on {dataset}"
-    convergence_figure(
-        list(result.cost_history),
-        result.criterion_before["e_rp"],
-        out / "convergence.png",
-        f"{result.optimizer} convergence: {label}",
-    )
-    error_band_figure(
-        outcome.evaluator.grid,
-        outcome.before,
-        outcome.after,
-        out / "error_bands.png",
-        f"Errors against distance: {label}",
-    )
-    chosen = bundle_cases(dataset, [d.name for d in cases])
-    bundle_figure(
-        outcome.evaluator,
-        outcome.before,
-        outcome.after,
-        chosen,
-        out / "bundles.png",
-        f"Before (Table 1) and after tuning: {label}",
-    )
-    record = result.to_json()
-    write_json_atomic(out / "result.json", record)
     if args.json:
-        print(json.dumps(record, indent=2))
+        print(json.dumps(result.to_json(), indent=2))
         return 0
     b, a = result.criterion_before, result.criterion_after
     print(
-        f"{label}: {result.optimizer}, {result.particles} particles × {result.iterations} "
-        f"iterations × {result.reps} repetitions, {result.wall_s:.0f} s, "
+        f"{config.name} tuned on {dataset}: {result.optimizer}, {result.particles} particles × "
+        f"{result.iterations} iterations × {result.reps} repetitions, {result.wall_s:.0f} s, "
         f"{result.filter_steps / 1e6:.0f} M filter-steps"
     )
     print(f"{'':22}{'Table 1':>12}{'tuned':>12}")

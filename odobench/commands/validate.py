@@ -25,19 +25,13 @@ from odobench.commands.common import (
     check_noise_args,
     export_tum_dir,
     output_dir,
-    resolve_reps,
     world_from_args,
-    world_label,
 )
-from odobench.optimize.report.tum import sigmas_label
-from odobench.optimize.report.views import EXPECTED, export_tum
-from odobench.optimize.tuning.evaluation import Evaluator
-from odobench.optimize.tuning.results import ValidationResult
+from odobench.optimize.studies import validate
+from odobench.optimize.tuning.metrics import EXPECTED
 from odobench.optimize.tuning.tune import load_sigmas
 from odobench.progress import say
-from odobench.sim.datasets import Dataset, load_dataset
-from odobench.sim.drive import default_vehicle
-from odobench.sim.files import write_json_atomic
+from odobench.sim.datasets import Dataset
 from odobench.sim.sensors.config import SensorConfig
 
 
@@ -57,41 +51,32 @@ def main(argv=None) -> int:
     config = SensorConfig.parse(args.sensors)
     check_noise_args(args.reps, args.seed)
     sigmas, label = load_sigmas(args.sigmas)
+    dataset = Dataset.parse(args.dataset)
+    world = world_from_args(args)
     out = output_dir(args.out) if args.out else None  # writable before the filtering
-    tum_dir = export_tum_dir(args, out)
-    dataset = Dataset.parse(args.dataset).value
-    cases = load_dataset(
-        dataset, cache=args.cache, progress=True, world=world_from_args(args)
-    ).cases
-    r_xy = default_vehicle().geometry.r_xy
-    reps, reps_trace = resolve_reps(args.reps, cases, config, seed=args.seed, r_xy=r_xy)
-    evaluator = Evaluator(cases, config, reps=reps, seed=args.seed, purpose="validate", r_xy=r_xy)
-    row = evaluator.evaluate_sigmas(sigmas).criteria.row()
-    if tum_dir:
-        tracks = {sigmas_label(args.sigmas): evaluator.tracks(sigmas[None])[0]}
-        export_tum(tum_dir, evaluator, tracks)
-    expected = {f"{key.removesuffix('_mean')}_expected": v for key, v in EXPECTED.items()}
-    about = {
-        "sensors": config.name,
-        "world": world_label(evaluator.world),
-        "dataset": dataset,
-        "sigmas": label,
-        "seed": args.seed,
-        "reps": reps,
-        "reps_trace": reps_trace,
-        "test_cases": len(cases),
-    }
-    record = ValidationResult(row, expected, about).to_json()
-    if out is not None:
-        write_json_atomic(out / "validate.json", record)
-    if args.json:
-        print(json.dumps(record, indent=2))
-        return 0
-    print(
-        f"{config.name}, σ's from {label}, validated on {dataset} ({len(cases)} test cases × "
-        f"{reps} repetitions of held-out noise, seed {args.seed}):"
+    spec = validate.ValidateSpec(
+        config=config,
+        dataset=dataset,
+        sigmas=sigmas,
+        sigmas_from=args.sigmas,
+        label=label,
+        seed=args.seed,
+        reps=args.reps,
+        world=world,
+        out=out,
+        tum_dir=export_tum_dir(args, out),
+        cache=args.cache,
     )
-    for key, value in row.items():
+    result = validate.run(spec)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+        return 0
+    about = result.about
+    print(
+        f"{config.name}, σ's from {label}, validated on {dataset} ({about['test_cases']} test "
+        f"cases × {about['reps']} repetitions of held-out noise, seed {args.seed}):"
+    )
+    for key, value in result.criteria.items():
         expectation = f"  (χ² expectation {EXPECTED[key]:g})" if key in EXPECTED else ""
         print(f"  {key:22}{value:.4g}{expectation}")
     if out is not None:

@@ -30,6 +30,8 @@ import numpy as np
 
 from odobench.conventions import MEAS_NAMES, SAMPLE_TIME, WHEELS
 from odobench.errors import OdobenchError
+from odobench.optimize.realdrive.trilateration import distances, pose_from_marks
+from odobench.sim.drive import default_vehicle
 from odobench.sim.files import atomic_target, write_text_atomic
 
 GAP_LIMIT_S = 0.05
@@ -241,8 +243,6 @@ def write_log(path: str | Path, t, measurements, start_pose) -> Path:
 def read_geometry(spec: str | Path) -> tuple[np.ndarray, float]:
     """``model`` (the MJCF vehicle) or a TOML file -> (r_xy (4, 2) m, tyre radius m)."""
     if str(spec) == "model":
-        from odobench.sim.drive import default_vehicle
-
         g = default_vehicle().geometry
         return g.r_xy, g.tyre_radius
     path = Path(spec)
@@ -410,12 +410,50 @@ def read_marks(path: str | Path) -> Marks:
         problems.append(f"reference points must lie within ±{MARK_DISTANCE_M:g} m")
     if problems:
         raise OdobenchError(f"marks '{path}': {'; '.join(problems)}")
-    from odobench.optimize.realdrive.scoring import (
-        measured_end_pose,  # the distances must also solve eq. 7
-    )
-
     try:
-        measured_end_pose(marks)
+        measured_end_pose(marks)  # the distances must also solve eq. 7
     except OdobenchError as e:
         raise OdobenchError(f"marks '{path}': [end] front, rear: {e}") from None
     return marks
+
+
+def measured_end_pose(marks: Marks) -> dict:
+    """The end pose in the world frame from the marks, with its 1σ uncertainty."""
+    baseline, x_hat, y_hat = marks.axes
+    p = pose_from_marks(
+        marks.front,
+        marks.rear,
+        baseline=baseline,
+        front_m=marks.front_m,
+        rear_m=marks.rear_m,
+        side=marks.side,
+        accuracy_m=marks.accuracy_m,
+    )
+    world = marks.ref1 + p.x * x_hat + p.y * y_hat
+    yaw = p.yaw + math.atan2(x_hat[1], x_hat[0])
+    return {
+        "x": float(world[0]),
+        "y": float(world[1]),
+        "yaw": yaw,
+        "sigma_position_m": p.sigma_position_m,
+        "sigma_yaw_deg": math.degrees(p.sigma_yaw_rad),
+    }
+
+
+def marks_for_pose(
+    pose, *, ref1, ref2, side: int, front_m: float, rear_m: float, accuracy_m: float
+) -> Marks:
+    """The distances a person would measure for a vehicle at pose (x, y, yaw) (world)."""
+    ref1, ref2 = np.asarray(ref1, float), np.asarray(ref2, float)
+    probe = Marks(ref1, ref2, side, front_m, rear_m, (1.0, 1.0), (1.0, 1.0), accuracy_m)
+    baseline, x_hat, y_hat = probe.axes
+    heading = np.array([math.cos(pose[2]), math.sin(pose[2])])
+    cog = np.asarray(pose[:2], float)
+
+    def local(p):
+        rel = p - ref1
+        return np.array([rel @ x_hat, rel @ y_hat])
+
+    front = distances(local(cog + front_m * heading), baseline, side)
+    rear = distances(local(cog - rear_m * heading), baseline, side)
+    return Marks(ref1, ref2, side, front_m, rear_m, front, rear, accuracy_m)

@@ -8,8 +8,7 @@ import numpy as np
 from odobench.errors import OdobenchError
 from odobench.estimator.noise import noise_diagonals
 from odobench.estimator.ukf import run_filters
-from odobench.optimize.realdrive.reallog import SAMPLE_TIME, DriveLog, Marks
-from odobench.optimize.realdrive.trilateration import distances, pose_from_marks
+from odobench.optimize.realdrive.reallog import SAMPLE_TIME, DriveLog, measured_end_pose
 from odobench.optimize.tuning.results import FORMAT_VERSION, check_format
 
 
@@ -73,29 +72,6 @@ def _lost_at(result) -> int:
     return -1 if lost is None else int(lost[0])
 
 
-def measured_end_pose(marks: Marks) -> dict:
-    """The end pose in the world frame from the marks, with its 1σ uncertainty."""
-    baseline, x_hat, y_hat = marks.axes
-    p = pose_from_marks(
-        marks.front,
-        marks.rear,
-        baseline=baseline,
-        front_m=marks.front_m,
-        rear_m=marks.rear_m,
-        side=marks.side,
-        accuracy_m=marks.accuracy_m,
-    )
-    world = marks.ref1 + p.x * x_hat + p.y * y_hat
-    yaw = p.yaw + math.atan2(x_hat[1], x_hat[0])
-    return {
-        "x": float(world[0]),
-        "y": float(world[1]),
-        "yaw": yaw,
-        "sigma_position_m": p.sigma_position_m,
-        "sigma_yaw_deg": math.degrees(p.sigma_yaw_rad),
-    }
-
-
 def end_errors(estimate: np.ndarray, measured: dict) -> dict:
     """Position (m) and orientation (°, wrapped to ±180°) error of an end pose (3,)."""
     d_yaw = (estimate[2] - measured["yaw"] + math.pi) % (2 * math.pi) - math.pi
@@ -105,25 +81,6 @@ def end_errors(estimate: np.ndarray, measured: dict) -> dict:
         ),
         "end_yaw_error_deg": float(abs(math.degrees(d_yaw))),
     }
-
-
-def marks_for_pose(
-    pose, *, ref1, ref2, side: int, front_m: float, rear_m: float, accuracy_m: float
-) -> Marks:
-    """The distances a person would measure for a vehicle at pose (x, y, yaw) (world)."""
-    ref1, ref2 = np.asarray(ref1, float), np.asarray(ref2, float)
-    probe = Marks(ref1, ref2, side, front_m, rear_m, (1.0, 1.0), (1.0, 1.0), accuracy_m)
-    baseline, x_hat, y_hat = probe.axes
-    heading = np.array([math.cos(pose[2]), math.sin(pose[2])])
-    cog = np.asarray(pose[:2], float)
-
-    def local(p):
-        rel = p - ref1
-        return np.array([rel @ x_hat, rel @ y_hat])
-
-    front = distances(local(cog + front_m * heading), baseline, side)
-    rear = distances(local(cog - rear_m * heading), baseline, side)
-    return Marks(ref1, ref2, side, front_m, rear_m, front, rear, accuracy_m)
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,5 @@
 """The error budget rendered: bars per source (alone, and left out of the whole world) and
-errorbudget.md. Renders a summary (``optimize.tuning.errorbudget.summarize``); computes
+errorbudget.md. Renders a summary (``optimize.studies.errorbudget.summarize``); computes
 nothing."""
 
 from pathlib import Path

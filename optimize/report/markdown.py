@@ -3,8 +3,7 @@ numbers, and the figures."""
 
 from pathlib import Path
 
-from odobench.optimize.report.views import EXPECTED
-from odobench.optimize.tuning.evaluation import PENALTY_DEG, PENALTY_M
+from odobench.optimize.tuning.metrics import EXPECTED, PENALTY_DEG, PENALTY_M
 from odobench.sim.datasets import PAPER_TABLE5
 from odobench.sim.files import write_text_atomic
 

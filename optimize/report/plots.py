@@ -8,13 +8,15 @@ is drawn up to the edge, marked there (▲ above an error band's top, × where a
 its frame) and counted in the legend; so are lost or diverged tracks (■ at their last pose).
 """
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-from odobench.optimize.tuning.evaluation import Evaluation, Evaluator
+from odobench.optimize.tuning.metrics import Evaluation
 from odobench.sim.figures import pyplot
 from odobench.sim.files import save_figure
+from odobench.sim.record import Drive
 
 
 def convergence_figure(history: list[float], before: float, path: Path, title: str) -> Path:
@@ -151,7 +153,9 @@ def clip_values(values: np.ndarray, top: float) -> tuple[np.ndarray, int]:
 
 
 def bundle_figure(
-    evaluator: Evaluator,
+    drives: Sequence[Drive],
+    reps: int,
+    reached: np.ndarray,
     before: Evaluation,
     after: Evaluation,
     cases: list[int],
@@ -159,26 +163,25 @@ def bundle_figure(
     title: str,
 ) -> Path:
     """Fig. 16: for each chosen case, the estimated trajectories of all repetitions before and
-    after tuning over the reference, and the distribution of their maximum position errors."""
+    after tuning over the reference, and the distribution of their maximum position errors.
+    drives: the test cases, each scored over ``reps`` repetitions (series c · reps + r);
+    reached: (cases · reps, G) whether each series reached each grid distance."""
     plt = pyplot()
     fig, axes = plt.subplots(len(cases), 2, figsize=(12, 4.6 * len(cases)), squeeze=False)
-    reps = evaluator.reps
     for row, c in enumerate(cases):
-        drive = evaluator.cases[c]
+        drive = drives[c]
         rows = slice(c * reps, (c + 1) * reps)
         ax, hist = axes[row]
         ax.plot(drive.x, drive.y, "k", lw=2, label="reference", zorder=5)
         frame = bundle_frame(drive.x, drive.y)
         maxima, notes = [], []
         for ev, colour, label in ((before, "tab:red", "Table 1"), (after, "tab:green", "tuned")):
-            reached = np.append(evaluator.reached[c * reps], True)
-            tracks = ev.poses[0, rows][:, reached, :2]  # (reps, n, 2)
+            on_grid = np.append(reached[c * reps], True)  # the grid's and the end's poses
+            tracks = ev.poses[0, rows][:, on_grid, :2]  # (reps, n, 2)
             notes.append(clip_tracks(ax, tracks, frame, colour, label))
             maxima.append(
                 (
-                    np.nanmax(
-                        np.where(evaluator.reached[rows], ev.pos_err[0, rows], np.nan), axis=1
-                    ),
+                    np.nanmax(np.where(reached[rows], ev.pos_err[0, rows], np.nan), axis=1),
                     colour,
                     label,
                 )

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
-from odobench.optimize.report.views import EXPECTED
+from odobench.optimize.tuning.metrics import EXPECTED
 from odobench.sim.figures import pyplot
 from odobench.sim.files import save_figure, write_text_atomic
 

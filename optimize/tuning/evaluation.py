@@ -14,7 +14,6 @@ Drives' truth (expectation 3) per configuration.
 import os
 import zlib
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,18 +21,16 @@ from odobench.errors import OdobenchError
 from odobench.estimator.noise import noise_diagonals
 from odobench.estimator.ukf import run_filters
 from odobench.optimize.tuning.metrics import (
-    Criteria,
+    Evaluation,
     criteria,
     distance_grid,
     grid_samples,
-    orientation_error_deg,
+    pose_errors,
 )
 from odobench.sim.record import Drive
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt, drive_world, fleet
 
-PENALTY_M = 100.0
-PENALTY_DEG = 180.0
 PURPOSES = ("tune", "validate")
 SEED_MAX = 2**32 - 1  # numpy's legacy seeding (pyswarms) takes 32 bits
 MEMORY_SHARE = 0.5  # of the available memory one evaluation's arrays may take
@@ -66,30 +63,6 @@ def check_memory(nbytes: int, what: str) -> None:
             f"{what} needs {nbytes / 2**30:.1f} GiB, more than {limit / 2**30:.1f} GiB "
             f"({MEMORY_SHARE:.0%} of the memory available); lower it"
         )
-
-
-def pose_errors(poses: np.ndarray, truth: np.ndarray):
-    """Position error (m) and orientation error (°, of the heading difference wrapped into
-    ±180°) of poses (..., 3) against truth (..., 3); NaN poses (after a divergence) score the
-    finite penalties, and finite errors are clipped at them."""
-    dx = poses[..., :2] - truth[..., :2]
-    pos = np.hypot(dx[..., 0], dx[..., 1])
-    yaw = orientation_error_deg(poses[..., 2], truth[..., 2])
-    lost = np.isnan(pos) | np.isnan(yaw)
-    return np.where(lost, PENALTY_M, np.minimum(pos, PENALTY_M)), np.where(lost, PENALTY_DEG, yaw)
-
-
-@dataclass
-class Evaluation:
-    """The outcome of one scoring call: criteria per configuration and the raw pieces the
-    plots need (poses on the grid (P, K, G+1, 3), the last column the case's end)."""
-
-    criteria: Criteria
-    pos_err: np.ndarray
-    yaw_err_deg: np.ndarray
-    reached: np.ndarray
-    poses: np.ndarray
-    filter_steps: int
 
 
 class Evaluator:

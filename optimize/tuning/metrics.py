@@ -13,9 +13,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from odobench.conventions import MEAS_NAMES
 from odobench.errors import OdobenchError
 
 GRID_STEP_M = 0.25
+# A diverged or lost filter scores these errors from that step on: finite, so that a swarm can
+# rank it; finite errors are clipped at them, so a runaway filter never scores worse than a
+# flagged one.
+PENALTY_M = 100.0
+PENALTY_DEG = 180.0
+# The χ² expectations the consistency columns are read against: a consistent filter's mean NIS
+# is the measurement dimension, its mean NEES of (v, ω, β) the number of those states.
+EXPECTED = {"nis_mean": float(len(MEAS_NAMES)), "nees_mean": 3.0}
 QUANTILE = 95.0
 SCALARS = (
     "e_rp",
@@ -155,3 +164,27 @@ def _ratio(total: np.ndarray, count: np.ndarray) -> np.ndarray:
     """Σ_K total / Σ_K count per configuration ((P, K) each -> (P,)); NaN for no count."""
     with np.errstate(invalid="ignore", divide="ignore"):
         return total.sum(axis=1) / count.sum(axis=1)
+
+
+def pose_errors(poses: np.ndarray, truth: np.ndarray):
+    """Position error (m) and orientation error (°, of the heading difference wrapped into
+    ±180°) of poses (..., 3) against truth (..., 3); NaN poses (after a divergence) score the
+    finite penalties, and finite errors are clipped at them."""
+    dx = poses[..., :2] - truth[..., :2]
+    pos = np.hypot(dx[..., 0], dx[..., 1])
+    yaw = orientation_error_deg(poses[..., 2], truth[..., 2])
+    lost = np.isnan(pos) | np.isnan(yaw)
+    return np.where(lost, PENALTY_M, np.minimum(pos, PENALTY_M)), np.where(lost, PENALTY_DEG, yaw)
+
+
+@dataclass
+class Evaluation:
+    """The outcome of one scoring call: criteria per configuration and the raw pieces the
+    plots need (poses on the grid (P, K, G+1, 3), the last column the case's end)."""
+
+    criteria: Criteria
+    pos_err: np.ndarray
+    yaw_err_deg: np.ndarray
+    reached: np.ndarray
+    poses: np.ndarray
+    filter_steps: int

@@ -26,7 +26,8 @@ import numpy as np
 
 from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1, TUNED, noise_diagonals
-from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, noise_seed
+from odobench.optimize.tuning.evaluation import Evaluator, noise_seed
+from odobench.optimize.tuning.metrics import Evaluation
 from odobench.optimize.tuning.optimizers import OPTIMIZERS, make_optimizer
 from odobench.optimize.tuning.pso import Bounds
 from odobench.optimize.tuning.results import FORMAT_VERSION, TuneResult, sigmas_by_name
@@ -226,6 +227,14 @@ def tune(
         world={"name": evaluator.world.name, "hash": evaluator.world.content_hash},
     )
     return TuneOutcome(record, before, after, evaluator)
+
+
+def resolve_reps(reps: int | str, cases, config, *, seed: int, r_xy) -> tuple[int, list]:
+    """(count, trace): ``reps`` itself, or for "auto" the count ``choose_reps`` chooses on these
+    test cases with this seed, and its trace."""
+    if reps != "auto":
+        return reps, []
+    return choose_reps(cases, config, seed=seed, r_xy=r_xy)
 
 
 def load_sigmas(spec: str, option: str = "--sigmas") -> tuple[np.ndarray, str]:

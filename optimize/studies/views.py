@@ -6,14 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
-from odobench.conventions import MEAS_NAMES
 from odobench.optimize.report.recording import CaseView
 from odobench.optimize.report.tum import lost_from, tum_path, write_tum
-from odobench.optimize.tuning.evaluation import Evaluation, Evaluator, pose_errors
-
-# The χ² expectations the consistency columns are read against: a consistent filter's mean NIS
-# is the measurement dimension, its mean NEES of (v, ω, β) the number of those states.
-EXPECTED = {"nis_mean": float(len(MEAS_NAMES)), "nees_mean": 3.0}
+from odobench.optimize.tuning.evaluation import Evaluator
+from odobench.optimize.tuning.metrics import Evaluation, pose_errors
 
 
 def case_views(

@@ -1,6 +1,6 @@
-"""The end-to-end demo as a library function: simulate DSA and DSE (cached), tune the UKF on
-DSE, validate Table 1 and the tuned σ's on DSA and DSE with held-out noise, and write the report
-with its figures, result.json and demo.rrd into one run directory (``odobench demo``)."""
+"""The end-to-end demo: simulate DSA and DSE (cached), tune the UKF on DSE, validate Table 1 and
+the tuned σ's on DSA and DSE with held-out noise, and write the report with its figures,
+result.json and demo.rrd into one run directory (``odobench demo``)."""
 
 import time
 from dataclasses import asdict, dataclass, replace
@@ -13,26 +13,41 @@ from odobench.optimize.report.markdown import write_demo_report
 from odobench.optimize.report.plots import bundle_figure, convergence_figure, error_band_figure
 from odobench.optimize.report.recording import new_recording_id, write_recording
 from odobench.optimize.report.tum import TABLE1_LABEL, TUNED_LABEL
-from odobench.optimize.report.views import bundle_cases, case_rows, case_views, export_tum
-from odobench.optimize.tuning.evaluation import Evaluator, pose_errors
-from odobench.optimize.tuning.metrics import Criteria
+from odobench.optimize.studies.views import bundle_cases, case_rows, case_views, export_tum
+from odobench.optimize.tuning.evaluation import Evaluator
+from odobench.optimize.tuning.metrics import Criteria, Evaluation, pose_errors
 from odobench.optimize.tuning.seeds import repetition_intervals
 from odobench.optimize.tuning.tune import TuneSettings, tune
 from odobench.progress import say
 from odobench.sim.coverage import coverage
-from odobench.sim.datasets import load_dataset
+from odobench.sim.datasets import VALIDATED_ON, Dataset, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.dsa import dsa_maneuvers
 from odobench.sim.feasible import feasible_set_for
 from odobench.sim.figures import dsa_gallery_figure, dse_path_figure, state_coverage_figure
 from odobench.sim.files import write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
-from odobench.sim.world import DEFAULT_WORLD, load_world
+from odobench.sim.world import DEFAULT_WORLD, World, load_world
 
 DEFAULT_SENSORS = "real-um7"
 FORMAT_VERSION = 1  # of result.json: the tuning (tuning noise) and the validation (held-out noise)
 FULL = TuneSettings(particles=16, iterations=20, reps=8, seed=0)
 QUICK = TuneSettings(particles=6, iterations=3, reps=2, seed=0)
+
+
+@dataclass(frozen=True)
+class DemoSpec:
+    """out: the run directory (claimed by the caller); quick: the tiny budget (a smoke test);
+    sensors: a configuration name; export_tum_dir: where DSA's TUM files go (every
+    repetition), None for none; cache: the Drive cache (None: the user's); world: a name or a
+    file."""
+
+    out: Path
+    quick: bool = False
+    sensors: str = DEFAULT_SENSORS
+    export_tum_dir: Path | None = None
+    cache: Path | None = None
+    world: str | Path | World = DEFAULT_WORLD
 
 
 @dataclass(frozen=True)
@@ -43,30 +58,20 @@ class DemoOutcome:
     report: Path
 
 
-def run_demo(
-    out: Path,
-    *,
-    quick: bool = False,
-    sensors: str = DEFAULT_SENSORS,
-    export_tum_dir: Path | None = None,
-    cache: Path | None = None,
-    world: str = DEFAULT_WORLD,
-) -> DemoOutcome:
-    """Run the demo into the run directory ``out`` (claimed by the caller); TUM files of DSA
-    (every repetition) into ``export_tum_dir`` if given (``odobench demo --export-tum``: ``out``
-    /tum); Drives from ``cache`` (default: the user's cache); in ``world`` (a name or file)."""
+def run(spec: DemoSpec) -> DemoOutcome:
+    """Simulate, tune on DSE, validate on both datasets and write everything under
+    ``spec.out``."""
     start = time.perf_counter()
-    config = SensorConfig.parse(sensors)
+    out, quick, cache, export_tum_dir = spec.out, spec.quick, spec.cache, spec.export_tum_dir
+    config = SensorConfig.parse(spec.sensors)
     settings = QUICK if quick else FULL
     geometry = default_vehicle().geometry
     say("1/4 datasets")
-    world = load_world(world)
-    data = {
-        name: load_dataset(name, cache=cache, progress=True, world=world) for name in ("DSA", "DSE")
-    }
+    world = spec.world if isinstance(spec.world, World) else load_world(spec.world)
+    data = {d: load_dataset(d, cache=cache, progress=True, world=world) for d in VALIDATED_ON}
     say("2/4 tuning on DSE")
     outcome = tune(
-        data["DSE"].cases, config, settings, r_xy=geometry.r_xy, dataset="DSE", progress=True
+        data[Dataset.DSE].cases, config, settings, r_xy=geometry.r_xy, dataset="DSE", progress=True
     )
     result = outcome.result
     tuned = outcome.record.sigmas  # (7,) in TUNED order
@@ -85,11 +90,13 @@ def run_demo(
         f"PSO on DSE, {config.name}",
     )
     figures.update(_error_bands(validated, config, out))
-    figures.update(_dsa_views(validated["DSA"], candidates, config, geometry, out, export_tum_dir))
+    figures.update(
+        _dsa_views(validated[Dataset.DSA], candidates, config, geometry, out, export_tum_dir)
+    )
     summary = {
         "format_version": FORMAT_VERSION,
         "sensors": config.name,
-        "world": {"name": world.name, "hash": world.content_hash},
+        "world": world.label(),
         "quick": quick,
         "sigmas": result["sigmas"],  # the tuned σ's (what --sigmas FILE reads)
         "tuning": {"noise": "tuning", **result},
@@ -112,7 +119,7 @@ class _Validated:
     repetitions, and the per-case rows."""
 
     evaluator: Evaluator
-    evaluation: object
+    evaluation: Evaluation
     table: dict
     end_errors: dict
     cases: dict
@@ -153,7 +160,7 @@ def _end_errors(ev: Evaluator, scored, k: int) -> dict:
 
 def _dataset_figures(data, geometry, out: Path) -> dict:
     """The datasets' figures: state coverage, the DSE path, the DSA gallery."""
-    dsa, dse = data["DSA"], data["DSE"]
+    dsa, dse = data[Dataset.DSA], data[Dataset.DSE]
     feasible = feasible_set_for(geometry.r_xy)
     return {
         "state_coverage": state_coverage_figure(
@@ -173,7 +180,9 @@ def _dsa_views(validated: _Validated, candidates, config, geometry, out, export_
     chosen = bundle_cases("DSA", [d.name for d in ev.cases])
     figures = {
         "bundles_DSA": bundle_figure(
-            ev,
+            ev.cases,
+            ev.reps,
+            ev.reached,
             single[0],
             single[1],
             chosen,
@@ -235,7 +244,7 @@ def _table5(data, feasible) -> dict:
     return table5
 
 
-def _select(evaluation, k: int):
+def _select(evaluation: Evaluation, k: int) -> Evaluation:
     """One configuration of an Evaluation, as a one-configuration Evaluation."""
     crit = evaluation.criteria
     one = Criteria(**{f: getattr(crit, f)[k : k + 1] for f in crit.__dataclass_fields__})

@@ -25,10 +25,23 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from odobench.errors import OdobenchError
+from odobench.estimator.ukf import compile_kernel
+from odobench.optimize.report.errorbudget import budget_figure, write_budget_markdown
+from odobench.optimize.tuning.evaluation import Evaluator
+from odobench.optimize.tuning.metrics import pose_errors
+from odobench.optimize.tuning.results import sigmas_from_names
+from odobench.optimize.tuning.seeds import median_interval, paired_ratio
+from odobench.optimize.tuning.sweep import connect
+from odobench.optimize.tuning.tune import TuneSettings, tune
+from odobench.progress import progress as progress_bar
+from odobench.sim.datasets import Dataset, load_dataset
+from odobench.sim.drive import default_vehicle
 from odobench.sim.files import write_json_atomic
+from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.world import World, load_world
 
 FORMAT_VERSION = 1
@@ -42,7 +55,7 @@ METRICS = (
     "end_yaw_median_deg",
     "end_yaw_p95_deg",
 )
-TUNED_ON, VALIDATED_ON = "DSE", "DSA"
+TUNED_ON, VALIDATED_ON = Dataset.DSE, Dataset.DSA
 
 
 @dataclass(frozen=True)
@@ -101,10 +114,6 @@ class BudgetTask:
 
 def _validated(config, world: World, sigmas: np.ndarray, seed: int, reps: int, cache) -> dict:
     """The METRICS (and the consistency figures) of σ's (7,) on DSA's held-out noise."""
-    from odobench.optimize.tuning.evaluation import Evaluator, pose_errors
-    from odobench.sim.datasets import load_dataset
-    from odobench.sim.drive import default_vehicle
-
     cases = load_dataset(VALIDATED_ON, cache=cache, world=world).cases
     r_xy = default_vehicle().geometry.r_xy
     evaluator = Evaluator(cases, config, reps=reps, seed=seed, purpose="validate", r_xy=r_xy)
@@ -119,8 +128,6 @@ def _validated(config, world: World, sigmas: np.ndarray, seed: int, reps: int, c
 
 def _single_threaded(job):
     """Run ``job()`` on one numba thread: the parallelism comes from the workers."""
-    import numba
-
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
@@ -131,11 +138,6 @@ def _single_threaded(job):
 
 def run_budget_task(task: BudgetTask, cache=None) -> dict:
     """Tune on DSE in the entry's world, validate on DSA: the task file's payload."""
-    from odobench.optimize.tuning.tune import TuneSettings, tune
-    from odobench.sim.datasets import load_dataset
-    from odobench.sim.drive import default_vehicle
-    from odobench.sim.sensors.config import SensorConfig
-
     config = SensorConfig.parse(task.sensors)
     world = task.entry.world
     settings = TuneSettings(
@@ -152,7 +154,7 @@ def run_budget_task(task: BudgetTask, cache=None) -> dict:
             config,
             settings,
             r_xy=default_vehicle().geometry.r_xy,
-            dataset=TUNED_ON,
+            dataset=str(TUNED_ON),
         )
         sigmas = tuned.record.sigmas
         return tuned, _validated(config, world, sigmas, task.seed, task.reps, cache)
@@ -161,7 +163,7 @@ def run_budget_task(task: BudgetTask, cache=None) -> dict:
     return {
         "format_version": FORMAT_VERSION,
         **task.identity(),
-        "world": {"name": world.name, "hash": world.content_hash, "sources": world.sources_on()},
+        "world": {**world.label(), "sources": world.sources_on()},
         "sigmas": tuned.record.to_json()["sigmas"],
         "validation": row,
     }
@@ -170,9 +172,6 @@ def run_budget_task(task: BudgetTask, cache=None) -> dict:
 def run_fixed_task(task: BudgetTask, sigmas_payload: dict, cache=None) -> dict:
     """Validate on DSA in the entry's world with the σ's of ``sigmas_payload`` (the whole
     world's task file of the same seed): the fixed-σ file's payload."""
-    from odobench.optimize.tuning.results import sigmas_from_names
-    from odobench.sim.sensors.config import SensorConfig
-
     config = SensorConfig.parse(task.sensors)
     sigmas = sigmas_from_names(sigmas_payload["sigmas"], "error budget")
     row = _single_threaded(
@@ -249,8 +248,6 @@ def run_error_budget(
     """Every task's payloads by name, (tuned, fixed σ's): kept ones loaded, the others run
     (on the Dask ``client``, else here) and kept as they finish. The fixed-σ validations run
     once the whole world's tuning of their seed is there (its own is its tuned one)."""
-    from odobench.progress import progress as progress_bar
-
     folder = BudgetDir(out)
     tuned = {t.name: p for t in tasks if (p := folder.load(t)) is not None}
     fixed = {t.name: p for t in tasks if (p := folder.load(t, "fixed")) is not None}
@@ -262,9 +259,7 @@ def run_error_budget(
 
     def run(jobs: list[tuple[BudgetTask, str, tuple]]) -> None:
         if client is not None and jobs:
-            from distributed import as_completed
-
-            from odobench.estimator.ukf import compile_kernel
+            from distributed import as_completed  # dask: an optional heavy dependency
 
             compile_kernel()  # local workers load the compiled kernel instead of compiling it
             futures = {
@@ -300,8 +295,6 @@ def summarize(tasks: list[BudgetTask], tuned: dict[str, dict], fixed: dict[str, 
     """Per entry: each metric's median with its interval over seeds and each seed's value,
     retuned (``metrics``) and with the whole world's σ's (``fixed``), and the paired ratios of
     e_rp and the end errors to the whole world (``without``) or to the paper's (``only``)."""
-    from odobench.optimize.tuning.seeds import median_interval, paired_ratio
-
     by_entry: dict[str, list[BudgetTask]] = {}
     for t in tasks:
         by_entry.setdefault(t.entry.label, []).append(t)
@@ -330,7 +323,7 @@ def summarize(tasks: list[BudgetTask], tuned: dict[str, dict], fixed: dict[str, 
         entry = ts[0].entry
         row = {
             "source": entry.source,
-            "world": {"name": entry.world.name, "hash": entry.world.content_hash},
+            "world": entry.world.label(),
             "seeds": sorted(t.seed for t in ts),
             **view(tuned, label),
             "fixed": view(fixed, label),
@@ -339,3 +332,91 @@ def summarize(tasks: list[BudgetTask], tuned: dict[str, dict], fixed: dict[str, 
             row["paired_to"] = "paper" if label.startswith("only:") else "all"
         out[label] = row
     return out
+
+
+@dataclass(frozen=True)
+class ErrorBudgetSpec:
+    """The error budget of ``config`` in ``world``: ``sources`` None for all it switches on, an
+    empty tuple for none (the whole world and the paper's alone: a prediction of the vehicle),
+    else those; each entry tuned with ``settings`` (reps a count) on every seed; tasks on the
+    Dask scheduler at ``scheduler`` or a local cluster of ``workers``; outputs under ``out``
+    (claimed by the caller); ``command``: the command line the report names."""
+
+    config: SensorConfig
+    world: World
+    settings: TuneSettings
+    seeds: tuple[int, ...]
+    out: Path
+    sources: tuple[str, ...] | None = None
+    scheduler: str | None = None
+    workers: int | None = None
+    cache: Path | None = None
+    command: str = "odobench errorbudget"
+
+    def __post_init__(self):
+        if not self.world.sources_on():
+            raise OdobenchError(
+                f"world '{self.world.name}' switches no error source on: nothing to budget"
+            )
+        unknown = sorted(set(self.sources or ()) - set(self.world.sources_on()))
+        if unknown:
+            raise OdobenchError(
+                f"--sources: {', '.join(unknown)} not switched on in world '{self.world.name}' "
+                f"(it has {', '.join(self.world.sources_on()) or 'none'})"
+            )
+
+    def entries(self) -> list[Entry]:
+        chosen = entries(self.world)
+        if self.sources is None:
+            return chosen
+        return [e for e in chosen if e.source is None or e.source in self.sources]
+
+    def tasks(self) -> list[BudgetTask]:
+        s = self.settings
+        return [
+            BudgetTask(self.config.name, e, seed, s.particles, s.iterations, s.reps, s.optimizer)
+            for e in self.entries()
+            for seed in self.seeds
+        ]
+
+
+@dataclass(frozen=True)
+class ErrorBudget:
+    """What the run wrote: the report (errorbudget.json's content) and its figure and page."""
+
+    report: dict
+    figure: Path
+    markdown: Path
+
+
+def run(spec: ErrorBudgetSpec) -> ErrorBudget:
+    tasks = spec.tasks()
+    with connect(spec.scheduler, spec.workers) as client:
+        tuned, fixed = run_error_budget(
+            tasks, spec.out, client=client, cache=spec.cache, progress=True
+        )
+    s = spec.settings
+    report = {
+        "format_version": FORMAT_VERSION,
+        "sensors": spec.config.name,
+        "world": spec.world.label(),
+        "tuned_on": str(TUNED_ON),
+        "validated_on": str(VALIDATED_ON),
+        "budget": {
+            "particles": s.particles,
+            "iterations": s.iterations,
+            "reps": s.reps,
+            "optimizer": s.optimizer,
+            "seeds": list(spec.seeds),
+        },
+        "command": spec.command,
+        "entries": summarize(tasks, tuned, fixed),
+    }
+    write_json_atomic(spec.out / "errorbudget.json", report)
+    figure = budget_figure(
+        report["entries"],
+        spec.out / "errorbudget.png",
+        f"{spec.config.name} in the {spec.world.name} world: DSE-tuned, validated on DSA, "
+        f"{len(spec.seeds)} seeds",
+    )
+    return ErrorBudget(report, figure, write_budget_markdown(spec.out, report, figure))
