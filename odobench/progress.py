@@ -11,6 +11,8 @@ results and ``--json`` output are printed directly and always stay.
 import sys
 from collections.abc import Iterable
 
+from tqdm import tqdm
+
 _quiet = False
 
 
@@ -36,8 +38,6 @@ def progress(
     """A tqdm bar over ``iterable`` (or a manual one of ``total`` steps: ``update``,
     ``set_postfix``, ``close``) on stderr; a silent one when ``enabled`` is false, under
     ``--quiet`` or when stderr is not a terminal (a log file gets no bar lines)."""
-    from tqdm import tqdm
-
     return tqdm(
         iterable,
         desc=desc,

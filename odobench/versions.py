@@ -1,7 +1,11 @@
 """The versions of the packages a result depends on, recorded with it (one home)."""
 
+import os
+import platform
+import subprocess
 from functools import lru_cache
 from importlib import metadata
+from pathlib import Path
 
 PACKAGES = ("odobench", "mujoco", "numpy", "numba", "pyswarms", "cmaes")
 
@@ -26,9 +30,6 @@ def versions(packages: tuple[str, ...] = PACKAGES) -> dict[str, str]:
 def machine() -> dict[str, object]:
     """The machine a result was computed on: CPU model (Linux's /proc/cpuinfo, else the
     platform's name for it), logical cores, OS and Python."""
-    import os
-    import platform
-
     cpu = platform.processor() or "unknown"
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as f:
@@ -49,9 +50,6 @@ def machine() -> dict[str, object]:
 def code_version() -> str:
     """The source's git commit (short; '-dirty' with uncommitted changes), or 'unknown'
     outside a git checkout."""
-    import subprocess
-    from pathlib import Path
-
     here = Path(__file__).resolve().parent
     try:
         commit = subprocess.run(

@@ -45,6 +45,7 @@ rounding); the linear range is where a parking manoeuvre's slips lie (κ < 0.5 %
 import math
 from dataclasses import asdict, dataclass
 
+import mujoco
 import numba
 import numpy as np
 
@@ -90,8 +91,6 @@ class TyreParams:
     @classmethod
     def from_model(cls, model) -> "TyreParams":
         """The ``tyre_*`` custom numerics of a compiled MjModel (defaults where absent)."""
-        import mujoco
-
         values = {}
         for name in asdict(cls()):
             i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, f"tyre_{name}")

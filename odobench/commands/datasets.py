@@ -22,7 +22,7 @@ from odobench.commands.common import (
 )
 from odobench.progress import say
 from odobench.sim.coverage import coverage
-from odobench.sim.datasets import PAPER_TABLE5, load_dataset
+from odobench.sim.datasets import PAPER_TABLE5, VALIDATED_ON, load_dataset
 from odobench.sim.drive import default_vehicle
 from odobench.sim.dsa import dsa_maneuvers
 from odobench.sim.feasible import feasible_set_for
@@ -42,7 +42,7 @@ def main(argv=None) -> int:
     start = time.perf_counter()
     data = {
         name: load_dataset(name, cache=args.cache, progress=True, world=world)
-        for name in ("DSA", "DSE")
+        for name in VALIDATED_ON
     }
     wall = time.perf_counter() - start
     geometry = default_vehicle().geometry

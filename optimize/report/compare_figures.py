@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from odobench.sim.datasets import VALIDATED_ON
 from odobench.sim.figures import pyplot
 from odobench.sim.files import save_figure
 
@@ -38,7 +39,7 @@ def comparison_figure(validation: dict, path: Path, title: str) -> Path:
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for ax, key, unit in ((axes[0], "e_rp", "m/m"), (axes[1], "e_rtheta_deg_per_m", "°/m")):
-        for i, on in enumerate(("DSA", "DSE")):
+        for i, on in enumerate(VALIDATED_ON):
             for j, (tuned, colour) in enumerate(CANDIDATES):
                 _seed_points(
                     ax,

@@ -6,7 +6,8 @@ and validated e_r,p against the default's)."""
 from pathlib import Path
 
 from odobench.optimize.report.claims import claims, claims_table, interval_text
-from odobench.optimize.tuning.results import CANDIDATES, VALIDATED_ON
+from odobench.optimize.tuning.results import CANDIDATES
+from odobench.sim.datasets import TUNED_ON, VALIDATED_ON
 from odobench.sim.files import write_text_atomic
 from odobench.sim.sensors.config import SensorConfig
 
@@ -51,7 +52,7 @@ def compare_markdown(report: dict, samples: dict) -> str:
             lines.append(f"| on {on} | {interval_text(p['ratio'], '.3g', 1.0)} | {share:.0f} % |")
         lines += ["", "| tuning on | filter-steps (median) | wall time (median) |"]
         lines += ["| --- | --- | --- |"]
-        for d in ("DSE", "DSA"):
+        for d in TUNED_ON:
             t = entry["tuning"][d]
             lines.append(f"| {d} | {t['filter_steps'] / 1e6:.0f} M | {t['wall_s']:.0f} s |")
         lines += ["", "### The paper's claims", ""]
@@ -90,7 +91,7 @@ def budget_markdown(report: dict) -> str:
     ]
     for name, x in report["budgets"].items():
         cells = []
-        for on in ("DSA", "DSE"):
+        for on in VALIDATED_ON:
             cells.append(interval_text(x["validation"][on]["e_rp"], ".3g", 1.0))
             cells.append(interval_text(x["paired_to_default"][on]["ratio"], ".3g", 1.0))
         lines.append(

@@ -20,6 +20,7 @@ import numpy as np
 
 from odobench.conventions import WHEELS
 from odobench.optimize.tuning.metrics import orientation_error_deg
+from odobench.sim.drive import default_vehicle
 from odobench.sim.vehicle import Shape
 
 COLOURS = {
@@ -202,8 +203,6 @@ def write_recording(
     import rerun as rr
 
     if shape is None:
-        from odobench.sim.drive import default_vehicle
-
         shape = default_vehicle().shape
     wheel_half = [shape.tyre_radius, shape.tyre_half_width, shape.tyre_radius]
     wheel_z = shape.tyre_radius  # wheel centres above the ground

@@ -14,6 +14,9 @@ import numpy as np
 
 from odobench.errors import OdobenchError
 from odobench.estimator.noise import TUNED
+from odobench.optimize.tuning.seeds import median_interval, paired_ratio
+from odobench.optimize.tuning.tunings import OPTIMIZED, Tuning
+from odobench.sim.datasets import TUNED_ON, VALIDATED_ON
 
 FORMAT_VERSION = 1  # of every type below but the comparison (COMPARISON_FORMAT_VERSION)
 
@@ -215,9 +218,7 @@ COMPARISON_METRICS = (
     "end_yaw_mean_deg",
     "lost_share",
 )
-CANDIDATES = ("table1", "DSE-tuned", "DSA-tuned")
-VALIDATED_ON = ("DSA", "DSE")
-TUNED_ON = ("DSE", "DSA")
+CANDIDATES = tuple(t.candidate for t in (Tuning.NONE, *OPTIMIZED))  # table1, DSE-tuned, DSA-tuned
 WITHIN = 0.2  # "DSE-tuned within 20 % of DSA-tuned": e_rp ratio ≤ 1.2
 
 
@@ -244,8 +245,6 @@ class SeedComparison:
 
 def over_seeds(values) -> dict:
     """median, lo, hi over seeds and the per-seed values."""
-    from odobench.optimize.tuning.seeds import median_interval
-
     return {**median_interval(values).to_json(), "per_seed": [float(v) for v in values]}
 
 
@@ -267,8 +266,6 @@ class ComparisonResult:
     KIND = "comparison"
 
     def summary(self, cfg: str) -> dict:
-        from odobench.optimize.tuning.seeds import paired_ratio
-
         runs = self.runs[cfg]
         validation = {
             on: {
@@ -361,8 +358,6 @@ class BudgetStudyResult:
     KIND = "budget study"
 
     def summary(self) -> dict:
-        from odobench.optimize.tuning.seeds import paired_ratio
-
         out = {}
         for name in BUDGETS:
             per = [r["budgets"][name] for r in self.runs]
@@ -452,8 +447,6 @@ class OptimizerStudyResult:
     KIND = "optimizer study"
 
     def summary(self, cfg: str) -> dict:
-        from odobench.optimize.tuning.seeds import paired_ratio
-
         runs = self.runs[cfg]
         best = [min(r["optimizers"][n]["tuning_criterion"] for n in self.optimizers) for r in runs]
         out = {}

@@ -23,4 +23,4 @@ class Tuning(StrEnum):
         return "table1" if self is Tuning.NONE else f"{self.value}-tuned"
 
 
-TUNED = (Tuning.DSE, Tuning.DSA)  # the tunings that run an optimizer, in this order
+OPTIMIZED = (Tuning.DSE, Tuning.DSA)  # the tunings that run an optimizer, in this order
