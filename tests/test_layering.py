@@ -117,3 +117,139 @@ def test_one_table5():
     assert markdown.PAPER_TABLE5 is datasets_command.PAPER_TABLE5 is sim_datasets.PAPER_TABLE5
     assert sim_datasets.PAPER_TABLE5["DSA"] == (515.0, 603.0)
     assert sim_datasets.PAPER_TABLE5["DSE"].distance_m == 219.0
+
+
+# --- the import graph over every odobench module: layers, no circles, imports at the top ---
+
+ROOTS = {  # package -> its folder (pyproject's package-dir)
+    "odobench": Path(odobench.__file__).parent,
+    "odobench.sim": ESTIMATOR.parent / "sim",
+    "odobench.estimator": ESTIMATOR,
+    "odobench.optimize": ESTIMATOR.parent / "optimize",
+    "odobench.models": ESTIMATOR.parent / "models",
+}
+# optional or heavy dependencies a function may import where it needs them
+LAZY = ("matplotlib", "rerun", "distributed", "dask", "pyswarms", "cmaes", "rosbags", "filterpy")
+LAZY += ("llvmlite",)  # the kernel's compile settings ask the host's CPU features
+
+
+def _modules() -> dict[str, Path]:
+    found = {}
+    for package, folder in ROOTS.items():
+        for path in folder.rglob("*.py"):
+            rel = path.relative_to(folder).with_suffix("")
+            parts = [p for p in rel.parts if p != "__init__"]
+            if any(p.startswith(".") or p == "__pycache__" for p in rel.parts):
+                continue
+            name = ".".join([package, *parts])
+            if package == "odobench" and parts[:1] in (["sim"], ["estimator"], ["optimize"]):
+                continue
+            found[name] = path
+    return found
+
+
+MODULES = _modules()
+
+
+def _package_of(name: str, path: Path) -> str:
+    return name if path.name == "__init__.py" else name.rpartition(".")[0]
+
+
+def _top_level_imports(name: str, path: Path) -> set[str]:
+    """The odobench modules ``name`` imports when it is imported (not inside functions, not
+    under ``if TYPE_CHECKING``)."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    found: set[str] = set()
+
+    def visit(nodes):
+        for node in nodes:
+            if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.dump(node.test):
+                continue
+            if isinstance(node, ast.Import):
+                found.update(a.name for a in node.names)
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    pkg = _package_of(name, path).split(".")
+                    base = ".".join(pkg[: len(pkg) - node.level + 1] + ([base] if base else []))
+                found.add(base)
+                found.update(f"{base}.{a.name}" for a in node.names)
+            elif isinstance(node, (ast.If, ast.Try, ast.With)):
+                visit(ast.iter_child_nodes(node))
+
+    visit(tree.body)
+    return {m for m in found if m in MODULES and m != name}
+
+
+GRAPH = {name: _top_level_imports(name, path) for name, path in MODULES.items()}
+
+
+def _reach(start: str) -> set[str]:
+    seen, todo = set(), [start]
+    while todo:
+        for m in GRAPH[todo.pop()]:
+            if m not in seen:
+                seen.add(m)
+                todo.append(m)
+    return seen
+
+
+def test_the_graph_covers_the_package():
+    assert len(MODULES) > 90
+    assert "odobench.optimize.studies.demo" in MODULES
+    assert "odobench.estimator.ukf" in GRAPH["odobench.optimize.tuning.evaluation"]
+
+
+def test_no_import_circles():
+    circles = sorted(m for m in GRAPH if m in _reach(m))
+    assert not circles, f"modules that import themselves through others: {circles}"
+
+
+def test_sim_and_estimator_import_neither_each_other_nor_optimize():
+    for name, imported in GRAPH.items():
+        for layer, forbidden in (
+            ("odobench.sim", ("odobench.estimator", "odobench.optimize")),
+            ("odobench.estimator", ("odobench.sim", "odobench.optimize")),
+        ):
+            if name.startswith(layer):
+                bad = [m for m in imported if m.startswith(forbidden)]
+                assert not bad, f"{name} imports {bad}"
+
+
+COMPUTING = (
+    "odobench.optimize.tuning.evaluation",
+    "odobench.sim.sensors.corrupt",
+    "odobench.estimator.ukf",
+)
+
+
+def test_the_report_runs_no_filter_and_corrupts_no_signal():
+    reports = [m for m in MODULES if m.startswith("odobench.optimize.report")]
+    assert len(reports) >= 8
+    for name in reports:
+        bad = sorted(_reach(name) & set(COMPUTING))
+        assert not bad, f"{name} reaches {bad}"
+    code = (
+        "import sys\n"
+        + "".join(f"import {m}\n" for m in reports)
+        + f"print(*sorted(m for m in sys.modules if m in {COMPUTING!r}))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
+
+
+def test_imports_inside_functions_are_optional_heavy_dependencies_only():
+    bad = []
+    for name, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for inner in ast.walk(node):
+                if isinstance(inner, ast.Import):
+                    names = [a.name for a in inner.names]
+                elif isinstance(inner, ast.ImportFrom):
+                    names = [inner.module or ""]
+                else:
+                    continue
+                bad += [f"{name}: {n}" for n in names if n.split(".")[0] not in LAZY]
+    assert not bad, bad

@@ -3,6 +3,8 @@
 import importlib
 import sys
 
+from odobench.commands.common import run
+
 # subcommand -> (module in odobench.commands, what it does)
 COMMANDS = {
     "demo": ("demo", "the main job: tune on DSE, validate on DSA, report, rerun recording"),
@@ -42,8 +44,6 @@ def main(argv: list[str] | None = None) -> None:
     if args[0] not in COMMANDS:
         print(f"error: odobench: unknown command {args[0]!r}\n\n{usage()}", file=sys.stderr)
         sys.exit(2)
-    from odobench.commands.common import run
-
     module = importlib.import_module(f"odobench.commands.{COMMANDS[args[0]][0]}")
     sys.argv[0] = f"odobench {args[0]}"  # argparse's prog
     run(module.main, args[1:])
