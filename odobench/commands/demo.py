@@ -6,7 +6,7 @@ and DSE with held-out noise, and write a report with figures, result.json and de
 
 --export-tum writes DSA's TUM trajectories (every repetition) into OUT/tum, or into DIR.
 
---quick uses a tiny PSO budget (a smoke test of the whole pipeline, under 2 minutes).
+--quick uses a tiny PSO budget (a smoke test of the whole pipeline).
 """
 
 from pathlib import Path

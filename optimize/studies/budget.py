@@ -117,18 +117,22 @@ def run(spec: BudgetSpec) -> BudgetStudyResult:
     result = BudgetStudyResult(sensors=config.name, budget=budget_record(spec), runs=tuple(runs))
     report = result.to_json()
     write_json_atomic(spec.out / "budget.json", report)
-    s, n = spec.settings, len(spec.seeds)
-    i = s.iterations
-    convergence_figure(
-        [r["convergence"]["iters*2"] for r in runs],
-        spec.out / "convergence.png",
-        f"{config.name}: tuning on DSE ({s.optimizer}), {s.particles} particles × "
-        f"{s.reps} reps, "
-        f"{n} seeds",
-        marks=sorted({max(1, i // 2), i, 2 * i}),
-    )
-    budget_figure(
-        report["budgets"], spec.out / "budget.png", f"{config.name}: tuned on DSE, {n} seeds"
-    )
-    write_budget_report(spec.out, report)
+    render(spec.out, report)
     return result
+
+
+def render(out: Path, report: dict) -> list[Path]:
+    """DIR/budget.md, convergence.png and budget.png from budget.json's ``report``."""
+    s, n, cfg = report["budget"], report["seeds"], report["sensors"]
+    i = s["iterations"]
+    return [
+        convergence_figure(
+            [r["convergence"]["iters*2"] for r in report["per_seed"]],
+            out / "convergence.png",
+            f"{cfg}: tuning on DSE ({s['optimizer']}), {s['particles']} particles × "
+            f"{s['reps']} reps, {n} seeds",
+            marks=sorted({max(1, i // 2), i, 2 * i}),
+        ),
+        budget_figure(report["budgets"], out / "budget.png", f"{cfg}: tuned on DSE, {n} seeds"),
+        write_budget_report(out, report),
+    ]

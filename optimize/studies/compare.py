@@ -83,11 +83,19 @@ def run(spec: SeedStudySpec) -> ComparisonResult:
     )
     report = result.to_json()
     write_json_atomic(spec.out / "compare.json", report)
-    for cfg, entry in report["sensors"].items():
+    render(spec.out, report, dataset_samples(cases))
+    return result
+
+
+def render(out: Path, report: dict, samples: dict) -> list[Path]:
+    """DIR/compare-CFG.png and compare.md from compare.json's ``report``; samples: the
+    datasets' sizes the claims weigh ({"DSE"|"DSA": samples})."""
+    figures = [
         comparison_figure(
             entry["validation"],
-            spec.out / f"compare-{cfg}.png",
-            f"{cfg}: tuned on DSE vs DSA, held-out noise, {len(spec.seeds)} seeds",
+            out / f"compare-{cfg}.png",
+            f"{cfg}: tuned on DSE vs DSA, held-out noise, {report['seeds']} seeds",
         )
-    write_compare_report(spec.out, report, dataset_samples(cases))
-    return result
+        for cfg, entry in report["sensors"].items()
+    ]
+    return [*figures, write_compare_report(out, report, samples)]

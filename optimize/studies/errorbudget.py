@@ -413,10 +413,15 @@ def run(spec: ErrorBudgetSpec) -> ErrorBudget:
         "entries": summarize(tasks, tuned, fixed),
     }
     write_json_atomic(spec.out / "errorbudget.json", report)
+    return ErrorBudget(report, *render(spec.out, report))
+
+
+def render(out: Path, report: dict) -> tuple[Path, Path]:
+    """DIR/errorbudget.png and errorbudget.md from errorbudget.json's ``report``."""
     figure = budget_figure(
         report["entries"],
-        spec.out / "errorbudget.png",
-        f"{spec.config.name} in the {spec.world.name} world: DSE-tuned, validated on DSA, "
-        f"{len(spec.seeds)} seeds",
+        out / "errorbudget.png",
+        f"{report['sensors']} in the {report['world']['name']} world: DSE-tuned, validated on "
+        f"{report['validated_on']}, {len(report['budget']['seeds'])} seeds",
     )
-    return ErrorBudget(report, figure, write_budget_markdown(spec.out, report, figure))
+    return figure, write_budget_markdown(out, report, figure)

@@ -112,13 +112,20 @@ def run(spec: OptimizerSpec) -> OptimizerStudyResult:
     )
     report = result.to_json()
     write_json_atomic(spec.out / "optimizers.json", report)
-    write_optimizers_report(spec.out, report)
-    s = spec.settings
-    optimizer_figure(
-        report,
-        spec.out / "optimizers.png",
-        f"Tuning on DSE at equal budget: {s.particles} points × {s.iterations} "
-        f"iterations × {s.reps} reps, {len(spec.seeds)} seeds",
-        CLOSE_TO_BEST,
-    )
+    render(spec.out, report)
     return result
+
+
+def render(out: Path, report: dict) -> list[Path]:
+    """DIR/optimizers.md and optimizers.png from optimizers.json's ``report``."""
+    s = report["budget"]
+    return [
+        write_optimizers_report(out, report),
+        optimizer_figure(
+            report,
+            out / "optimizers.png",
+            f"Tuning on DSE at equal budget: {s['particles']} points × {s['iterations']} "
+            f"iterations × {s['reps']} reps, {report['seeds']} seeds",
+            CLOSE_TO_BEST,
+        ),
+    ]
