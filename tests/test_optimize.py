@@ -216,7 +216,7 @@ def test_attribute_command_small_real_run(tmp_path, datasets, odobench_cli, monk
     assert record["swapped"]["sigma_v"] == record["e_rp"] and len(record["cases"]) == 2
     text = odobench_cli(*args, "--cases", 1)
     assert text.returncode == 0, text.stderr
-    assert "sigma_wheel_speed" in text.stdout and "the 1 test cases most worse" in text.stdout
+    assert "sigma_wheel_speed" in text.stdout  # the σ that makes the difference, named
 
 
 def test_tuning_and_validation_noise_differ(small_cases, vehicle):

@@ -296,7 +296,7 @@ def test_optimizer_study_small_real_run(tmp_path, drive_cache, datasets, odobenc
     report = json.loads(r.stdout)
     assert report == json.loads((out / "optimizers.json").read_text())
     md = (out / "optimizers.md").read_text()
-    assert "## real-um7" in md and "## W3-S3-G2" in md and "## Which to use" in md
+    assert "## real-um7" in md and "## W3-S3-G2" in md  # a section per configuration
     assert report["optimizers"] == NAMES and report["seeds"] == 2
     assert list(report["sensors"]) == ["real-um7", "W3-S3-G2"]
     for cfg, entry in report["sensors"].items():

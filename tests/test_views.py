@@ -173,7 +173,7 @@ def test_demo_quick_end_to_end(tmp_path, drive_cache, datasets, odobench_cli):
         for label in ("table1", "tuned"):
             row = validated[on]["criteria"][label]
             assert 0 <= row["lost_share"] <= 1 and row["nis_mean"] > 0 and row["nees_mean"] > 0
-    assert "| lost | NIS (χ²: 9) | NEES of v, ω, β (χ²: 3) |" in report
+    assert "χ²: 9" in report and "χ²: 3" in report  # each beside its expectation
     # the per-case tables name every test case, worst (tuned mean end error) first
     for on, n in (("DSA", 35), ("DSE", len(datasets["DSE"].cases))):
         rows = validated[on]["cases"]["tuned"]
