@@ -24,12 +24,8 @@ where it has none). DIR is the publication: copied whole, the trace commands sti
 """
 
 import json
-import os
 import re
-import signal
 import sys
-import time
-from dataclasses import replace
 
 from odobench.commands.common import (
     JSON_FORMAT_VERSION,
@@ -40,17 +36,10 @@ from odobench.commands.common import (
     add_world_arg,
 )
 from odobench.errors import OdobenchError
-from odobench.optimize.report.sensitivity import write_publication
-from odobench.optimize.tuning.sweep import (
-    SweepDir,
-    SweepSpec,
-    connect,
-    dashboard_link,
-    parse_classes,
-    run_sweep,
-)
+from odobench.optimize.studies.sensitivity import SensitivitySpec, run
+from odobench.optimize.tuning.sweep import SweepSpec, parse_classes
+from odobench.optimize.tuning.tunings import TUNED
 from odobench.progress import say
-from odobench.sim.files import lock_directory, write_json_atomic
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
 SUBSET = re.compile(r"W(\d{1,2})-S(\d{1,2})")
@@ -59,7 +48,7 @@ SUBSET = re.compile(r"W(\d{1,2})-S(\d{1,2})")
 def specs(args) -> tuple[SweepSpec, SweepSpec]:
     """The grid's sweep and the seed-band subset's."""
     budget = dict(
-        tune_on=("DSE", "DSA"),
+        tune_on=TUNED,
         particles=args.particles,
         iterations=args.iters,
         reps=args.reps,
@@ -87,19 +76,6 @@ def specs(args) -> tuple[SweepSpec, SweepSpec]:
     return grid, subset
 
 
-def _history(path) -> list[dict]:
-    """The earlier runs' records (DIR/sensitivity-runs.json), or none."""
-    if not path.exists():
-        return []
-    try:
-        history = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise OdobenchError(f"'{path}' is unreadable ({e}); move it aside") from None
-    if not isinstance(history, list):
-        raise OdobenchError(f"'{path}' is not a list of runs; move it aside")
-    return history
-
-
 def main(argv=None) -> int:
     p = ArgumentParser(description=__doc__)
     add_out_arg(p, help="run directory")
@@ -120,29 +96,23 @@ def main(argv=None) -> int:
     add_tuning_args(p, reps_auto=False)
     args = p.parse_args(argv)
     grid, subset = specs(args)
-    dirs = {"grid": args.out / f"seed-{grid.seed}", "subset": args.out / f"seed-{subset.seed}"}
-    for spec, d in ((grid, dirs["grid"]), (subset, dirs["subset"])):
-        SweepDir(d, spec)  # refuses another sweep's directory before anything starts
-    if args.out.exists() and not args.out.is_dir():
-        raise OdobenchError(f"--out '{args.out}' exists and is not a directory")
-    args.out.mkdir(parents=True, exist_ok=True)
-    history_path = args.out / "sensitivity-runs.json"
-    if not args.report_only:
-        _run(args, grid, subset, dirs, history_path)
-    history = _history(history_path)
     # the command that runs (and resumes) this analysis: without the output-only flags
     given = [str(a) for a in (argv if argv is not None else sys.argv[1:])]
     command = "odobench sensitivity " + " ".join(
         a for a in given if a not in ("--report-only", "--json", "-q", "--quiet")
     )
-    result = write_publication(
-        args.out,
-        grid=SweepDir(dirs["grid"], grid),
-        subset=SweepDir(dirs["subset"], subset),
-        command=command.strip(),
-        runs=history,
-        bars=True,
+    study = run(
+        SensitivitySpec(
+            out=args.out,
+            grid=grid,
+            subset=subset,
+            command=command.strip(),
+            report_only=args.report_only,
+            workers=args.workers,
+            scheduler=args.scheduler,
+        )
     )
+    result = study.publication
     if args.json:
         print(json.dumps({"format_version": JSON_FORMAT_VERSION, **result}, indent=2))
     else:
@@ -155,57 +125,6 @@ def main(argv=None) -> int:
             print(f"- {claim['claim']}: {claim['verdict']}")
         say(f"wrote {args.out}/report.md")
     # what a run leaves undone failed (Dask retried it twice; the next run tries again)
-    failed = (
-        []
-        if args.report_only
-        else sorted(
-            t.name
-            for spec, d in ((grid, dirs["grid"]), (subset, dirs["subset"]))
-            for t in spec.tasks()
-            if not SweepDir(d, spec).done(t)
-        )
-    )
-    for name in failed:
+    for name in study.failed:
         print(f"failed: {name}", file=sys.stderr)
-    return 1 if failed else 0
-
-
-def _run(args, grid: SweepSpec, subset: SweepSpec, dirs: dict, history_path) -> None:
-    """Run the missing tasks, the subset's cells first at both seeds (they give the seed
-    band that the findings need; the grid's part of them is the grid's own sweep), and
-    record the run in the history, its wall time also when it is cut short. One run at a
-    time holds the directory."""
-    fd = lock_directory(args.out, "--out")
-    # a plain kill (SIGTERM) ends the run through the finally below, as Ctrl-C does
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
-        history = _history(history_path)
-        record = {
-            "started": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
-            "wall_s": None,
-            "completed": False,
-            "workers": args.workers,
-            "scheduler": bool(args.scheduler),
-        }
-        history.append(record)
-        write_json_atomic(history_path, history)
-        start = time.perf_counter()
-        try:
-            with connect(args.scheduler, args.workers) as client:
-                link = dashboard_link(client)
-                if link:
-                    say(f"Dask dashboard: {link}", file=sys.stderr)
-                band_cells = replace(grid, wheel=subset.wheel, steer=subset.steer)
-                for spec, where in ((band_cells, "grid"), (subset, "subset"), (grid, "grid")):
-                    run_sweep(spec, dirs[where], client=client, progress=True)
-            record["completed"] = True
-        finally:
-            record["wall_s"] = round(time.perf_counter() - start, 1)
-            write_json_atomic(history_path, history)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-        os.close(fd)
-
-
-def _terminate(signum, frame) -> None:
-    raise SystemExit(128 + signum)
+    return 1 if study.failed else 0

@@ -2,8 +2,8 @@
 table, the seed-to-seed variation that decides which differences count, and which sensor
 classes reach a target accuracy.
 
-Rows are ``SweepDir.rows()`` dicts: wheel, steer, gyro, tuned_on ("none", "DSE", "DSA"),
-validated_on ("DSA", "DSE") and the criteria (e_rp in m/m, e_rtheta_deg_per_m, lost_share …).
+Rows are ``sweep_rows.SweepRow``: the cell's classes, the tuning (``Tuning``), the dataset
+validated on (``Dataset``) and the criteria (e_rp in m/m, e_rtheta_deg_per_m in °/m, …).
 Every cell has one seed in the main table; the *seed band* comes from a second seed on a
 subset of cells (the same cells, tunings and validations with another sweep seed): the factor
 that 90 % of the |log ratios| between the two seeds stay within, for single numbers and for
@@ -21,11 +21,12 @@ so.
 
 import itertools
 import math
-import os
+from collections import Counter
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
+from scipy.stats import fisher_exact, norm
 
 from odobench.errors import OdobenchError
 from odobench.optimize.report.claims import (
@@ -34,29 +35,43 @@ from odobench.optimize.report.claims import (
     REPRODUCED,
     SAME_WITHIN,
     Claim,
+    claims_table,
     interval_text,
 )
-from odobench.optimize.report.sweep_report import tuning_label
+from odobench.optimize.report.sweep_report import (
+    consistency_medians,
+    sweep_figures,
+    tuning_label,
+    variance_shares,
+)
 from odobench.optimize.report.tuned_sigmas import (
     common_scale_figure,
-    consistency,
     matched_summary,
-    probe_common_scale,
-    probe_matched_steering,
     scale_summary,
     tuned_sigmas,
     tuned_sigmas_figure,
 )
 from odobench.optimize.report.tuned_sigmas import section as tuned_sigmas_section
+from odobench.optimize.tuning.results import TaskResult
 from odobench.optimize.tuning.seeds import median_interval
-from odobench.sim.files import read_json_record, write_json_atomic, write_text_atomic
+from odobench.optimize.tuning.sweep_rows import (
+    FACTORS,
+    Cell,
+    SweepRow,
+    cell_name,
+    cell_seed,
+    task_name,
+    write_rows,
+)
+from odobench.optimize.tuning.tunings import TUNED, Tuning
+from odobench.sim.datasets import VALIDATED_ON, Dataset
+from odobench.sim.figures import pyplot
+from odobench.sim.files import save_figure, write_json_atomic, write_text_atomic
 
 PARTLY = "partly reproduced"
 PENDING = "pending"  # a partial run: the verdicts wait for the whole grid
-FACTORS = ("wheel", "steer", "gyro")
 SENSOR = {"wheel": "wheel sensor", "steer": "steering sensor", "gyro": "gyro"}
 METRICS = {"e_rp": "e_r,p", "e_rtheta_deg_per_m": "e_r,θ"}
-TUNED = ("DSE", "DSA")
 ALMOST_ALL = 0.9  # finding (d)'s "almost all cells"
 FISHER_ALPHA = 0.05  # finding (e): gyro 1–2 cells beyond the band more often than the others
 BAND_QUANTILE = 90.0
@@ -64,69 +79,39 @@ TARGETS = (0.01, 0.003, 0.001)  # e_r,p of 1 %, 0.3 %, 0.1 % of the distance
 SHOWN_OUTLIERS = 10  # cells beyond the seed band listed in report.md (all in the JSON)
 
 
-Cell = tuple[int, int, int]
-
-
-def cell_name(cell: Cell) -> str:
-    return f"W{cell[0]}-S{cell[1]}-G{cell[2]}"
-
-
-def check_rows(rows: list[dict]) -> None:
+def check_rows(rows: list[SweepRow]) -> None:
     """Every criterion the findings read is a finite number > 0 (a filter's error is never
     exactly 0; a 0 or NaN would be a defect upstream, not a result)."""
     for r in rows:
         for key in METRICS:
-            v = r.get(key)
-            number = isinstance(v, (int, float)) and not isinstance(v, bool)
-            if not (number and math.isfinite(v) and v > 0):
-                where = f"{cell_name((r['wheel'], r['steer'], r['gyro']))}.{r['tuned_on']}"
+            v = r.value(key)
+            if not (math.isfinite(v) and v > 0):
                 raise OdobenchError(
-                    f"sensitivity: {where} on {r['validated_on']}: {key} = {v!r} "
-                    "(a finite number > 0 expected)"
+                    f"sensitivity: {task_name(r.cell, r.tuned_on)} on {r.validated_on}: "
+                    f"{key} = {v!r} (a finite number > 0 expected)"
                 )
 
 
-def index(rows: list[dict]) -> dict[tuple, dict]:
+def index(rows: list[SweepRow]) -> dict[tuple, SweepRow]:
     """{(wheel, steer, gyro, tuned_on, validated_on): row}."""
-    return {(r["wheel"], r["steer"], r["gyro"], r["tuned_on"], r["validated_on"]): r for r in rows}
+    return {r.key: r for r in rows}
 
 
-def cells(rows: list[dict]) -> list[Cell]:
-    return sorted({(r["wheel"], r["steer"], r["gyro"]) for r in rows})
+def cells(rows: list[SweepRow]) -> list[Cell]:
+    return sorted({r.cell for r in rows})
 
 
-def classes(rows: list[dict], factor: str) -> list[int]:
-    return sorted({r[factor] for r in rows})
+def classes(rows: list[SweepRow], factor: str) -> list[int]:
+    return sorted({r.factor(factor) for r in rows})
 
 
-def _select(rows: list[dict], tuned_on: str, on: str) -> list[dict]:
-    return [r for r in rows if r["tuned_on"] == tuned_on and r["validated_on"] == on]
+def _has(rows: list[SweepRow], tuned_on: Tuning, on: Dataset) -> bool:
+    return any(r.tuned_on == tuned_on and r.validated_on == on for r in rows)
 
 
-def _has(rows: list[dict], tuned_on: str, on: str) -> bool:
-    return any(r["tuned_on"] == tuned_on and r["validated_on"] == on for r in rows)
-
-
-def variance_shares(rows: list[dict], tuned_on: str, on: str, key: str) -> dict[str, float]:
-    """Share of the variance of log10 ``key`` over the cells that each sensor's class explains
-    (its main effect: the variance of the class means over the total variance); NaN for a
-    sensor with one class in the table."""
-    sel = _select(rows, tuned_on, on)
-    y = np.log10([max(r[key], 1e-12) for r in sel]) if sel else np.zeros(0)  # sweeps allow 0
-    total = y.var() if y.size > 1 else 0.0
-    shares = {}
-    for f in FACTORS:
-        levels = np.array([r[f] for r in sel])
-        if len(set(levels.tolist())) < 2:
-            shares[f] = float("nan")
-            continue
-        means = {lv: y[levels == lv].mean() for lv in set(levels.tolist())}
-        between = np.mean([(means[lv] - y.mean()) ** 2 for lv in levels])
-        shares[f] = float(between / total) if total > 0 else 0.0
-    return shares
-
-
-def class_effect(rows: list[dict], factor: str, tuned_on: str, on: str, key="e_rp") -> float:
+def class_effect(
+    rows: list[SweepRow], factor: str, tuned_on: Tuning, on: Dataset, key="e_rp"
+) -> float:
     """How far the poorest sensor lies behind the best: ``key`` with the factor's lowest
     (worst) class in the table over that with its highest (best), all else equal (the cells
     paired by the other sensors' classes), the median over the pairs; < 1 where the better
@@ -171,19 +156,21 @@ def _paired(table: dict, a: str, b: str, key: str) -> dict[tuple, float]:
     out = {}
     for w, s, g, tuned, on in table:
         if tuned == a and (w, s, g, b, on) in table:
-            out[((w, s, g), on)] = table[(w, s, g, a, on)][key] / table[(w, s, g, b, on)][key]
+            out[((w, s, g), on)] = table[(w, s, g, a, on)].value(key) / table[
+                (w, s, g, b, on)
+            ].value(key)
     return out
 
 
-def seed_band(rows_a: list[dict], rows_b: list[dict], key: str = "e_rp") -> SeedBand:
+def seed_band(rows_a: list[SweepRow], rows_b: list[SweepRow], key: str = "e_rp") -> SeedBand:
     """The seed band of ``key`` (a metric of ``METRICS``) from two sweeps with different seeds
     over (partly) the same cells."""
     check_rows(rows_a)
     check_rows(rows_b)
     a, b = index(rows_a), index(rows_b)
-    single = [b[k][key] / a[k][key] for k in sorted(set(a) & set(b))]
+    single = [b[k].value(key) / a[k].value(key) for k in sorted(set(a) & set(b))]
     bands = []
-    for x, y in (("DSA", "DSE"), ("DSE", "none")):
+    for x, y in ((Tuning.DSA, Tuning.DSE), (Tuning.DSE, Tuning.NONE)):
         pa, pb = _paired(a, x, y, key), _paired(b, x, y, key)
         bands.append([pb[k] / pa[k] for k in sorted(set(pa) & set(pb))])
     return SeedBand(_band(single), _band(bands[0]), _band(bands[1]), len(single), *map(len, bands))
@@ -214,7 +201,7 @@ def _combined(claim: str, paper: str, judged: dict[str, tuple[str, str, str]], n
     return Claim(claim, paper, ours, verdict, reason)
 
 
-def gyro_dominates(rows: list[dict]) -> Claim:
+def gyro_dominates(rows: list[SweepRow]) -> Claim:
     """(a) The yaw-rate sensor dominates position and orientation accuracy, more so after
     tuning (issue 19's reading of the paper's "plays an essential role … especially after the
     optimization, the potential of high-precision yaw rate sensors is fully exploited"). Per
@@ -235,12 +222,12 @@ def gyro_dominates(rows: list[dict]) -> Claim:
     judged = {}
     for key, name in METRICS.items():
         beaten, narrows, parts, compared = [], [], [], 0
-        for on in ("DSA", "DSE"):
+        for on in VALIDATED_ON:
             tunings = [t for t in TUNED if _has(rows, t, on)]
             if not tunings:  # "more so after tuning" needs a tuning
                 return Claim(claim, paper, f"no tuned cells on {on}", INCONCLUSIVE, "no data")
-            shares = {t: variance_shares(rows, t, on, key) for t in ("none", *tunings)}
-            gaps = {t: class_effect(rows, "gyro", t, on, key) for t in ("none", *tunings)}
+            shares = {t: variance_shares(rows, t, on, key) for t in (Tuning.NONE, *tunings)}
+            gaps = {t: class_effect(rows, "gyro", t, on, key) for t in (Tuning.NONE, *tunings)}
             # per tuning, the other sensors' shares that exist (a sensor with one class in
             # that tuning's cells has none)
             others = [
@@ -270,7 +257,7 @@ def gyro_dominates(rows: list[dict]) -> Claim:
             narrows += [
                 f"on {on} {tuning_label(t)} {gaps[t]:.3g}× against {gaps['none']:.3g}× untuned"
                 for t in tunings
-                if gaps[t] <= gaps["none"]
+                if gaps[t] <= gaps[Tuning.NONE]
             ]
             parts.append(
                 f"on {on} gyro share "
@@ -302,7 +289,7 @@ def gyro_dominates(rows: list[dict]) -> Claim:
 
 
 def _class_pairs(
-    rows: list[dict],
+    rows: list[SweepRow],
     factor: str,
     tuned_on: str,
     on: str,
@@ -324,11 +311,13 @@ def _class_pairs(
         other[FACTORS.index(factor)] = hi
         a, b = table.get((*c, tuned_on, on)), table.get((*other, tuned_on, on))
         if a is not None and b is not None:
-            out.append(a[key] / b[key])
+            out.append(a.value(key) / b.value(key))
     return out
 
 
-def class_steps(rows: list[dict], tuned_on: str, on: str, key: str = "e_rp") -> list[dict]:
+def class_steps(
+    rows: list[SweepRow], tuned_on: Tuning, on: Dataset, key: str = "e_rp"
+) -> list[dict]:
     """What one class better buys: per sensor and pair of neighbouring classes in the table,
     ``key`` with the lower class over that with the next, all else equal (the cells paired
     by the other sensors' classes), as the median over the pairs with its bootstrap
@@ -346,10 +335,11 @@ def class_steps(rows: list[dict], tuned_on: str, on: str, key: str = "e_rp") -> 
     return out
 
 
-def class_steps_table(rows: list[dict], on: str = "DSA") -> str:
+def class_steps_table(rows: list[SweepRow], on: Dataset = Dataset.DSA) -> str:
     """Markdown: ``class_steps`` of e_r,p on ``on`` untuned, DSE- and DSA-tuned side by side."""
     by = {
-        t: {(s["factor"], s["from"]): s for s in class_steps(rows, t, on)} for t in ("none", *TUNED)
+        t: {(s["factor"], s["from"]): s for s in class_steps(rows, t, on)}
+        for t in (Tuning.NONE, *TUNED)
     }
     keys = sorted(
         {k for steps in by.values() for k in steps}, key=lambda k: (FACTORS.index(k[0]), k[1])
@@ -378,7 +368,7 @@ def _beyond(v: dict) -> bool:
     return v["lo"] > SAME_WITHIN or v["hi"] < 1 / SAME_WITHIN
 
 
-def wheel_stops_mattering(rows: list[dict]) -> Claim:
+def wheel_stops_mattering(rows: list[SweepRow]) -> Claim:
     """(b) After tuning the wheel sensor's PPR no longer matters: per steering and gyro class,
     the error with the coarsest encoder over that with the finest, both metrics; reproduced
     for a metric where, after both tunings on both datasets, the median over cells lies within
@@ -392,8 +382,8 @@ def wheel_stops_mattering(rows: list[dict]) -> Claim:
     judged = {}
     for key, name in METRICS.items():
         found, parts, pairs = {}, [], set()
-        for t in ("none", *TUNED):
-            for on in ("DSA", "DSE"):
+        for t in (Tuning.NONE, *TUNED):
+            for on in VALIDATED_ON:
                 r = _class_pairs(rows, "wheel", t, on, key)
                 if r:
                     found[(t, on)] = median_interval(r).to_json()
@@ -404,7 +394,7 @@ def wheel_stops_mattering(rows: list[dict]) -> Claim:
             f"W{wheels[0]}/W{wheels[-1]} at the same steering and gyro classes ({n} pairs), "
             "median [90 % bootstrap interval of the median] " + ", ".join(parts)
         )
-        tuned = {k: v for k, v in found.items() if k[0] != "none"}
+        tuned = {k: v for k, v in found.items() if k[0] != Tuning.NONE}
         beyond = [f"{tuning_label(t)} on {on}" for (t, on), v in tuned.items() if _beyond(v)]
         straddles = [f"{tuning_label(t)} on {on}" for (t, on), v in tuned.items() if not _within(v)]
         if not tuned:
@@ -426,7 +416,9 @@ def wheel_stops_mattering(rows: list[dict]) -> Claim:
     return _combined(claim, paper, judged, "all")
 
 
-def _ratios(rows: list[dict], a: str, b: str, on: str, keep, key: str = "e_rp") -> list[float]:
+def _ratios(
+    rows: list[SweepRow], a: Tuning, b: Tuning, on: Dataset, keep, key: str = "e_rp"
+) -> list[float]:
     table = index(rows)
     out = []
     for w, s, g in cells(rows):
@@ -434,11 +426,11 @@ def _ratios(rows: list[dict], a: str, b: str, on: str, keep, key: str = "e_rp") 
             continue
         ra, rb = table.get((w, s, g, a, on)), table.get((w, s, g, b, on))
         if ra is not None and rb is not None:
-            out.append(ra[key] / rb[key])
+            out.append(ra.value(key) / rb.value(key))
     return out
 
 
-def dse_as_good_on_dsa(rows: list[dict]) -> Claim:
+def dse_as_good_on_dsa(rows: list[SweepRow]) -> Claim:
     """(c) DSE-tuned ≈ DSA-tuned on DSA where the wheel sensor is better than class 1 and the
     gyro better than class 3: per metric, the median over those cells of DSE-tuned /
     DSA-tuned, decided by its bootstrap interval over cells: within ``SAME_WITHIN`` either way
@@ -452,8 +444,12 @@ def dse_as_good_on_dsa(rows: list[dict]) -> Claim:
     )
     judged = {}
     for key, name in METRICS.items():
-        inside = _ratios(rows, "DSE", "DSA", "DSA", lambda w, s, g: w > 1 and g > 3, key)
-        outside = _ratios(rows, "DSE", "DSA", "DSA", lambda w, s, g: not (w > 1 and g > 3), key)
+        inside = _ratios(
+            rows, Tuning.DSE, Tuning.DSA, Dataset.DSA, lambda w, s, g: w > 1 and g > 3, key
+        )
+        outside = _ratios(
+            rows, Tuning.DSE, Tuning.DSA, Dataset.DSA, lambda w, s, g: not (w > 1 and g > 3), key
+        )
         if not inside:
             return Claim(claim, paper, "no such cells tuned both ways", INCONCLUSIVE, "no data")
         iv = median_interval(inside).to_json()
@@ -477,7 +473,7 @@ def dse_as_good_on_dsa(rows: list[dict]) -> Claim:
     return _combined(claim, paper, judged, "all")
 
 
-def dsa_worse_on_dse(rows: list[dict], bands: dict[str, SeedBand] | None) -> Claim:
+def dsa_worse_on_dse(rows: list[SweepRow], bands: dict[str, SeedBand] | None) -> Claim:
     """(d) DSA-tuned does worse than DSE-tuned on DSE in almost all cells: per metric, by the
     sign of the paired ratio over the cells. Reproduced where at least ``ALMOST_ALL`` are
     above 1 (without an effect noise would put half of them below); not reproduced where the
@@ -491,7 +487,9 @@ def dsa_worse_on_dse(rows: list[dict], bands: dict[str, SeedBand] | None) -> Cla
     for key, name in METRICS.items():
         band = None if bands is None else bands[key]
         has_band = band is not None and np.isfinite(band.tunings)
-        r = np.asarray(_ratios(rows, "DSA", "DSE", "DSE", lambda w, s, g: True, key))
+        r = np.asarray(
+            _ratios(rows, Tuning.DSA, Tuning.DSE, Dataset.DSE, lambda w, s, g: True, key)
+        )
         if r.size == 0:
             return Claim(claim, paper, "no cells tuned both ways", INCONCLUSIVE, "no data")
         worse = float(np.mean(r > 1.0))
@@ -531,15 +529,13 @@ def dsa_worse_on_dse(rows: list[dict], bands: dict[str, SeedBand] | None) -> Cla
     return _combined(claim, paper, judged, "all")
 
 
-def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | None) -> Claim:
+def tuning_can_hurt_poor_gyros(rows: list[SweepRow], bands: dict[str, SeedBand] | None) -> Claim:
     """(e) With gyro classes 1–2 the DSE-tuned filter can be worse than the untuned one on DSE
     (a claim that such cells exist, in either metric): reproduced where such cells lie beyond
     the seed band and make a larger share of the gyro 1–2 cells than of the others beyond
     chance (the control group: noise and PSO's misses hit both; one-sided Fisher exact test,
     p < ``FISHER_ALPHA``), partly where they exist beyond the band but not distinguishably
     more often than with gyro 3–8 (or there are no such cells to compare)."""
-    from scipy.stats import fisher_exact
-
     claim = "(e) with gyro classes 1–2, DSE-tuned can be worse than untuned on DSE"
     paper = (
         "“the DSE optimized odometry with yaw rate sensors no.1 and 2 are even worse than the "
@@ -550,8 +546,12 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | No
         band = None if bands is None else bands[key]
         has_band = band is not None and np.isfinite(band.untuned)
         limit = band.untuned if has_band else 1.0
-        poor = np.asarray(_ratios(rows, "DSE", "none", "DSE", lambda w, s, g: g <= 2, key))
-        good = np.asarray(_ratios(rows, "DSE", "none", "DSE", lambda w, s, g: g > 2, key))
+        poor = np.asarray(
+            _ratios(rows, Tuning.DSE, Tuning.NONE, Dataset.DSE, lambda w, s, g: g <= 2, key)
+        )
+        good = np.asarray(
+            _ratios(rows, Tuning.DSE, Tuning.NONE, Dataset.DSE, lambda w, s, g: g > 2, key)
+        )
         if poor.size == 0:
             return Claim(claim, paper, "no cells with gyro class 1–2", INCONCLUSIVE, "no data")
         n_poor, n_good = int(np.sum(poor > limit)), int(np.sum(good > limit))
@@ -597,7 +597,7 @@ def tuning_can_hurt_poor_gyros(rows: list[dict], bands: dict[str, SeedBand] | No
     return _combined(claim, paper, judged, "any")
 
 
-def steering_share(rows: list[dict]) -> Claim:
+def steering_share(rows: list[SweepRow]) -> Claim:
     """The steering sensor's part (the paper shows it on the x-axis but states nothing): its
     variance share and ``class_effect`` (class 1 over the highest, all else equal), both
     metrics."""
@@ -605,8 +605,8 @@ def steering_share(rows: list[dict]) -> Claim:
     parts = []
     for key, name in METRICS.items():
         said = []
-        for t in ("none", *TUNED):
-            for on in ("DSA", "DSE"):
+        for t in (Tuning.NONE, *TUNED):
+            for on in VALIDATED_ON:
                 if _has(rows, t, on):
                     s = variance_shares(rows, t, on, key)["steer"]
                     e = class_effect(rows, "steer", t, on, key)
@@ -628,7 +628,7 @@ def steering_share(rows: list[dict]) -> Claim:
 
 
 def paper_findings(
-    rows: list[dict], bands: dict[str, SeedBand] | None, complete: bool = True
+    rows: list[SweepRow], bands: dict[str, SeedBand] | None, complete: bool = True
 ) -> list[Claim]:
     """Findings (a)–(e) and the steering share (``bands``: the seed band of each metric of
     ``METRICS``); ``complete`` False (a partial run) turns every verdict into *pending*, the
@@ -653,14 +653,14 @@ def paper_findings(
 # paired ratios whose cells stand out beyond the seed band: (numerator tuning, denominator
 # tuning, validated on, which band factor)
 STAND_OUT = (
-    ("DSA", "DSE", "DSE", "tunings"),  # (d): DSA's σ's on DSE
-    ("DSE", "DSA", "DSA", "tunings"),  # (c): DSE's σ's on DSA, the tuning the paper proposes
-    ("DSE", "none", "DSE", "untuned"),  # (e): tuning worse than none on its own dataset
-    ("DSA", "none", "DSA", "untuned"),
+    (Tuning.DSA, Tuning.DSE, Dataset.DSE, "tunings"),  # (d): DSA's σ's on DSE
+    (Tuning.DSE, Tuning.DSA, Dataset.DSA, "tunings"),  # (c): DSE's σ's on DSA, as proposed
+    (Tuning.DSE, Tuning.NONE, Dataset.DSE, "untuned"),  # (e): tuning worse than none on its own
+    (Tuning.DSA, Tuning.NONE, Dataset.DSA, "untuned"),
 )
 
 
-def _stand_out_pairs(rows: list[dict], band: SeedBand):
+def _stand_out_pairs(rows: list[SweepRow], band: SeedBand):
     """Every paired ratio ``standing_out`` weighs: (a, b, on, its band, cell, e_rp(a) / e_rp(b))
     for the kinds of ``STAND_OUT`` whose band is measured and the cells with both."""
     table = index(rows)
@@ -671,7 +671,7 @@ def _stand_out_pairs(rows: list[dict], band: SeedBand):
         for cell in cells(rows):
             ra, rb = table.get((*cell, a, on)), table.get((*cell, b, on))
             if ra is not None and rb is not None:
-                yield a, b, on, limit, cell, ra["e_rp"] / rb["e_rp"]
+                yield a, b, on, limit, cell, ra.e_rp / rb.e_rp
 
 
 # A band is how far a second seed moves a number (the 90th percentile of |log(b / a)|): the
@@ -681,12 +681,10 @@ def _stand_out_pairs(rows: list[dict], band: SeedBand):
 Z90 = 1.6448536269514722  # the two-sided 90 % point of the normal
 
 
-def chance_beyond(rows: list[dict], band: SeedBand | None) -> tuple[int, float]:
+def chance_beyond(rows: list[SweepRow], band: SeedBand | None) -> tuple[int, float]:
     """(how many paired ratios ``standing_out`` weighs, how many of them seed noise alone
     would put beyond their band) where each kind's cells share its median ratio as their true
     value (the systematic difference between two tunings is not a per-cell finding)."""
-    from scipy.stats import norm
-
     if band is None:
         return 0, 0.0
     groups: dict[tuple, tuple[float, list[float]]] = {}
@@ -702,7 +700,7 @@ def chance_beyond(rows: list[dict], band: SeedBand | None) -> tuple[int, float]:
 
 
 def standing_out(
-    rows: list[dict], band: SeedBand | None, tasks: Path, seed: int, reps: int
+    rows: list[SweepRow], band: SeedBand | None, tasks: Path, seed: int, reps: int
 ) -> list[dict]:
     """The cells whose paired ratio e_rp(a) / e_rp(b) on a dataset exceeds its seed band
     (``STAND_OUT``; DSA-tuned / untuned is weighed by the DSE-tuned / untuned band, the only
@@ -710,8 +708,6 @@ def standing_out(
     that traces it (σ's swapped one at a time on the cell's validation noise; ``tasks``: the
     grid's task folder, whose files hold the σ's; ``seed``: the grid's sweep seed; ``reps``:
     its repetitions, those of the cells' validations)."""
-    from odobench.optimize.tuning.sweep import cell_seed, task_name
-
     if band is None:
         return []
     out = []
@@ -719,7 +715,8 @@ def standing_out(
         if ratio <= limit:
             continue
         sigmas, against = (
-            str(tasks / f"{task_name(cell, t)}.json") if t != "none" else "table1" for t in (a, b)
+            str(tasks / f"{task_name(cell, t)}.json") if t != Tuning.NONE else "table1"
+            for t in (a, b)
         )
         validation_seed = cell_seed(seed, cell)
         out.append(
@@ -742,95 +739,9 @@ def standing_out(
     return sorted(out, key=lambda r: -r["value"] / r["band"])
 
 
-def explanations(
-    entries: list[dict], out: Path, reps: int, cases=None, progress: bool = False
-) -> list[dict]:
-    """Each ``standing_out`` entry traced: ``attribution.attribute`` of its σ's against the
-    other tuning's on the cell's validation noise (``reps`` repetitions), with the σ whose swap
-    alone comes closest to the other's e_rp (``best``: name, e_rp, and whether it lands within
-    the entry's seed band of it) and the test case that carries most of the difference. Kept
-    in out/attributions/ (with the ``odobench attribute`` command that reruns it) and reused
-    while its σ's are the task files', its seed, repetitions and test cases the same (σ paths
-    are relative to ``out``); a record of a cell no longer beyond the band is removed.
-    ``cases``: dataset name -> test cases (default: the simulated datasets)."""
-    from odobench.optimize.tuning.attribution import attribute
-    from odobench.optimize.tuning.evaluation import Evaluator
-    from odobench.optimize.tuning.tune import load_sigmas
-    from odobench.progress import progress as progress_bar
-    from odobench.sim.drive import default_vehicle
-    from odobench.sim.sensors.config import SensorConfig
-
-    if cases is None:
-        from odobench.sim.datasets import load_dataset
-
-        def cases(name: str):
-            return load_dataset(name).cases
-
-    def sigmas_of(spec: str):
-        return load_sigmas(spec if spec == "table1" else str(out / spec))[0].tolist()
-
-    folder, found, loaded, keys = out / "attributions", [], {}, set()
-    for e in progress_bar(entries, desc="tracing", unit="cell", enabled=progress):
-        key = f"{e['cell']}.{e['tuned_on']}-over-{e['against']}.on-{e['validated_on']}"
-        keys.add(f"{key}.json")
-        path = folder / f"{key}.json"
-        on = e["validated_on"]
-        if on not in loaded:
-            loaded[on] = cases(on)
-        basis = {
-            "seed": e["seed"],
-            "reps": reps,
-            "sigmas_values": sigmas_of(e["sigmas"]),
-            "against_values": sigmas_of(e["against_sigmas"]),
-            # which simulated test cases: a dataset built anew from other models is another
-            "test_cases": [[c.meta.maneuver, c.meta.model_hash] for c in loaded[on]],
-        }
-        record = read_json_record(path)
-        if (
-            record is None
-            or any(record.get(k) != v for k, v in basis.items())
-            or not ({"swapped", "cases", "e_rp", "e_rp_reference"} <= set(record))
-        ):
-            evaluator = Evaluator(
-                loaded[on],
-                SensorConfig.parse(e["cell"]),
-                reps=reps,
-                seed=e["seed"],
-                purpose="validate",
-                r_xy=default_vehicle().geometry.r_xy,
-            )
-            traced = attribute(
-                evaluator, np.array(basis["sigmas_values"]), np.array(basis["against_values"])
-            )
-            record = {
-                "cell": e["cell"],
-                "ratio": e["ratio"],
-                "trace": e["trace"],
-                **basis,
-                **traced.to_json(),
-            }
-            folder.mkdir(exist_ok=True)
-            write_json_atomic(path, record)
-        name, value = min(record["swapped"].items(), key=lambda kv: kv[1])
-        worst = record["cases"][0]
-        found.append(
-            {
-                **record,
-                "best": {
-                    "sigma": name,
-                    "e_rp": value,
-                    "within_band": value <= e["band"] * record["e_rp_reference"],
-                },
-                "worst_case": worst,
-            }
-        )
-    for stale in folder.glob("*.json") if folder.is_dir() else ():
-        if stale.name not in keys:  # a cell no longer beyond the band
-            stale.unlink()
-    return found
-
-
-def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "DSA") -> list[Cell]:
+def cheapest(
+    rows: list[SweepRow], target: float, tuned_on: Tuning = Tuning.DSE, on: Dataset = Dataset.DSA
+) -> list[Cell]:
     """The class combinations that reach e_r,p ≤ ``target`` after tuning on ``tuned_on``
     (validated on ``on``) and that no other reaching combination undercuts: none with every
     class ≤ and one < (the Pareto-minimal ones; without prices, "cheaper" means a lower class
@@ -839,7 +750,7 @@ def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "
     reach = [
         c
         for c in cells(rows)
-        if (*c, tuned_on, on) in table and table[(*c, tuned_on, on)]["e_rp"] <= target
+        if (*c, tuned_on, on) in table and table[(*c, tuned_on, on)].e_rp <= target
     ]
     return [
         c
@@ -849,7 +760,7 @@ def cheapest(rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "
 
 
 def missed_above(
-    rows: list[dict], target: float, tuned_on: str = "DSE", on: str = "DSA"
+    rows: list[SweepRow], target: float, tuned_on: Tuning = Tuning.DSE, on: Dataset = Dataset.DSA
 ) -> tuple[int, int]:
     """How many class combinations have every class ≥ one that reaches e_r,p ≤ ``target``
     (so ≥ one of ``cheapest``'s), and how many of those miss it: a higher class need not
@@ -860,11 +771,11 @@ def missed_above(
     tuned = [c for c in cells(rows) if (*c, tuned_on, on) in table]
     found = cheapest(rows, target, tuned_on, on)
     above = [c for c in tuned if any(all(x >= y for x, y in zip(c, f, strict=True)) for f in found)]
-    missed = [c for c in above if table[(*c, tuned_on, on)]["e_rp"] > target]
+    missed = [c for c in above if table[(*c, tuned_on, on)].e_rp > target]
     return len(above), len(missed)
 
 
-def cheapest_table(rows: list[dict], targets=TARGETS, near: float | None = None) -> str:
+def cheapest_table(rows: list[SweepRow], targets=TARGETS, near: float | None = None) -> str:
     """Markdown: per target accuracy, the Pareto-minimal class combinations, DSE- and
     DSA-tuned, validated on DSA (the parking maneuvers); with ``near`` (the seed band of a
     single e_r,p) a combination that reaches its target by less than that factor is marked
@@ -877,13 +788,17 @@ def cheapest_table(rows: list[dict], targets=TARGETS, near: float | None = None)
     for target in targets:
         cols = []
         for tuned in TUNED:
-            found = cheapest(rows, target, tuned, "DSA") if _has(rows, tuned, "DSA") else None
+            found = (
+                cheapest(rows, target, tuned, Dataset.DSA)
+                if _has(rows, tuned, Dataset.DSA)
+                else None
+            )
             if found is None:
                 cols.append("not run")
                 continue
             names = [
                 cell_name(c)
-                + ("*" if near and table[(*c, tuned, "DSA")]["e_rp"] * near > target else "")
+                + ("*" if near and table[(*c, tuned, Dataset.DSA)].e_rp * near > target else "")
                 for c in found
             ]
             cols.append(", ".join(names) or "none reaches it")
@@ -891,14 +806,14 @@ def cheapest_table(rows: list[dict], targets=TARGETS, near: float | None = None)
     return "\n".join(lines)
 
 
-def shares_table(rows: list[dict]) -> str:
+def shares_table(rows: list[SweepRow]) -> str:
     """Markdown: the variance shares of log e_r,p and log e_r,θ per tuning and validation."""
     lines = [
         "| tuning | validated on | metric | wheel | steering | gyro | rest |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for t in ("none", *TUNED):
-        for on in ("DSA", "DSE"):
+    for t in (Tuning.NONE, *TUNED):
+        for on in VALIDATED_ON:
             if not _has(rows, t, on):
                 continue
             for key, name in METRICS.items():
@@ -915,13 +830,12 @@ def shares_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def class_map_figure(rows: list[dict], path: Path, tuned_on: str = "DSE", on: str = "DSA"):
+def class_map_figure(
+    rows: list[SweepRow], path: Path, tuned_on: Tuning = Tuning.DSE, on: Dataset = Dataset.DSA
+):
     """Which classes reach which accuracy: per steering class, e_r,p (log colour scale) over
     wheel × gyro class after tuning on ``tuned_on``, validated on ``on``; each cell marked
     with the finest target it reaches (●: 0.1 %, ◐: 0.3 %, ○: 1 %). None if no such rows."""
-    from odobench.sim.figures import pyplot
-    from odobench.sim.files import save_figure
-
     table = index(rows)
     grid = cells(rows)
     if not any((*c, tuned_on, on) in table for c in grid):
@@ -933,7 +847,7 @@ def class_map_figure(rows: list[dict], path: Path, tuned_on: str = "DSE", on: st
     for w, st, g in grid:
         row = table.get((w, st, g, tuned_on, on))
         if row is not None:
-            values[steers.index(st), wheels.index(w), gyros.index(g)] = np.log10(row["e_rp"])
+            values[steers.index(st), wheels.index(w), gyros.index(g)] = np.log10(row.e_rp)
     plt = pyplot()
     fig, axes = plt.subplots(
         1, len(steers), figsize=(2.2 + 2.1 * len(steers), 3.6), sharey=True, squeeze=False
@@ -969,23 +883,11 @@ def class_map_figure(rows: list[dict], path: Path, tuned_on: str = "DSE", on: st
     return path
 
 
-def _tuning_wall_s(sweep) -> float:
-    """Tuning wall time summed over a sweep's finished tasks (s)."""
-    total = 0.0
-    for task in sweep.spec.tasks():
-        result = sweep.load(task)
-        if result is not None and result.tuning is not None:
-            total += float(result.tuning.get("wall_s", 0.0))
-    return total
-
-
 def _standing_out_section(
     entries: list[dict], traced: list[dict], compared: int, by_chance: float
 ) -> list[str]:
     """report.md's cells beyond the seed band: how many (against how many noise alone would
     put there), which σ explains them, the furthest."""
-    from collections import Counter
-
     explained = Counter(t["best"]["sigma"] for t in traced if t["best"]["within_band"])
     alone = sum(explained.values())
     lines = [
@@ -1021,88 +923,134 @@ def _standing_out_section(
     return [*lines, ""]
 
 
-def _spec_text(spec) -> str:
-    return (
-        f"{spec.optimizer} {spec.particles} particles × {spec.iterations} iterations × "
-        f"{spec.reps} repetitions, tuned on {' and '.join(spec.tune_on)}, validated on DSA and "
-        f"DSE with held-out noise (each cell its own seed, from sweep seed {spec.seed})"
-    )
+@dataclass(frozen=True)
+class SweepSummary:
+    """What the report says of one of the study's sweeps: its settings, how many of its
+    tasks are done, the tuning wall time summed over them (s) and, for the grid, where its
+    task files lie as seen from the report's folder (the trace commands name them)."""
+
+    seed: int
+    reps: int
+    particles: int
+    iterations: int
+    optimizer: str
+    tune_on: tuple[Tuning, ...]
+    cells: tuple[Cell, ...]
+    tasks: int
+    tasks_done: int
+    tuning_wall_s: float
+    tasks_path: Path
 
 
-def write_publication(
-    out: Path, *, grid, subset, command: str, runs: list[dict], cases=None, bars: bool = False
-) -> dict:
-    """From the grid's and the subset's sweep directories (``SweepDir``) write the results
-    under ``out`` (see ``odobench sensitivity``) and return what sensitivity.json holds; the
-    cells beyond the seed band are traced (``explanations``; ``cases`` as there; ``bars``: its
-    progress bar)."""
-    from odobench.optimize.report.sweep_report import sweep_figures
-    from odobench.optimize.tuning.sweep import write_rows
-    from odobench.sim.drive import default_vehicle
-    from odobench.versions import code_version, machine, versions
+@dataclass(frozen=True)
+class SensitivityData:
+    """Everything the sensitivity report renders, as the study gathered it: the grid's rows
+    and its task results (their σ's), the subset's rows at the second seed, the runs'
+    history, the provenance (command, code, versions, machine), the probes' records
+    (``studies.probes``: common scale, matched steering) and the traces of the cells beyond
+    the seed band (``attribution_key`` -> record); ``tyre_radius`` in m."""
 
-    if cases is None:  # the sweep's own world
-        from odobench.sim.datasets import load_dataset
+    grid: SweepSummary
+    subset: SweepSummary
+    rows: list[SweepRow]
+    seed_rows: list[SweepRow]
+    grid_results: list[TaskResult]
+    runs: list[dict]
+    provenance: dict
+    common_scale: list[dict]
+    matched_steering: list[dict]
+    traces: dict[str, dict]
+    tyre_radius: float
 
-        def cases(name: str):
-            return load_dataset(name, world=grid.spec.world).cases
+    @property
+    def base_rows(self) -> list[SweepRow]:
+        """The grid's rows of the subset's cells (the first seed of the seed band)."""
+        keep = set(self.subset.cells)
+        return [r for r in self.rows if r.cell in keep]
 
+
+def seed_bands(base_rows: list[SweepRow], seed_rows: list[SweepRow]) -> dict | None:
+    """The seed band of each metric of ``METRICS``, or None without rows of both seeds."""
+    if not (base_rows and seed_rows):
+        return None
+    return {key: seed_band(base_rows, seed_rows, key) for key in METRICS}
+
+
+def trace_key(entry: dict) -> str:
+    """The name of a ``standing_out`` entry's trace (its file stem in attributions/)."""
+    return f"{entry['cell']}.{entry['tuned_on']}-over-{entry['against']}.on-{entry['validated_on']}"
+
+
+def explained(entry: dict, record: dict) -> dict:
+    """A trace with the σ whose swap alone comes closest to the other tuning's e_rp
+    (``best``: name, e_rp, and whether it lands within the entry's seed band of it) and the
+    test case that carries most of the difference (``worst_case``)."""
+    name, value = min(record["swapped"].items(), key=lambda kv: kv[1])
+    return {
+        **record,
+        "best": {
+            "sigma": name,
+            "e_rp": value,
+            "within_band": value <= entry["band"] * record["e_rp_reference"],
+        },
+        "worst_case": record["cases"][0],
+    }
+
+
+def write_publication(out: Path, data: SensitivityData) -> dict:
+    """From the study's data write the results under ``out`` (see ``odobench sensitivity``):
+    results.csv, seed_variation.csv, the figures, sensitivity.json and report.md; return what
+    sensitivity.json holds. Runs no filter."""
     out.mkdir(parents=True, exist_ok=True)
-    rows, seed_rows = grid.rows(), subset.rows()
+    rows, seed_rows, base_rows = data.rows, data.seed_rows, data.base_rows
     check_rows(rows)
     check_rows(seed_rows)
-    subset_cells = {tuple(c) for c in subset.spec.cells}
-    base_rows = [r for r in rows if (r["wheel"], r["steer"], r["gyro"]) in subset_cells]
-    bands = (
-        {key: seed_band(base_rows, seed_rows, key) for key in METRICS}
-        if base_rows and seed_rows
-        else None
-    )
+    bands = seed_bands(base_rows, seed_rows)
     band = None if bands is None else bands["e_rp"]  # the cells beyond it are e_r,p's
     compared, by_chance = chance_beyond(rows, band)
     progress = {
-        "grid_tasks": len(grid.spec.tasks()),
-        "grid_tasks_done": sum(grid.done(t) for t in grid.spec.tasks()),
-        "subset_tasks": len(subset.spec.tasks()),
-        "subset_tasks_done": sum(subset.done(t) for t in subset.spec.tasks()),
+        "grid_tasks": data.grid.tasks,
+        "grid_tasks_done": data.grid.tasks_done,
+        "subset_tasks": data.subset.tasks,
+        "subset_tasks_done": data.subset.tasks_done,
     }
-    done = (
-        progress["grid_tasks_done"] == progress["grid_tasks"]
-        and progress["subset_tasks_done"] == progress["subset_tasks"]
-    )
+    done = data.grid.tasks_done == data.grid.tasks and data.subset.tasks_done == data.subset.tasks
     findings = paper_findings(rows, bands, complete=done) if rows else []
     table = index(rows)
     complete_cells = [
         c
         for c in cells(rows)
-        if all((*c, t, on) in table for t in ("none", *TUNED) for on in ("DSA", "DSE"))
+        if all((*c, t, on) in table for t in (Tuning.NONE, *TUNED) for on in VALIDATED_ON)
     ]
+    runs = data.runs
     wall = {
         "runs_s": sum(r["wall_s"] for r in runs if r.get("wall_s") is not None),
         "runs_without_wall_time": sum(r.get("wall_s") is None for r in runs),
         "runs": len(runs),
-        "tuning_summed_over_tasks_s": round(_tuning_wall_s(grid) + _tuning_wall_s(subset), 1),
+        "tuning_summed_over_tasks_s": round(data.grid.tuning_wall_s + data.subset.tuning_wall_s, 1),
     }
     write_rows(out / "results.csv", rows)
-    seed_table = [{"seed": grid.spec.seed, **r} for r in base_rows]
-    seed_table += [{"seed": subset.spec.seed, **r} for r in seed_rows]
-    write_rows(out / "seed_variation.csv", seed_table, extra=("seed",))
+    write_rows(
+        out / "seed_variation.csv",
+        [*base_rows, *seed_rows],
+        seed=[data.grid.seed] * len(base_rows) + [data.subset.seed] * len(seed_rows),
+    )
     figures = sweep_figures(rows, out) if rows else []
     class_map = class_map_figure(rows, out / "classes_DSA.png") if rows else None
+    subset = data.subset
+    wheels, steers = sorted({c[0] for c in subset.cells}), sorted({c[1] for c in subset.cells})
+    entries = standing_out(rows, band, data.grid.tasks_path, data.grid.seed, data.grid.reps)
     result = {
-        "command": command,
-        "code": code_version(),
-        "versions": versions(),
-        "machine": machine(),
-        "budget": _spec_text(grid.spec),
+        **{k: data.provenance[k] for k in ("command", "code", "versions", "machine")},
+        "budget": _spec_text(data.grid),
         "progress": progress,
         "complete_cells": len(complete_cells),
         "wall": wall,
         "seed_band": None if band is None else band.to_json(),
         "seed_band_e_rtheta": None if bands is None else bands["e_rtheta_deg_per_m"].to_json(),
-        "seed_band_cells": f"W{subset.spec.wheel[0]}-S{subset.spec.steer[0]}, every gyro class"
-        if len(subset.spec.wheel) == len(subset.spec.steer) == 1
-        else ", ".join(cell_name(c) for c in sorted(subset_cells)),
+        "seed_band_cells": f"W{wheels[0]}-S{steers[0]}, every gyro class"
+        if len(wheels) == len(steers) == 1
+        else ", ".join(cell_name(c) for c in sorted(subset.cells)),
         "findings": [
             {
                 "claim": c.claim,
@@ -1113,24 +1061,17 @@ def write_publication(
             }
             for c in findings
         ],
-        # the trace commands name the task files as seen from the report's folder
-        "standing_out": standing_out(
-            rows,
-            band,
-            Path(os.path.relpath(grid.path / "tasks", out)),
-            grid.spec.seed,
-            grid.spec.reps,
-        ),
+        "standing_out": entries,
         # how many ratios were weighed, how many noise alone would put beyond the band
         "standing_out_compared": compared,
         "standing_out_by_chance": round(by_chance, 2),
         # what one class better buys on DSA: tuning -> steps of every sensor
-        "class_steps": {t: class_steps(rows, t, "DSA") for t in ("none", *TUNED)},
+        "class_steps": {t: class_steps(rows, t, Dataset.DSA) for t in (Tuning.NONE, *TUNED)},
         # target e_rp -> "DSE-tuned on DSA" -> [combinations at or above a listed one, of
         # them missing the target]
         "missed_above": {
             f"{t:g}": {
-                f"{tuning_label(tuned)} on DSA": list(missed_above(rows, t, tuned, "DSA"))
+                f"{tuning_label(tuned)} on DSA": list(missed_above(rows, t, tuned, Dataset.DSA))
                 for tuned in TUNED
             }
             for t in TARGETS
@@ -1138,38 +1079,25 @@ def write_publication(
         "cheapest": {  # target e_rp -> "DSE-tuned on DSA" -> cells; None: no such rows yet
             f"{t:g}": {
                 f"{tuning_label(tuned)} on DSA": [
-                    cell_name(c) for c in cheapest(rows, t, tuned, "DSA")
+                    cell_name(c) for c in cheapest(rows, t, tuned, Dataset.DSA)
                 ]
-                if _has(rows, tuned, "DSA")
+                if _has(rows, tuned, Dataset.DSA)
                 else None
                 for tuned in TUNED
             }
             for t in TARGETS
         },
     }
-    tasks = [t for t in (grid.load(task) for task in grid.spec.tasks()) if t is not None]
-    tyre_radius = default_vehicle().geometry.tyre_radius
-    sigma_table = tuned_sigmas(tasks, tyre_radius)
-    probes = probe_common_scale(
-        [t for t in tasks if tuple(t.cell) in subset_cells],
-        out,
-        grid.spec.seed,
-        grid.spec.reps,
-        cases,
-        bars,
-    )
-    matched = probe_matched_steering(
-        tasks, out, grid.spec.seed, grid.spec.reps, tyre_radius, cases, bars
-    )
-    result["matched_steering"] = matched_summary(matched, rows)
+    sigma_table = tuned_sigmas(data.grid_results, data.tyre_radius)
+    result["matched_steering"] = matched_summary(data.matched_steering, rows)
     result["tuned_sigmas"] = sigma_table
-    result["consistency"] = consistency(rows)
-    result["common_scale"] = scale_summary(probes, rows)
+    result["consistency"] = consistency_medians(rows)
+    result["common_scale"] = scale_summary(data.common_scale, rows)
     tuning_figures = [
         tuned_sigmas_figure(sigma_table, out / "tuned_sigmas.png"),
         common_scale_figure(result["common_scale"], out / "common_scale.png"),
     ]
-    traced = explanations(result["standing_out"], out, grid.spec.reps, cases, bars)
+    traced = [explained(e, data.traces[trace_key(e)]) for e in entries]
     result["explanations"] = [
         {k: t[k] for k in ("cell", "ratio", "e_rp", "e_rp_reference", "swapped", "best")}
         | {"worst_case": t["worst_case"]}
@@ -1232,8 +1160,6 @@ def _largest(k: int) -> str:
 def _report(
     result: dict, rows, findings, figures, class_map: Path | None, tuning_figures=()
 ) -> str:
-    from odobench.optimize.report.claims import claims_table
-
     p, w = result["progress"], result["wall"]
     partial = p["grid_tasks_done"] < p["grid_tasks"] or p["subset_tasks_done"] < p["subset_tasks"]
     band, theta = result["seed_band"], result["seed_band_e_rtheta"]
@@ -1257,12 +1183,12 @@ def _report(
         + f" (tuning summed over tasks: {w['tuning_summed_over_tasks_s'] / 3600:.2f} h).",
         "",
     ]
-    failing = [r for r in rows if r["lost_share"] > 0 or r["diverged_share"] > 0]
+    failing = [r for r in rows if r.lost_share > 0 or r.diverged_share > 0]
     lines += [
         f"Filters lost or diverged in validation: in {len(failing)} of {len(rows)} rows"
         + (
-            f" (at most {100 * max(r['lost_share'] for r in failing):.2g} % lost, "
-            f"{100 * max(r['diverged_share'] for r in failing):.2g} % diverged)."
+            f" (at most {100 * max(r.lost_share for r in failing):.2g} % lost, "
+            f"{100 * max(r.diverged_share for r in failing):.2g} % diverged)."
             if failing
             else "."
         ),
@@ -1342,10 +1268,10 @@ def _report(
             + ", ".join(
                 f"{100 * t:g} % {m} of {n}"
                 for t in TARGETS
-                for n, m in [missed_above(rows, t, tuned, "DSA")]
+                for n, m in [missed_above(rows, t, tuned, Dataset.DSA)]
             )
             for tuned in TUNED
-            if _has(rows, tuned, "DSA")
+            if _has(rows, tuned, Dataset.DSA)
         )
         + " miss it.",
         "",
@@ -1368,3 +1294,11 @@ def _report(
         "",
     ]
     return "\n".join(lines)
+
+
+def _spec_text(spec: SweepSummary) -> str:
+    return (
+        f"{spec.optimizer} {spec.particles} particles × {spec.iterations} iterations × "
+        f"{spec.reps} repetitions, tuned on {' and '.join(spec.tune_on)}, validated on DSA and "
+        f"DSE with held-out noise (each cell its own seed, from sweep seed {spec.seed})"
+    )

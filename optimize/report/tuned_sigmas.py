@@ -2,7 +2,8 @@
 own error of one sample and Table 1's σ; the tuned filters' consistency (NIS, NEES); and how
 their accuracy depends on the σ's common scale (``tuning.common_scale``).
 
-Reads a sweep's task results (``SweepDir.load``) and results.csv's rows.
+Renders a sweep's task results (``SweepDir.load``), its rows (``SweepRow``) and the probes'
+records (``studies.probes``); runs no filter.
 """
 
 import itertools
@@ -12,10 +13,15 @@ from pathlib import Path
 import numpy as np
 
 from odobench import conventions
-from odobench.estimator.noise import TABLE1, TUNED
+from odobench.estimator.noise import TABLE1
+from odobench.estimator.noise import TUNED as SIGMA_NAMES
 from odobench.optimize.report.sweep_report import TUNING_COLOURS, tuning_label
+from odobench.optimize.tuning.results import TaskResult
+from odobench.optimize.tuning.sweep_rows import SweepRow, cell_name
+from odobench.optimize.tuning.tunings import TUNED, Tuning
+from odobench.sim.datasets import Dataset
 from odobench.sim.figures import pyplot
-from odobench.sim.files import read_json_record, save_figure, write_json_atomic
+from odobench.sim.files import save_figure
 from odobench.sim.sensors.config import SensorConfig
 
 # the measurement σ's and the sensor (class axis of a cell) each describes
@@ -24,7 +30,6 @@ SENSOR_SIGMAS = (
     ("sigma_steer", 1, "steering angle", "rad"),
     ("sigma_yaw_rate", 2, "yaw rate", "rad/s"),
 )
-TUNINGS = ("DSE", "DSA")
 SPREAD = (10.0, 90.0)  # percentiles of a class's tuned σ over its cells
 
 
@@ -42,13 +47,13 @@ def own_sigma(name: str, cls: int, tyre_radius: float, dt: float = conventions.S
     return config.gyro.sample_sigma(dt)
 
 
-def tuned_sigmas(results: list, tyre_radius: float) -> list[dict]:
+def tuned_sigmas(results: list[TaskResult], tyre_radius: float) -> list[dict]:
     """Per sensor and class: its own σ of a sample, Table 1's, and per tuning the median and
     the SPREAD percentiles of the tuned σ over the cells of that class (None where no cell
     of it is tuned so). ``results``: the grid's ``TaskResult``s."""
     out = []
     for name, axis, sensor, unit in SENSOR_SIGMAS:
-        k = TUNED.index(name)
+        k = SIGMA_NAMES.index(name)
         for cls in sorted({r.cell[axis] for r in results}):
             row = {
                 "sigma": name,
@@ -58,7 +63,7 @@ def tuned_sigmas(results: list, tyre_radius: float) -> list[dict]:
                 "own": own_sigma(name, cls, tyre_radius),
                 "table1": getattr(TABLE1, name),
             }
-            for tuned in TUNINGS:
+            for tuned in TUNED:
                 values = [
                     float(r.sigmas[k])
                     for r in results
@@ -78,164 +83,7 @@ def tuned_sigmas(results: list, tyre_radius: float) -> list[dict]:
     return out
 
 
-def consistency(rows: list[dict]) -> list[dict]:
-    """Median over cells of the mean NIS (χ² expectation 9) and NEES (expectation 3) per
-    tuning and validation dataset (``rows``: results.csv's)."""
-    out = []
-    for tuned in ("none", *TUNINGS):
-        for on in ("DSA", "DSE"):
-            sel = [r for r in rows if r["tuned_on"] == tuned and r["validated_on"] == on]
-            if sel:
-                out.append(
-                    {
-                        "tuned_on": tuned,
-                        "validated_on": on,
-                        "nis_median": float(np.median([r["nis_mean"] for r in sel])),
-                        "nees_median": float(np.median([r["nees_mean"] for r in sel])),
-                        "rows": len(sel),
-                    }
-                )
-    return out
-
-
-def _kept_probes(
-    tasks: list,
-    out: Path,
-    filename: str,
-    seed: int,
-    reps: int,
-    cases,
-    progress: bool,
-    *,
-    desc: str,
-    on_of,
-    basis_of,
-    score,
-) -> list[dict]:
-    """One scored record per task, on its cell's validation noise (``reps`` repetitions, the
-    cell's seed from the sweep ``seed``) on the data set ``on_of(task)``: ``score(evaluator,
-    task)`` -> dict, kept in out/``filename`` beside its basis (the cell, seed, repetitions,
-    test cases and ``basis_of(task)``) and reused while that is the same. ``cases``: dataset
-    name -> test cases (None: the simulated datasets)."""
-    from odobench.optimize.tuning.evaluation import Evaluator
-    from odobench.optimize.tuning.sweep import cell_seed
-    from odobench.progress import progress as progress_bar
-    from odobench.sim.drive import default_vehicle
-
-    if cases is None:
-        from odobench.sim.datasets import load_dataset
-
-        def cases(name: str):
-            return load_dataset(name).cases
-
-    kept = read_json_record(out / filename) or {}
-    records, loaded = [], {}
-    for task in progress_bar(tasks, desc=desc, unit="cell", enabled=progress):
-        on = on_of(task)
-        if on not in loaded:
-            loaded[on] = cases(on)
-        cell = SensorConfig.from_classes(*task.cell).name
-        basis = {
-            "cell": cell,
-            "tuned_on": task.tuned_on,
-            "validated_on": on,
-            "seed": cell_seed(seed, task.cell),
-            "reps": reps,
-            **basis_of(task),
-            "test_cases": [[c.meta.maneuver, c.meta.model_hash] for c in loaded[on]],
-        }
-        key = f"{cell}.{task.tuned_on}.on-{on}"
-        record = kept.get(key)
-        if not isinstance(record, dict) or any(record.get(k) != v for k, v in basis.items()):
-            evaluator = Evaluator(
-                loaded[on],
-                SensorConfig.parse(cell),
-                reps=reps,
-                seed=basis["seed"],
-                purpose="validate",
-                r_xy=default_vehicle().geometry.r_xy,
-            )
-            record = {**basis, **score(evaluator, task)}
-        records.append((key, record))
-    if records:
-        out.mkdir(parents=True, exist_ok=True)
-        write_json_atomic(out / filename, dict(records))
-    return [record for _, record in records]
-
-
-def probe_common_scale(
-    results: list, out: Path, seed: int, reps: int, cases=None, progress: bool = False
-) -> list[dict]:
-    """``common_scale.probe_scale`` of each tuned task in ``results`` on the data set it was
-    tuned on, with its cell's validation noise (so k = 1 is the table's validation); kept in
-    out/common_scale.json (``_kept_probes``)."""
-    from odobench.optimize.tuning.common_scale import SCALES, probe_scale
-
-    return _kept_probes(
-        [r for r in results if r.tuned_on in TUNINGS],
-        out,
-        "common_scale.json",
-        seed,
-        reps,
-        cases,
-        progress,
-        desc="common scale",
-        on_of=lambda task: task.tuned_on,
-        basis_of=lambda task: {
-            "sigmas": [float(v) for v in task.sigmas],
-            "scales": list(SCALES),
-        },
-        score=lambda evaluator, task: probe_scale(evaluator, task.sigmas).to_json(),
-    )
-
-
-def matched_steering(cell, tyre_radius: float) -> np.ndarray:
-    """Table 1's σ's (7,) with σ_steer set to the cell's steering sensor's own σ of a
-    sample."""
-    sigmas = TABLE1.tuned()
-    sigmas[TUNED.index("sigma_steer")] = own_sigma("sigma_steer", cell[1], tyre_radius)
-    return sigmas
-
-
-def probe_matched_steering(
-    results: list,
-    out: Path,
-    seed: int,
-    reps: int,
-    tyre_radius: float,
-    cases=None,
-    progress: bool = False,
-) -> list[dict]:
-    """Each untuned task of ``results`` scored on DSA with its cell's validation noise twice:
-    Table 1's σ's (the table's own untuned row, a closure) and ``matched_steering`` (e_rp:
-    those two); kept in out/matched_steering.json (``_kept_probes``)."""
-
-    def rows(task) -> np.ndarray:
-        return np.stack([TABLE1.tuned(), matched_steering(task.cell, tyre_radius)])
-
-    def score(evaluator, task) -> dict:
-        c = evaluator.evaluate_sigmas(rows(task), nees=False).criteria
-        return {  # JSON-ready: a value that is not finite is None
-            key: [float(v) if np.isfinite(v) else None for v in values]
-            for key, values in (("e_rp", c.e_rp), ("failed_share", c.lost_share + c.diverged_share))
-        }
-
-    return _kept_probes(
-        [r for r in results if r.tuned_on == "none"],
-        out,
-        "matched_steering.json",
-        seed,
-        reps,
-        cases,
-        progress,
-        desc="matched steering σ",
-        on_of=lambda task: "DSA",
-        basis_of=lambda task: {"sigmas": rows(task).tolist()},
-        score=score,
-    )
-
-
-def matched_summary(records: list[dict], rows: list[dict]) -> dict | None:
+def matched_summary(records: list[dict], rows: list[SweepRow]) -> dict | None:
     """Per steering class, the coarsest encoder over the finest (same steering and gyro
     class) on DSA, untuned with Table 1's σ_steer and with the sensor's own, as medians over
     the pairs; the median e_r,p over all probed cells both ways; and the largest relative
@@ -246,9 +94,7 @@ def matched_summary(records: list[dict], rows: list[dict]) -> dict | None:
         return None
     by = {tuple(int(c[1:]) for c in r["cell"].split("-")): r for r in records}
     table = {
-        (r["wheel"], r["steer"], r["gyro"]): r["e_rp"]
-        for r in rows
-        if r["tuned_on"] == "none" and r["validated_on"] == "DSA"
+        r.cell: r.e_rp for r in rows if r.tuned_on == Tuning.NONE and r.validated_on == Dataset.DSA
     }
     wheels = sorted({c[0] for c in by})
     closure = [abs(r["e_rp"][0] / table[c] - 1.0) for c, r in by.items() if c in table]
@@ -287,17 +133,14 @@ def _values(probes: list[dict], key: str) -> np.ndarray:
     return np.array([[np.nan if v is None else v for v in p[key]] for p in probes], float)
 
 
-def scale_summary(probes: list[dict], rows: list[dict]) -> list[dict]:
+def scale_summary(probes: list[dict], rows: list[SweepRow]) -> list[dict]:
     """Per tuning and factor k: the median and range over the probed cells of e_rp(k) /
     e_rp(1), the median NIS and NEES and the largest share lost or diverged; with the
     largest relative difference between a probe's e_rp at k = 1 and the table's (a closure:
     the same σ's on the same noise)."""
-    table = {
-        (f"W{r['wheel']}-S{r['steer']}-G{r['gyro']}", r["tuned_on"], r["validated_on"]): r
-        for r in rows
-    }
+    table = {(cell_name(r.cell), r.tuned_on, r.validated_on): r for r in rows}
     out = []
-    for tuned in TUNINGS:
+    for tuned in TUNED:
         sel = [p for p in probes if p["tuned_on"] == tuned]
         if not sel:
             continue
@@ -305,7 +148,7 @@ def scale_summary(probes: list[dict], rows: list[dict]) -> list[dict]:
         one = scales.index(1.0)
         e = _values(sel, "e_rp")
         closure = [
-            abs(p["e_rp"][one] / table[key]["e_rp"] - 1.0)
+            abs(p["e_rp"][one] / table[key].e_rp - 1.0)
             for p in sel
             if (key := (p["cell"], tuned, p["validated_on"])) in table
         ]
@@ -342,7 +185,7 @@ def tuned_sigmas_figure(table: list[dict], path: Path) -> Path | None:
         x = np.array([r["class"] for r in sel])
         ax.plot(x, [r["own"] for r in sel], "k-", lw=1.5, label="the sensor's σ of a sample")
         ax.plot(x, [r["table1"] for r in sel], "k:", lw=1.2, label="Table 1 (untuned)")
-        for offset, tuned in zip((-0.08, 0.08), TUNINGS, strict=True):
+        for offset, tuned in zip((-0.08, 0.08), TUNED, strict=True):
             got = [(c, r[tuned]) for c, r in zip(x, sel, strict=True) if r[tuned]]
             if not got:
                 continue
@@ -379,7 +222,7 @@ def common_scale_figure(summary: list[dict], path: Path) -> Path | None:
         return None
     plt = pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8))
-    for tuned in TUNINGS:
+    for tuned in TUNED:
         sel = [s for s in summary if s["tuned_on"] == tuned]
         if not sel:
             continue
@@ -542,7 +385,7 @@ def section(
             "—"
             if r[t] is None
             else f"{_sig(r[t]['median'])} [{_sig(r[t]['p10'])}, {_sig(r[t]['p90'])}]"
-            for t in TUNINGS
+            for t in TUNED
         ]
         lines.append(
             f"| {r['sigma']} ({r['unit']}) | {r['class']} | {_sig(r['own'])} | "
@@ -555,9 +398,7 @@ def section(
             continue
         lo, hi = sel[0], sel[-1]
         tuned = [
-            f"{t}-tuned {_sig(lo[t]['median'] / hi[t]['median'])}"
-            for t in TUNINGS
-            if lo[t] and hi[t]
+            f"{t}-tuned {_sig(lo[t]['median'] / hi[t]['median'])}" for t in TUNED if lo[t] and hi[t]
         ]
         trends.append(
             f"{sensor} (class {lo['class']} over {hi['class']}) own {_sig(lo['own'] / hi['own'])}, "
@@ -574,8 +415,8 @@ def section(
         ]
     lines += _matched_lines(matched, table)
     if checks:
-        tuned = [c for c in checks if c["tuned_on"] != "none"]
-        untuned = [c for c in checks if c["tuned_on"] == "none"]
+        tuned = [c for c in checks if c["tuned_on"] != Tuning.NONE]
+        untuned = [c for c in checks if c["tuned_on"] == Tuning.NONE]
         lines += [
             "",
             "Consistency, median over cells of the mean NIS per step (χ² expectation 9) and of "
@@ -615,7 +456,7 @@ def section(
             "a linear filter whose initial covariance scaled too would keep its estimates and "
             "claim k² times its covariance; this one is not linear, and its pose noise, start "
             "speed doubt and direction variance floor do not scale. "
-            + " ".join(_scale_sentence(summary, t) for t in TUNINGS),
+            + " ".join(_scale_sentence(summary, t) for t in TUNED),
             "",
             "| tuning | k | e_r,p(k) / e_r,p(1), median [range over cells] | median NIS "
             "(expectation 9) | median NEES (expectation 3) | lost or diverged (largest share "

@@ -20,8 +20,8 @@ Dask: the LocalCluster listens on 127.0.0.1 only, its dashboard too. A remote sc
 run code, so give only the address of a cluster you control (preferably over ``tls://``).
 """
 
-import csv
 import hashlib
+import importlib.util
 import json
 import math
 import os
@@ -32,20 +32,27 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import numpy as np
-
 from odobench.errors import OdobenchError
+from odobench.estimator.ukf import compile_kernel
 from odobench.optimize.tuning.metrics import SCALARS
 from odobench.optimize.tuning.results import FORMAT_VERSION, SweepTask, TaskResult
+from odobench.optimize.tuning.sweep_rows import (
+    COLUMNS,
+    SweepRow,
+    cell_seed,
+    task_name,
+    write_rows,
+)
+from odobench.optimize.tuning.sweep_task import run_task
 from odobench.optimize.tuning.tune import TuneSettings
+from odobench.optimize.tuning.tunings import TUNED, Tuning
 from odobench.progress import progress as progress_bar
-from odobench.sim.files import atomic_target, lock_directory, write_json_atomic
+from odobench.sim.datasets import VALIDATED_ON
+from odobench.sim.files import lock_directory, write_json_atomic
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 from odobench.sim.world import DEFAULT_WORLD, load_world
 
-TUNINGS = ("none", "DSE", "DSA")
-VALIDATION = ("DSA", "DSE")
-COLUMNS = ("wheel", "steer", "gyro", "tuned_on", "validated_on", *SCALARS)
+__all__ = ["COLUMNS", "cell_seed", "task_name", "write_rows"]  # the sweep's names, kept here too
 
 
 def parse_classes(text: str | None, kind: str, valid: Iterable[int]) -> list[int]:
@@ -81,7 +88,7 @@ class SweepSpec:
     wheel: tuple[int, ...]
     steer: tuple[int, ...]
     gyro: tuple[int, ...]
-    tune_on: tuple[str, ...] = ("DSE",)
+    tune_on: tuple[Tuning, ...] = (Tuning.DSE,)  # the tunings that run an optimizer
     particles: int = 16
     iterations: int = 20
     reps: int = 8
@@ -99,7 +106,7 @@ class SweepSpec:
                 raise OdobenchError(f"sweep: the {kind} class list is empty")
             if any(v not in table for v in values):
                 raise OdobenchError(f"sweep: {kind} classes must be in {sorted(table)}")
-        if not self.tune_on or any(d not in ("DSE", "DSA") for d in self.tune_on):
+        if not self.tune_on or any(d not in TUNED for d in self.tune_on):
             raise OdobenchError(f"sweep: tune_on must be DSE and/or DSA, got {self.tune_on}")
         if len(set(self.tune_on)) != len(self.tune_on):
             raise OdobenchError(f"sweep: tune_on names a dataset twice: {list(self.tune_on)}")
@@ -130,7 +137,7 @@ class SweepSpec:
                 world_hash=self.world_hash,
             )
             for cell in self.cells
-            for tuned_on in ("none", *self.tune_on)
+            for tuned_on in (Tuning.NONE.value, *(Tuning(t).value for t in self.tune_on))
         ]
 
     @property
@@ -169,7 +176,7 @@ def task_problem(payload, task: SweepTask) -> str | None:
     if result.budget != task.budget:
         return f"was run with budget {result.budget}, the sweep's is {task.budget}"
     validation = result.validation
-    for on in VALIDATION:
+    for on in VALIDATED_ON:
         row = validation.get(on) if isinstance(validation, dict) else None
         if not isinstance(row, dict):
             return f"has no validation on {on}"
@@ -186,17 +193,6 @@ def _finite(value) -> bool:
 def task_key(task: SweepTask) -> str:
     """The task's Dask key: its name and a digest of everything that defines it."""
     return f"odobench-{task.name}-{hashlib.sha1(repr(task).encode()).hexdigest()[:12]}"
-
-
-def task_name(cell, tuned_on: str) -> str:
-    w, s, g = cell
-    return f"W{w}-S{s}-G{g}.{tuned_on}"
-
-
-def cell_seed(seed: int, cell) -> int:
-    """The cell's experiment seed, from the sweep seed and the cell alone."""
-    ss = np.random.SeedSequence(int(seed), spawn_key=tuple(int(c) for c in cell))
-    return int(ss.generate_state(1, np.uint32)[0] % (2**31))
 
 
 class SweepDir:
@@ -259,27 +255,12 @@ class SweepDir:
     def save(self, result: TaskResult) -> None:
         write_json_atomic(self.task_path(result.name), result.to_json())
 
-    def rows(self) -> list[dict]:
-        """One row per valid task × validation dataset; the cell comes from the task, not the
-        file (which was checked to agree)."""
-        rows = []
-        for task in self.spec.tasks():
-            result = self.load(task)
-            if result is None:
-                continue
-            w, s, g = task.cell
-            for on in VALIDATION:
-                rows.append(
-                    {
-                        "wheel": w,
-                        "steer": s,
-                        "gyro": g,
-                        "tuned_on": task.tuned_on,
-                        "validated_on": on,
-                        **result.validation[on],
-                    }
-                )
-        return rows
+    def rows(self) -> list[SweepRow]:
+        """One row per valid task × validation dataset (DSA, DSE); the cell comes from the
+        task, not the file (which was checked to agree)."""
+        return rows_of(
+            (task, result) for task in self.spec.tasks() if (result := self.load(task)) is not None
+        )
 
     @contextmanager
     def lock(self):
@@ -298,13 +279,43 @@ class SweepDir:
         return path
 
 
-def write_rows(path: Path, rows: list[dict], extra: tuple[str, ...] = ()) -> None:
-    """Rows of ``SweepDir.rows`` as a CSV of ``COLUMNS`` (after the ``extra`` columns),
-    written atomically."""
-    with atomic_target(path) as tmp, tmp.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=(*extra, *COLUMNS), extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(rows)
+def rows_of(results: Iterable[tuple[SweepTask, TaskResult]]) -> list[SweepRow]:
+    """One row per task result × validation dataset (DSA, DSE), the cell the task's."""
+    return [
+        SweepRow.of(task.cell, task.tuned_on, on, result.validation[on])
+        for task, result in results
+        for on in VALIDATED_ON
+    ]
+
+
+def stored_results(path: Path, spec: SweepSpec) -> dict[str, TaskResult]:
+    """The task files under path/tasks/ that are ``spec``'s tasks (name, cell, tuning, seed,
+    optimizer and budget), read as they are and never moved: the results of a sweep that
+    predates worlds (its sweep.json names none), which ``SweepDir`` cannot check against this
+    code's world. Task name -> result."""
+    found = {}
+    for task in spec.tasks():
+        file = Path(path) / "tasks" / f"{task.name}.json"
+        try:
+            result = TaskResult.from_json(json.loads(file.read_text(encoding="utf-8")), str(file))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, OdobenchError):
+            continue
+        keys = ("name", "cell", "tuned_on", "seed", "optimizer")
+        if all(getattr(result, k) == getattr(task, k) for k in keys) and (
+            result.budget == task.budget
+        ):
+            found[task.name] = result
+    return found
+
+
+def predates_worlds(path: Path) -> bool:
+    """Whether the sweep directory's sweep.json records no world (written before sweeps
+    ran in a chosen world)."""
+    try:
+        identity = json.loads((Path(path) / "sweep.json").read_text(encoding="utf-8"))["identity"]
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError):
+        return False
+    return isinstance(identity, dict) and "world_hash" not in identity
 
 
 def run_sweep(
@@ -320,8 +331,6 @@ def run_sweep(
     Returns {"ran": n, "skipped": n, "failed": {task: error}}; raises nothing for a failed
     task: its result is simply absent, and the next run retries it.
     """
-    from odobench.optimize.tuning.sweep_task import run_task
-
     task_fn = task_fn or run_task
     sweep = SweepDir(directory, spec)
     with sweep.lock():
@@ -389,9 +398,8 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
                 failed[task.name] = f"{type(e).__name__}: {e}"
             bar.update(1)
     else:
+        # dask and distributed load only where tasks go to a cluster (heavy dependencies)
         from distributed import as_completed
-
-        from odobench.estimator.ukf import compile_kernel
 
         # a LocalCluster's workers share this machine's kernel cache: compile once here, not
         # once per worker side by side (each compile needs ~2.5 GB); a scheduler's workers
@@ -417,9 +425,9 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
 
 # Dask's monitors, at their shipped intervals, wake a LocalCluster's loops every 20 ms (the
 # tick), sample each worker's stack every 10 ms (profile), poll its memory every 100 ms and the
-# system every 500 ms: with two workers, 17 % of one core (8.4–9.6 % of this 2-core machine
-# during sweeps). At these intervals, 2.6 % of one core (2.0–3.0 % of the machine; BENCHMARKS.md,
-# "Dask's own threads"); no result changes.
+# system every 500 ms: on a machine of few cores a noticeable share of one core goes to them
+# during a sweep (BENCHMARKS.md, "Dask's own threads", has the measurements). These longer
+# intervals change no result.
 QUIET_MONITORS = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
@@ -431,7 +439,7 @@ QUIET_MONITORS = {
 def quiet_monitors() -> dict:
     """The ``QUIET_MONITORS`` still at Dask's shipped value here: a value the user set in their
     Dask configuration is theirs and stays."""
-    import dask
+    import dask  # a heavy dependency, loaded only where a cluster is configured
 
     shipped = dask.config.merge(*dask.config.defaults)
     return {
@@ -473,6 +481,7 @@ def connect(
     """A Dask client: the scheduler at ``scheduler`` (fails after ``timeout`` if unreachable), or
     a LocalCluster on 127.0.0.1 with one single-threaded worker per core (or ``workers``), its
     monitors at ``quiet_monitors`` (the scheduler and the workers read them as they start)."""
+    # dask and distributed load only where a cluster starts (heavy dependencies)
     import dask
     from distributed import Client, LocalCluster
 
@@ -499,8 +508,6 @@ def connect(
 
 def dashboard_installed() -> bool:
     """Whether bokeh, which Dask's dashboard needs, is importable here."""
-    import importlib.util
-
     return importlib.util.find_spec("bokeh") is not None
 
 

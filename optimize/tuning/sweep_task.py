@@ -2,24 +2,25 @@
 
 from functools import lru_cache
 
+import numba
+
 from odobench.estimator.noise import TABLE1
 from odobench.optimize.tuning.results import SweepTask, TaskResult
 from odobench.optimize.tuning.tune import TuneSettings, tune, validate
+from odobench.sim.datasets import VALIDATED_ON, load_dataset
+from odobench.sim.drive import default_vehicle
+from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.world import load_world
 
 
 @lru_cache(maxsize=4)
 def _cases(dataset: str, world: str):
-    from odobench.sim.datasets import load_dataset
-
     return load_dataset(dataset, world=world).cases
 
 
 def run_task(task: SweepTask) -> TaskResult:
     """Tune the task's cell on its dataset (Table 1 for "none") with its budget and validate
     the σ's on DSA and DSE."""
-    import numba
-
     threads = numba.get_num_threads()
     numba.set_num_threads(1)  # parallelism comes from the workers
     try:
@@ -29,9 +30,6 @@ def run_task(task: SweepTask) -> TaskResult:
 
 
 def _run(task: SweepTask) -> TaskResult:
-    from odobench.sim.drive import default_vehicle
-    from odobench.sim.sensors.config import SensorConfig
-
     config = SensorConfig.from_classes(*task.cell)
     r_xy = default_vehicle().geometry.r_xy
     if task.tuned_on == "none":
@@ -58,7 +56,7 @@ def _run(task: SweepTask) -> TaskResult:
         on: validate(
             _cases(on, task.world), config, sigmas, reps=task.reps, seed=task.seed, r_xy=r_xy
         ).criteria.row()
-        for on in ("DSA", "DSE")
+        for on in VALIDATED_ON
     }
     return TaskResult(
         name=task.name,

@@ -1,0 +1,1 @@
+"""The studies: each a `run(spec) -> Result`; commands call them, reports render their results."""
