@@ -14,7 +14,6 @@ DIR/report.md and DIR/sweep_DSA.png, DIR/sweep_DSE.png (the paper's Fig. 18/19).
 
 import json
 import sys
-import time
 
 from odobench.commands.common import (
     JSON_FORMAT_VERSION,
@@ -24,15 +23,8 @@ from odobench.commands.common import (
     add_tuning_args,
     add_world_arg,
 )
-from odobench.optimize.report.sweep_report import findings, write_report
-from odobench.optimize.tuning.sweep import (
-    SweepDir,
-    SweepSpec,
-    connect,
-    dashboard_link,
-    parse_classes,
-    run_sweep,
-)
+from odobench.optimize.studies.sweep import SweepStudySpec, run
+from odobench.optimize.tuning.sweep import SweepSpec, parse_classes
 from odobench.progress import say
 from odobench.sim.sensors.config import GYRO_CLASSES, STEERING_CLASSES, WHEEL_PPR
 
@@ -62,36 +54,12 @@ def main(argv=None) -> int:
         optimizer=args.optimizer,
         world=args.world,
     )
-    SweepDir(args.out, spec)  # refuses another sweep's directory before anything starts
-    start = time.perf_counter()
-    with connect(args.scheduler, args.workers) as client:
-        link = dashboard_link(client)
-        if link:
-            say(f"Dask dashboard: {link}", file=sys.stderr)
-        summary = run_sweep(spec, args.out, client=client, progress=True)
+    study = run(SweepStudySpec(spec, args.out, workers=args.workers, scheduler=args.scheduler))
     summary = {
         "format_version": JSON_FORMAT_VERSION,
-        "wheel": list(spec.wheel),
-        "steer": list(spec.steer),
-        "gyro": list(spec.gyro),
-        "tune_on": list(spec.tune_on),
-        "optimizer": spec.optimizer,
-        "particles": spec.particles,
-        "iterations": spec.iterations,
-        "reps": spec.reps,
-        "seed": spec.seed,
-        **summary,
-        "wall_s": round(time.perf_counter() - start, 1),
+        **study.summary,
+        "findings": study.findings,
     }
-    rows = SweepDir(args.out, spec).rows()
-    spec_text = (
-        f"{len(spec.cells)} cells (wheel {list(spec.wheel)}, steering {list(spec.steer)}, "
-        f"gyro {list(spec.gyro)}), tuned on {', '.join(spec.tune_on)}; {spec.optimizer} "
-        f"{spec.particles} particles × {spec.iterations} iterations, {spec.reps} repetitions, "
-        f"seed {spec.seed}."
-    )
-    report = write_report(rows, args.out, spec_text) if rows else None
-    summary["findings"] = findings(rows) if rows else []
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -101,8 +69,8 @@ def main(argv=None) -> int:
         )
         for line in summary["findings"]:
             print(f"- {line}")
-        if report:
-            say(f"wrote {args.out}/results.csv and {report}")
+        if study.report:
+            say(f"wrote {args.out}/results.csv and {study.report}")
     for name, error in summary["failed"].items():
         print(f"failed: {name}: {error}", file=sys.stderr)
     return 1 if summary["failed"] else 0
