@@ -3,6 +3,7 @@ the cheapest classes, and the command end to end on a tiny real sweep."""
 
 import csv
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -20,7 +21,6 @@ from odobench.optimize.report.sensitivity import (
     class_steps_table,
     dsa_worse_on_dse,
     dse_as_good_on_dsa,
-    explanations,
     gyro_dominates,
     missed_above,
     paper_findings,
@@ -30,6 +30,19 @@ from odobench.optimize.report.sensitivity import (
     variance_shares,
     wheel_stops_mattering,
 )
+from odobench.optimize.studies import sensitivity as study
+from odobench.optimize.studies.probes import explanations
+from odobench.optimize.tuning.sweep_rows import SweepRow
+
+
+def row(w, s, g, tuned_on, on, e_rp, e_rtheta=None) -> SweepRow:
+    """A sweep row with the two metrics the findings read (the other criteria 0)."""
+    criteria = dict.fromkeys(("end_pos_mean_m", "end_pos_p95_m", "end_yaw_mean_deg"), 0.0)
+    criteria |= dict.fromkeys(("end_yaw_p95_deg", "diverged_share", "lost_share"), 0.0)
+    criteria |= {"nis_mean": 9.0, "nees_mean": 3.0, "e_rp": e_rp}
+    criteria["e_rtheta_deg_per_m"] = 10 * e_rp if e_rtheta is None else e_rtheta
+    return SweepRow.of((w, s, g), tuned_on, on, criteria)
+
 
 WHEELS, STEERS, GYROS = (1, 2, 3), (1, 2), (1, 2, 3, 4, 5)
 BAND = SeedBand(single=1.1, tunings=1.2, untuned=1.2, n_single=10, n_tunings=10, n_untuned=10)
@@ -41,7 +54,7 @@ def table(
     tuned_wheel_1: float = 1.0,
     tuned_gyro_gap: float = 1.0,
     tuned_steer_1: float = 1.0,
-) -> list[dict]:
+) -> list[SweepRow]:
     """A sweep table with known answers: untuned e_r,p falls with the gyro class (2× per
     class) and, from gyro class 3 on, with the wheel class; tuned (on either dataset) it
     depends on the gyro alone (by 2 · ``tuned_gyro_gap`` per class; wheel class 1 times
@@ -65,17 +78,7 @@ def table(
                 }
                 values[("DSA", "DSE")] = values[("DSE", "DSE")] * 1.3
                 for (t, on), e in values.items():
-                    rows.append(
-                        {
-                            "wheel": w,
-                            "steer": s,
-                            "gyro": g,
-                            "tuned_on": t,
-                            "validated_on": on,
-                            "e_rp": e,
-                            "e_rtheta_deg_per_m": 10 * e,
-                        }
-                    )
+                    rows.append(row(w, s, g, t, on, e))
     return rows
 
 
@@ -120,7 +123,7 @@ def test_findings_a_to_d_on_a_known_table():
 
 
 def scaled(
-    rows: list[dict],
+    rows: list[SweepRow],
     tuned_on: str,
     on: str,
     factor: float,
@@ -129,12 +132,12 @@ def scaled(
 ):
     """The rows with ``keys`` (both metrics) of one tuning and validation times ``factor``
     where ``keep``."""
-    out = [dict(r) for r in rows]
-    for r in out:
-        if r["tuned_on"] == tuned_on and r["validated_on"] == on and keep(r):
-            for key in keys:
-                r[key] *= factor
-    return out
+    return [
+        replace(r, **{key: r.value(key) * factor for key in keys})
+        if r.tuned_on == tuned_on and r.validated_on == on and keep(r)
+        else r
+        for r in rows
+    ]
 
 
 def test_findings_c_and_d_decide_on_the_median_not_on_single_cells():
@@ -145,11 +148,11 @@ def test_findings_c_and_d_decide_on_the_median_not_on_single_cells():
     assert better.verdict == NOT_REPRODUCED and "below it in 100 %" in better.ours
     # 12 of the 30 cells (gyro 1–2) at 0.9, inside the band: fewer than 90 % above 1 is not
     # evidence against a real effect that noise blurs
-    mixed = scaled(table(), "DSA", "DSE", 0.9 / 1.3, keep=lambda r: r["gyro"] <= 2)
+    mixed = scaled(table(), "DSA", "DSE", 0.9 / 1.3, keep=lambda r: r.gyro <= 2)
     assert dsa_worse_on_dse(mixed, BANDS).verdict == INCONCLUSIVE
     # 18 cells at 1.1, 12 at 0.95: the median's whole interval within 20 %, the same accuracy
-    same = scaled(table(), "DSA", "DSE", 1.1 / 1.3, keep=lambda r: r["gyro"] > 2)
-    same = scaled(same, "DSA", "DSE", 0.95 / 1.3, keep=lambda r: r["gyro"] <= 2)
+    same = scaled(table(), "DSA", "DSE", 1.1 / 1.3, keep=lambda r: r.gyro > 2)
+    same = scaled(same, "DSA", "DSE", 0.95 / 1.3, keep=lambda r: r.gyro <= 2)
     alike = dsa_worse_on_dse(same, BANDS)
     assert alike.verdict == NOT_REPRODUCED and "the same accuracy" in alike.reason
 
@@ -171,16 +174,13 @@ def test_finding_e_by_the_seed_band():
     assert unweighed.verdict == INCONCLUSIVE and "no seed band yet" in unweighed.ours
     # as far beyond the band with gyro 3–8 (every DSE-tuned cell 1.5× untuned): the cells
     # exist, but they are not the poor gyros'
-    untuned = {
-        (r["wheel"], r["steer"], r["gyro"]): r["e_rp"]
+    untuned = {r.cell: r.e_rp for r in table() if r.tuned_on == "none" and r.validated_on == "DSE"}
+    everywhere = [
+        replace(r, e_rp=1.5 * untuned[r.cell], e_rtheta_deg_per_m=15 * untuned[r.cell])
+        if r.tuned_on == "DSE" and r.validated_on == "DSE"
+        else r
         for r in table()
-        if r["tuned_on"] == "none" and r["validated_on"] == "DSE"
-    }
-    everywhere = [dict(r) for r in table()]
-    for r in everywhere:
-        if r["tuned_on"] == "DSE" and r["validated_on"] == "DSE":
-            r["e_rp"] = 1.5 * untuned[(r["wheel"], r["steer"], r["gyro"])]
-            r["e_rtheta_deg_per_m"] = 10 * r["e_rp"]
+    ]
     common = tuning_can_hurt_poor_gyros(everywhere, band)
     assert common.verdict == PARTLY and "12 and 18 (Fisher p = 1)" in common.ours
 
@@ -189,7 +189,7 @@ def test_the_cells_beyond_the_seed_band_and_the_commands_that_trace_them(tmp_pat
     """The known table against a band of 1.2: DSA-tuned / DSE-tuned on DSE is 1.3 in all 30
     cells, DSE-tuned / untuned on DSE 1.5 in the 12 cells with gyro 1–2 (further beyond:
     listed first); the others stay inside. Each names the attribute command of its cell."""
-    from odobench.optimize.tuning.sweep import cell_seed
+    from odobench.optimize.tuning.sweep_rows import cell_seed
 
     found = standing_out(table(), BAND, tmp_path / "tasks", seed=7, reps=4)
     assert len(found) == 42 and standing_out(table(), None, tmp_path, seed=7, reps=4) == []
@@ -209,7 +209,7 @@ def test_how_many_ratios_noise_alone_puts_beyond_the_band():
     """Every e_r,p alike: all 4 kinds × 30 ratios are 1, and normal noise whose difference
     between two seeds has the band as its 90 % point puts 1 % of them beyond it; DSA-tuned
     1.2× (the band) on DSE puts half of that kind's 30 there."""
-    flat = [dict(r, e_rp=0.01) for r in table()]
+    flat = [replace(r, e_rp=0.01) for r in table()]
     assert chance_beyond(flat, BAND) == (120, pytest.approx(1.2, rel=1e-3))
     shifted = scaled(flat, "DSA", "DSE", 1.2)
     assert chance_beyond(shifted, BAND) == (120, pytest.approx(15 + 0.9, rel=1e-3))
@@ -240,21 +240,24 @@ def test_a_cell_beyond_the_band_is_traced_to_the_sigma_that_differs(tmp_path, da
         "trace": "odobench attribute …",
     }
     few = {"DSE": datasets["DSE"].cases[:2]}
+    from odobench.optimize.report.sensitivity import explained
+
     (tmp_path / "attributions").mkdir()
     gone = tmp_path / "attributions" / "W1-S1-G1.DSA-over-DSE.on-DSE.json"
     gone.write_text("{}")  # a cell no longer beyond the band: its record goes
-    (traced,) = explanations([entry], tmp_path, reps=2, cases=few.get)
-    assert not gone.exists() and traced["trace"] == entry["trace"]
+    (record,) = explanations([entry], tmp_path, reps=2, cases=few.get).values()
+    traced = explained(entry, record)
+    assert not gone.exists() and traced["trace"] == entry["trace"] and record["format"] == 1
     assert traced["best"]["sigma"] == "sigma_v" and traced["best"]["within_band"]
     assert traced["best"]["e_rp"] == traced["e_rp_reference"] != traced["e_rp"]
     assert traced["worst_case"] == traced["cases"][0] and len(traced["cases"]) == 2
     (kept,) = list((tmp_path / "attributions").iterdir())
     stamp = kept.stat().st_mtime_ns
-    assert explanations([entry], tmp_path, reps=2, cases=few.get) == [traced]
+    assert list(explanations([entry], tmp_path, reps=2, cases=few.get).values()) == [record]
     assert kept.stat().st_mtime_ns == stamp  # reused, not computed again
     frozen[TUNED.index("sigma_v")] = 1e-4  # the task was computed again
     write_json_atomic(tmp_path / "tasks" / "bad.json", {"sigmas": sigmas_by_name(frozen)})
-    (again,) = explanations([entry], tmp_path, reps=2, cases=few.get)
+    (again,) = explanations([entry], tmp_path, reps=2, cases=few.get).values()
     assert again["sigmas_values"] == frozen.tolist() and kept.stat().st_mtime_ns != stamp
 
 
@@ -270,40 +273,37 @@ def test_a_partial_runs_findings_are_pending_with_their_numbers():
 
 def test_seed_band_of_known_ratios():
     a = table()
-    b = [dict(r) for r in a]
-    for r in b:  # half the cells 10 % up, the others down to 1/1.2, every row of a cell alike
-        up = (r["wheel"] + r["steer"] + r["gyro"]) % 2 == 0
-        r["e_rp"] *= 1.1 if up else 1 / 1.2
+    # half the cells 10 % up, the others down to 1/1.2, every row of a cell alike
+    b = [replace(r, e_rp=r.e_rp * (1.1 if sum(r.cell) % 2 == 0 else 1 / 1.2)) for r in a]
     band = seed_band(a, b)
     assert seed_band(a, b, "e_rtheta_deg_per_m").single == 1.0  # e_r,θ stayed where it was
     assert band.single == pytest.approx(1.2)
     assert band.tunings == pytest.approx(1.0)  # a cell scaled alike keeps its paired ratios
     assert band.untuned == pytest.approx(1.0)
     assert band.n_single == len(a) and band.n_tunings == band.n_untuned == 30 * 2
-    for r in b:  # now the DSA-tuned rows alone move, by 1.5: only that pair's band sees it
-        if r["tuned_on"] == "DSA":
-            r["e_rp"] *= 1.5
+    # now the DSA-tuned rows alone move, by 1.5: only that pair's band sees it
+    b = [replace(r, e_rp=r.e_rp * 1.5) if r.tuned_on == "DSA" else r for r in b]
     band = seed_band(a, b)
     assert band.tunings == pytest.approx(1.5) and band.untuned == pytest.approx(1.0)
 
 
 def test_zero_or_nan_errors_are_refused_by_name():
     rows = table()
-    rows[7]["e_rp"] = 0.0
+    rows[7] = replace(rows[7], e_rp=0.0)
     with pytest.raises(OdobenchError, match=r"W1-S1-G2\.none on DSE: e_rp = 0\.0"):
         paper_findings(rows, BANDS)
-    rows[7]["e_rp"] = float("nan")
+    rows[7] = replace(rows[7], e_rp=float("nan"))
     with pytest.raises(OdobenchError, match="e_rp = nan"):
         seed_band(rows, table())
 
 
 def test_a_grid_with_one_class_of_a_sensor_is_inconclusive_not_a_verdict():
-    one_wheel = [r for r in table() if r["wheel"] == 3]
+    one_wheel = [r for r in table() if r.wheel == 3]
     assert wheel_stops_mattering(one_wheel).verdict == INCONCLUSIVE
-    one_gyro = [r for r in table() if r["gyro"] == 4]
+    one_gyro = [r for r in table() if r.gyro == 4]
     assert gyro_dominates(one_gyro).verdict == INCONCLUSIVE
     # a partial run: DSA-tuned rows of one wheel and steering class only (every gyro)
-    partial = [r for r in table() if r["tuned_on"] != "DSA" or r["wheel"] == r["steer"] == 1]
+    partial = [r for r in table() if r.tuned_on != "DSA" or r.wheel == r.steer == 1]
     assert gyro_dominates(partial).verdict == INCONCLUSIVE
 
 
@@ -318,13 +318,8 @@ def test_the_cheapest_classes_are_the_pareto_minimal_ones():
     # above (1, 1, 3) or (2, 1, 2): gyro ≥ 3 at every wheel and steering class (18), and
     # wheels 2–3 at gyro 2 (4); all reach it, until one of them is made to miss
     assert missed_above(rows, 0.0026) == (22, 0)
-    (worse,) = [
-        r
-        for r in rows
-        if (r["wheel"], r["steer"], r["gyro"], r["tuned_on"], r["validated_on"])
-        == (3, 2, 5, "DSE", "DSA")
-    ]
-    worse["e_rp"] = 0.01
+    (k,) = [i for i, r in enumerate(rows) if r.key == (3, 2, 5, "DSE", "DSA")]
+    rows[k] = replace(rows[k], e_rp=0.01)
     assert missed_above(rows, 0.0026) == (22, 1)
     assert cheapest(rows, 0.0026) == [(1, 1, 3), (2, 1, 2)]  # a miss above moves no floor
     # one that reaches its target by less than the seed band is marked: another seed may miss
@@ -410,14 +405,13 @@ def test_a_run_cut_short_keeps_its_wall_time_and_says_it_did_not_complete(
 ):
     import contextlib
 
-    from odobench.commands import sensitivity as command
     from odobench.errors import OdobenchError as Error
 
     def cut_short(*args, **kwargs):
         raise Error("cut short")
 
-    monkeypatch.setattr(command, "connect", lambda *a: contextlib.nullcontext(None))
-    monkeypatch.setattr(command, "run_sweep", cut_short)
+    monkeypatch.setattr(study, "connect", lambda *a: contextlib.nullcontext(None))
+    monkeypatch.setattr(study, "run_sweep", cut_short)
     out = tmp_path / "sens"
     r = odobench_cli("sensitivity", "--out", out, "--gyro", "3")
     assert r.returncode == 2 and "cut short" in r.stderr
@@ -431,14 +425,12 @@ def test_a_killed_run_records_its_wall_time_too(tmp_path, monkeypatch, odobench_
     import os
     import signal
 
-    from odobench.commands import sensitivity as command
-
     def killed(*args, **kwargs):
         os.kill(os.getpid(), signal.SIGTERM)
 
     before = signal.getsignal(signal.SIGTERM)
-    monkeypatch.setattr(command, "connect", lambda *a: contextlib.nullcontext(None))
-    monkeypatch.setattr(command, "run_sweep", killed)
+    monkeypatch.setattr(study, "connect", lambda *a: contextlib.nullcontext(None))
+    monkeypatch.setattr(study, "run_sweep", killed)
     out = tmp_path / "sens"
     r = odobench_cli("sensitivity", "--out", out, "--gyro", "3")
     assert r.returncode == 128 + signal.SIGTERM
@@ -463,12 +455,7 @@ def test_what_one_class_better_buys_on_a_known_table():
     text = class_steps_table(rows)
     assert "| gyro | 1 → 2 | 2 [2, 2] | 2 [2, 2] | 2 [2, 2] | 6 |" in text
     # a partial run: one DSA-tuned cell missing leaves that tuning one pair fewer, said per tuning
-    partial = [
-        r
-        for r in rows
-        if (r["wheel"], r["steer"], r["gyro"], r["tuned_on"], r["validated_on"])
-        != (1, 1, 1, "DSA", "DSA")
-    ]
+    partial = [r for r in rows if r.key != (1, 1, 1, "DSA", "DSA")]
     assert "| gyro | 1 → 2 | 2 [2, 2] | 2 [2, 2] | 2 [2, 2] | 6 / 6 / 5 |" in class_steps_table(
         partial
     )

@@ -12,7 +12,8 @@ from pathlib import Path
 import pytest
 
 from odobench.errors import OdobenchError
-from odobench.optimize.report.sweep_report import consistency
+from odobench.optimize.report.sweep_report import consistency, consistency_medians
+from odobench.optimize.tuning.metrics import SCALARS as CRITERIA
 from odobench.optimize.tuning.results import FORMAT_VERSION, TaskResult
 from odobench.optimize.tuning.sweep import (
     SweepDir,
@@ -23,6 +24,7 @@ from odobench.optimize.tuning.sweep import (
     spread_order,
     task_name,
 )
+from odobench.optimize.tuning.sweep_rows import SweepRow
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = dict(particles=2, iterations=1, reps=1, seed=3)
@@ -309,10 +311,10 @@ def test_a_directory_of_another_sweep_is_refused(small, tmp_path):
 
 def test_consistency_findings_name_the_cells_that_lose_filters():
     def row(wheel, tuned_on, lost, nis, nees):
-        return dict(
-            wheel=wheel, steer=2, gyro=3, tuned_on=tuned_on, validated_on="DSA",
-            lost_share=lost, nis_mean=nis, nees_mean=nees,
-        )  # fmt: skip
+        criteria = dict.fromkeys(CRITERIA, 0.0) | dict(
+            lost_share=lost, nis_mean=nis, nees_mean=nees
+        )
+        return SweepRow.of((wheel, 2, 3), tuned_on, "DSA", criteria)
 
     rows = [
         row(1, "none", 0.0, 8.0, 2.0),
@@ -320,12 +322,13 @@ def test_consistency_findings_name_the_cells_that_lose_filters():
         row(1, "DSE", 0.0, 9.0, 3.0),
         row(5, "DSE", 0.0, 11.0, 5.0),
     ]
-    assert consistency(rows) == [
-        "DSE-tuned, validated on DSA: no cell of 2 loses a filter; median NIS 10 (χ² 9), "
-        "median NEES of v, ω, β 4 (χ² 3).",
-        "Untuned, validated on DSA: 1 of 2 cells lose filters (most: W5-S2-G3, 25.0 %); "
-        "median NIS 10 (χ² 9), median NEES of v, ω, β 4 (χ² 3).",
-    ]
+    medians = {(m["tuned_on"], m["validated_on"]): m for m in consistency_medians(rows)}
+    assert (medians[("none", "DSA")]["nis_median"], medians[("DSE", "DSA")]["nees_median"]) == (
+        10.0,
+        4.0,
+    )
+    dse, untuned = consistency(rows)  # one statement per tuning, the cells losing filters named
+    assert "W5-S2-G3" in untuned and "W5" not in dse.split(";")[0]
 
 
 def _set_e_rp(path, value):

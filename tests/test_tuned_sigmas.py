@@ -9,22 +9,29 @@ import pytest
 
 from odobench.errors import OdobenchError
 from odobench.estimator.noise import TABLE1, TUNED
+from odobench.optimize.report.sweep_report import consistency_medians
 from odobench.optimize.report.tuned_sigmas import (
-    consistency,
-    matched_steering,
     matched_summary,
     own_sigma,
     scale_summary,
     section,
     tuned_sigmas,
 )
+from odobench.optimize.studies.probes import matched_steering
 from odobench.optimize.tuning.common_scale import probe_scale
 from odobench.optimize.tuning.evaluation import Evaluator
+from odobench.optimize.tuning.metrics import SCALARS
 from odobench.optimize.tuning.results import TaskResult
+from odobench.optimize.tuning.sweep_rows import SweepRow
 from odobench.sim.drive import default_vehicle
 from odobench.sim.sensors.config import SensorConfig
 
 RADIUS, DT = 0.32, 0.01
+
+
+def row(cell, tuned_on, on, **criteria) -> SweepRow:
+    """A sweep row with ``criteria`` (the others 0)."""
+    return SweepRow.of(cell, tuned_on, on, dict.fromkeys(SCALARS, 0.0) | criteria)
 
 
 def task(cell, tuned_on: str, wheel_speed: float) -> TaskResult:
@@ -77,11 +84,11 @@ def test_tuned_sigmas_by_class_with_known_medians():
 
 def test_consistency_is_the_median_over_cells():
     rows = [
-        {"tuned_on": "DSE", "validated_on": "DSA", "nis_mean": v, "nees_mean": 2 * v}
-        for v in (9.0, 90.0, 900.0)
+        row((1, 1, g), "DSE", "DSA", nis_mean=v, nees_mean=2 * v)
+        for g, v in ((1, 9.0), (2, 90.0), (3, 900.0), (4, float("nan")))
     ]
-    (c,) = consistency(rows)
-    assert (c["nis_median"], c["nees_median"], c["rows"]) == (90.0, 180.0, 3)
+    (c,) = consistency_medians(rows)  # a cell without a value is left out
+    assert (c["nis_median"], c["nees_median"], c["rows"]) == (90.0, 180.0, 4)
 
 
 def test_scale_summary_ratios_and_the_closure_with_the_table():
@@ -99,8 +106,7 @@ def test_scale_summary_ratios_and_the_closure_with_the_table():
         }
         for cell, e, n in (("W1-S1-G1", 0.01, 500.0), ("W1-S1-G2", 0.02, 1000.0))
     ]
-    cell = {"wheel": 1, "steer": 1, "tuned_on": "DSE", "validated_on": "DSE"}
-    rows = [{**cell, "gyro": 1, "e_rp": 0.01}, {**cell, "gyro": 2, "e_rp": 0.021}]
+    rows = [row((1, 1, 1), "DSE", "DSE", e_rp=0.01), row((1, 1, 2), "DSE", "DSE", e_rp=0.021)]
     low, one, high = scale_summary(probes, rows)
     assert low["e_rp_ratio_median"] == pytest.approx(1.1) and np.isnan(low["nees_median"])
     assert one["e_rp_ratio_median"] == 1.0 and one["nis_median"] == 750.0
@@ -146,10 +152,7 @@ def test_the_matched_steering_summary_pairs_the_coarsest_encoder_with_the_finest
         {"cell": "W5-S1-G4", "e_rp": [0.010, 0.004], "failed_share": [0.0, 0.1]},
         {"cell": "W3-S1-G4", "e_rp": [0.005, 0.004], "failed_share": [0.0, 0.0]},
     ]
-    rows = [
-        {"wheel": w, "steer": 1, "gyro": 4, "tuned_on": "none", "validated_on": "DSA", "e_rp": e}
-        for w, e in ((1, 0.002), (5, 0.010), (3, 0.005))
-    ]
+    rows = [row((w, 1, 4), "none", "DSA", e_rp=e) for w, e in ((1, 0.002), (5, 0.010), (3, 0.005))]
     m = matched_summary(records, rows)
     assert m["wheels"] == [1, 5] and m["closure"] == 0.0 and m["failed_share_max"] == 0.1
     (s1,) = m["per_steer"]
