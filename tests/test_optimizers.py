@@ -214,10 +214,10 @@ def test_the_optimizer_reaches_the_settings_of_each_command(command, tmp_path, o
 
 
 def test_tune_with_cmaes_small_real_run(tmp_path, drive_cache, datasets, odobench_cli, monkeypatch):
-    from odobench.commands import tune as tune_command
+    from odobench.optimize.studies import tune as tune_study
 
     few = SimpleNamespace(cases=datasets["DSE"].cases[:2])
-    monkeypatch.setattr(tune_command, "load_dataset", lambda name, **kw: few)
+    monkeypatch.setattr(tune_study, "load_dataset", lambda name, **kw: few)
     monkeypatch.chdir(tmp_path)
     out = tmp_path / "tune"
     r = odobench_cli(
@@ -282,10 +282,10 @@ def test_steps_to_within_five_percent_of_the_best_is_read_off_the_trajectory():
 def test_optimizer_study_small_real_run(tmp_path, drive_cache, datasets, odobench_cli, monkeypatch):
     """Every optimizer of a seed tunes on the same tuning noise (Table 1, their shared first
     point, scores the same before tuning) and is validated in one call; the JSON reads back."""
-    from odobench.commands import optimizers as command
+    from odobench.optimize.studies import common
 
     few = {d: SimpleNamespace(cases=datasets[d].cases[:2]) for d in ("DSE", "DSA")}
-    monkeypatch.setattr(command, "load_dataset", lambda name, **kw: few[name.value])
+    monkeypatch.setattr(common, "load_dataset", lambda name, **kw: few[name])
     out = tmp_path / "opt"
     r = odobench_cli(
         "optimizers",

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from odobench import conventions
-from odobench.estimator.noise import OPTIMIZED as SIGMA_NAMES
+from odobench.estimator.noise import TUNED as SIGMA_NAMES
 from odobench.estimator.noise import TABLE1
 from odobench.optimize.report.sweep_report import TUNING_COLOURS, tuning_label
 from odobench.optimize.tuning.results import TaskResult
