@@ -10,6 +10,10 @@ import math
 
 import numba
 
+from odobench.estimator import compile_settings
+
+compile_settings.apply()  # before the first @numba.njit: numba reads its settings there
+
 # Only contraction into fused multiply-adds: it is the same in vector and scalar code, so a
 # filter's result does not depend on its lane; no reassociation, no finite-math assumptions.
 FLAGS = {"contract"}

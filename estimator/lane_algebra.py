@@ -2,14 +2,14 @@
 
 Every function here is a loop nest over rows, columns and sums (its docstring gives it) with
 the lanes innermost, the layout of ``estimator.ukf``: arrays are flat, (row · C + lane). Written
-as loops, with a ``tmp`` row of C lanes carrying each sum, they cost the kernel about 40 % of
-its time (perf on the Zen 4 host): every term of a sum loaded and stored ``tmp``,
-and LLVM unrolled the 64-lane copy loops into scalar moves it could not vectorize (it cannot
-tell numba's arrays apart). So a generator writes each nest out at import: every row, column
-and packed index becomes a constant, the only loop left runs over the lanes (LLVM vectorizes
-it), and the sums run in registers. The generated code performs the same IEEE operations in
-the same order as the loops (the same multiply-adds to contract), so its results are the same
-to the last bit; tests/test_lane_algebra.py runs each against its loops.
+as loops, with a ``tmp`` row of C lanes carrying each sum, they are a large share of the
+kernel's time: every term of a sum loads and stores ``tmp``, and LLVM unrolls the 64-lane
+copy loops into scalar moves it cannot vectorize (it cannot tell numba's arrays apart). So a
+generator writes each nest out at import: every row, column and packed index becomes a
+constant, the only loop left runs over the lanes (LLVM vectorizes it), and the sums run in
+registers. The generated code performs the same IEEE operations in the same order as the
+loops (the same multiply-adds to contract), so its results are the same to the last bit;
+tests/test_lane_algebra.py runs each against its loops.
 
 Packed lower triangles: entry (r, c), r ≥ c, is row r (r + 1) / 2 + c.
 """
@@ -20,9 +20,11 @@ import math
 import numba
 import numpy as np
 
-from odobench.estimator import model
+from odobench.estimator import compile_settings, model
 from odobench.estimator.fastmath import FLAGS
 from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, FLOORED, weights
+
+compile_settings.apply()  # before the first @numba.njit: numba reads its settings there
 
 # Lanes per chunk, a compile-time constant: every array is flat, indexed (component · C + lane),
 # so LLVM sees constant distances between rows and vectorizes without runtime alias checks.

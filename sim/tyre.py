@@ -49,6 +49,9 @@ import numba
 import numpy as np
 
 from odobench.errors import OdobenchError
+from odobench.estimator import compile_settings
+
+compile_settings.apply()  # before the first @numba.njit: numba reads its settings there
 
 GRAVITY = 9.81  # m/s², turns a wheel load into the corner mass of the standstill damping
 SLIP_SPEED_FLOOR = 0.01  # m/s, below this wheel speed the recorded slip ratio's denominator is held

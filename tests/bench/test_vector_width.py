@@ -1,6 +1,6 @@
-"""512-bit vectors (odobench.vector_width): set only where they exist and nobody chose
-otherwise, and the same bits as 256-bit code, for the kernel's transcendentals (default suite)
-and for the UKF itself (slow: two cold kernel compiles)."""
+"""512-bit vectors (odobench.estimator.compile_settings): set only where they exist and nobody
+chose otherwise, and the same bits as 256-bit code, for the kernel's transcendentals (default
+suite) and for the UKF itself (slow: two cold kernel compiles)."""
 
 import json
 import os
@@ -11,8 +11,8 @@ import textwrap
 import numpy as np
 import pytest
 
-from odobench import vector_width
-from odobench.vector_width import NARROW, WIDE, prefer_wide_vectors, wide_features
+from odobench.estimator import compile_settings
+from odobench.estimator.compile_settings import NARROW, WIDE, prefer_wide_vectors, wide_features
 
 
 def host_features() -> dict[str, bool]:
@@ -44,8 +44,10 @@ def test_the_users_features_and_a_disabled_avx_are_kept(monkeypatch):
 
 
 @needs_avx512
-def test_importing_odobench_tells_numba_to_prefer_512_bit_vectors():
+def test_importing_the_kernel_tells_numba_to_prefer_512_bit_vectors():
     import numba
+
+    import odobench.estimator.ukf  # noqa: F401
 
     assert numba.config.CPU_FEATURES.endswith(WIDE)
     assert os.environ["NUMBA_CPU_FEATURES"] == numba.config.CPU_FEATURES
@@ -97,7 +99,7 @@ def run_with_features(features: str, script: str, out, cache=None) -> dict:
 
 @needs_avx512
 def test_the_transcendentals_give_the_same_bits_at_512_and_256_bit(tmp_path):
-    host = vector_width.wide_features(host_features())
+    host = compile_settings.wide_features(host_features())
     narrow = host.removesuffix(WIDE) + NARROW
     wide = run_with_features(host, TRANSCENDENTALS, tmp_path / "wide.npy", tmp_path / "c1")
     plain = run_with_features(narrow, TRANSCENDENTALS, tmp_path / "narrow.npy", tmp_path / "c2")
@@ -136,7 +138,7 @@ KERNEL = textwrap.dedent(
 @pytest.mark.slow
 @needs_avx512
 def test_the_ukf_gives_the_same_bits_at_512_and_256_bit(tmp_path, drive_cache):
-    host = vector_width.wide_features(host_features())
+    host = compile_settings.wide_features(host_features())
     narrow = host.removesuffix(WIDE) + NARROW
     script = KERNEL.replace("CACHE", repr(str(drive_cache)))
     # the 512-bit kernel from the user's cache, where the default suite put it (one cold
