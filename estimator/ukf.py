@@ -15,8 +15,8 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
   measurements read ω and ε directly (eq. 2), and v, ω pass eq. 1 unchanged, so their means,
   covariances and cross-covariances come from the covariance itself (``linear_rows``,
   ``_process_moments``) — the same numbers in exact arithmetic, other last bits than the sums
-  (filterpy and the reference agree to 1e-8; tests/test_ukf.py checks the moments against
-  numpy's sums over the points, floored direction variances included);
+  (filterpy and the reference agree to 1e-8; tests/test_ukf.py checks the filter's states,
+  NIS and NEES against the reference step by step, floored direction variances included);
 - every filter has its own Q and R and reads its measurements through ``rows``, so
   P particles × R repetitions share R measurement series without copies;
 - a filter whose covariance stops being positive definite, or whose state or measurement is not
@@ -41,7 +41,7 @@ import numpy as np
 
 from odobench import conventions
 from odobench.errors import OdobenchError
-from odobench.estimator import fastmath, lane_algebra, model, sigma_points
+from odobench.estimator import compile_settings, fastmath, lane_algebra, model, sigma_points
 from odobench.estimator.fastmath import FLAGS, atan2, atan_quotient, sincos
 from odobench.estimator.lane_algebra import (
     ML,
@@ -56,6 +56,8 @@ from odobench.estimator.lane_algebra import (
     whiten,
 )
 from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR, weights
+
+compile_settings.apply()  # before the first @numba.njit: numba reads its settings there
 
 # C lanes per chunk (lane_algebra). Eq. 2's wheel speeds (rows 0–ML − 1) are the only
 # measurements nonlinear in the state; rows ML … M − 1 read ω and ε_0…3 directly, so their
@@ -76,7 +78,8 @@ JIT = dict(cache=True, error_model="numpy", fastmath=FLAGS)
 
 def kernel_folder() -> Path:
     """Where numba keeps this module's compiled kernels: below ``numba.config.CACHE_DIR``
-    (``$NUMBA_CACHE_DIR``; odobench sets it to the user's cache directory), in a folder named
+    (``$NUMBA_CACHE_DIR``; ``compile_settings`` defaults it to the user's cache directory),
+    in a folder named
     after the source folder and the SHA-1 of its path, as numba names it; ``__pycache__``
     beside the source where no cache directory is set."""
     here = os.path.dirname(os.path.abspath(__file__))  # as numba's cache locators compute it
@@ -86,12 +89,18 @@ def kernel_folder() -> Path:
     return Path(numba.config.CACHE_DIR) / sub
 
 
-def _drop_stale_kernels(folder: Path | None = None) -> None:
-    """numba's on-disk cache checks only this file's timestamp, but the kernels also freeze
-    the constants and inlined functions of the modules below: when those change, the cached
-    kernels are deleted so that they compile anew (a stamp names the modules' hash). A new
-    cache directory gets the stamp at once: what numba writes there is compiled from these
-    sources."""
+def drop_stale_kernels(folder: Path | None = None) -> None:
+    """Delete this module's cached kernels in ``folder`` (default ``kernel_folder()``) if they
+    were compiled from other sources, and stamp the folder with the current ones.
+
+    numba's on-disk cache checks only this file's timestamp, but the kernels also freeze the
+    constants and inlined functions of the modules below: when those change, the cached
+    kernels must compile anew. A stamp file names the modules' hash; a folder without the
+    current stamp loses its ``ukf.*`` index and data files (other modules' are kept) and gets
+    the stamp. A new folder is created and stamped at once: what numba writes there is
+    compiled from these sources. ``run_filters`` (and so ``compile_kernel``) runs it on the
+    default folder once per process, before the kernel is first loaded; importing this module
+    deletes nothing."""
     folder = kernel_folder() if folder is None else folder
     deps = hashlib.sha256()
     for module in (model, fastmath, sigma_points, lane_algebra, conventions):
@@ -118,7 +127,15 @@ def _drop_stale_kernels(folder: Path | None = None) -> None:
         pass  # a read-only folder: numba cannot write there either
 
 
-_drop_stale_kernels()
+_stale_kernels_dropped = False
+
+
+def _drop_stale_kernels_once() -> None:
+    """``drop_stale_kernels()`` the first time this process is about to run the kernel."""
+    global _stale_kernels_dropped
+    if not _stale_kernels_dropped:
+        drop_stale_kernels()
+        _stale_kernels_dropped = True
 
 
 # Python's max and min are calls that keep LLVM from vectorizing a loop over lanes; these
@@ -336,7 +353,7 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
             _point(x, chol, k, sign, pt)
             # nothing reads these rows (``_process_moments`` reads the pose points in the pose
             # rows alone), but without the copy LLVM compiles the loop below otherwise and the
-            # poses change in their last bits: kept for the published results
+            # poses change in their last bits: the copy fixes the kernel's numbers
             for s in range(BETA_ROW, N):
                 for i in range(C):
                     out[o + s * C + i] = out[s * C + i]
@@ -692,8 +709,8 @@ def _filter_chunk(
         if n_active == 0:
             break  # every filter loaded has ended, and none is left to load
         steps += n_active
-        # each lane's sample as one offset into the flat series: a 3-D index per value cost
-        # the step 4–5 % (its negative-index checks and the short-circuit were branches)
+        # each lane's sample as one offset into the flat series: a 3-D index per value is
+        # slower (its negative-index checks and a short-circuit are branches in the lane loop)
         for i in range(C):
             if active[i]:
                 first = (rows[i] * n_samples + t - off[i]) * M
@@ -785,10 +802,9 @@ def thread_shares(filter_lengths: np.ndarray, threads: int) -> list[np.ndarray]:
     of C round robin, so every thread gets long and short ones. Longest first (the LPT rule of
     scheduling) leaves the short filters for the end, where they fill the lanes that lost
     filters freed, so a thread's lanes end at about the same step; short first, the last long
-    ones run on with the other lanes idle. A tuning call of 1280 filters on DSE, 139 of them
-    lost: 98.8 % of the lane-steps busy on one thread and 97.6 % on two, against 94.5 % and
-    90.1 % short first (BENCHMARKS.md, "Longest first"). A filter's numbers do not depend on
-    its lane or when it starts, so the order changes no bit."""
+    ones run on with the other lanes idle (``python scripts/bench schedule`` measures both on
+    a tuning call; BENCHMARKS.md, "Longest first"). A filter's numbers do not depend on its
+    lane or when it starts, so the order changes no bit."""
     return deal_blocks(np.argsort(-filter_lengths, kind="stable"), threads)
 
 
@@ -799,15 +815,17 @@ def deal_blocks(order: np.ndarray, threads: int) -> list[np.ndarray]:
     return [order[block % threads == k] for k in range(threads)]
 
 
-def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, truth, stats):
+def _filter_all(
+    meas, rows, lengths, q, r, start, record_at, g, dt, out, div, truth, stats, order=None
+):
     """Run every filter through ``_filter_chunk`` on numba's thread count, in
-    ``thread_shares``, and return the filter-steps; each thread keeps its C lanes busy
-    (``_filter_chunk`` releases the GIL). Threads from Python
+    ``thread_shares`` (or ``order`` dealt by ``deal_blocks``), and return the filter-steps;
+    each thread keeps its C lanes busy (``_filter_chunk`` releases the GIL). Threads from Python
     rather than ``prange``: a parallel kernel links its callees in as weak symbols, which a
     process that compiled them resolves to its own separately optimized copies and one that
     loads the cache to the cached ones — the two differed in the last bits. One njit entry
     with every helper inlined leaves no symbol to resolve: a cold run equals a warm one."""
-    # a read-only input would be another signature, i.e. another 110 s compile
+    # a read-only input would be another signature, i.e. another full compile
     meas, rows, lengths, q, r, start, record_at, g, truth = (
         a if a.flags.writeable else a.copy()
         for a in (meas, rows, lengths, q, r, start, record_at, g, truth)
@@ -820,7 +838,10 @@ def _filter_all(meas, rows, lengths, q, r, start, record_at, g, dt, out, div, tr
             meas, rows, lengths, q, r, start, record_at, g, dt, filters, out, div, truth, stats
         )
 
-    shares = thread_shares(lengths[rows], threads)
+    if order is None:
+        shares = thread_shares(lengths[rows], threads)
+    else:
+        shares = deal_blocks(order, threads)
     if threads == 1:
         return share(shares[0])
     with ThreadPoolExecutor(threads) as pool:
@@ -882,8 +903,9 @@ def _array(name, value, shape, dtype=np.float64):
 
 
 def compile_kernel() -> None:
-    """Compile the kernel (or load it from numba's cache) with one tiny call: ~110 s and
-    ~2 GB once per machine and source folder, then a second. Run it once before starting
+    """Compile the kernel (or load it from numba's cache) with one tiny call: minutes and
+    about 2 GB once per machine and source folder, then a second (stale cached kernels are
+    dropped first: ``drop_stale_kernels``). Run it once before starting
     processes that share this machine's cache (a sweep's local workers), so that they load
     the kernel instead of compiling it side by side."""
     zeros = np.zeros((1, 2, M))
@@ -899,6 +921,13 @@ def compile_kernel() -> None:
     )
 
 
+def compiled_signatures() -> list[str]:
+    """The argument types the kernel is compiled for (or loaded from numba's cache) in this
+    process: one, whatever the inputs (``run_filters`` converts them to it); each other one
+    would cost another full compile."""
+    return [str(s) for s in _filter_chunk.signatures]
+
+
 def run_filters(
     measurements: np.ndarray,
     *,
@@ -912,6 +941,7 @@ def run_filters(
     record_at: np.ndarray | None = None,
     full_state: bool = False,
     truth: np.ndarray | None = None,
+    order: np.ndarray | None = None,
 ) -> FilterResult:
     """Run N filters over shared measurement series.
 
@@ -922,8 +952,15 @@ def run_filters(
     lengths: (S,) valid samples of each series (default T; shorter series are padded);
     record_at: (S, G) ascending sample indices to write the pose at, −1 for none
     (default: every sample, G = T); full_state: record all 10 state components, not the pose;
-    truth: (S, T, 3) the true v (m/s), ω (rad/s), β (rad) of each series, for the NEES.
+    truth: (S, T, 3) the true v (m/s), ω (rad/s), β (rad) of each series, for the NEES;
+    order: (N,) a permutation of the filters, the order in which the lanes take them, dealt
+    to numba's threads in blocks of C (``deal_blocks``); default longest series first
+    (``thread_shares``). The order changes no result, only how busy the lanes are.
+
+    The first call in a process drops stale cached kernels (``drop_stale_kernels``) before
+    the kernel is loaded or compiled.
     """
+    _drop_stale_kernels_once()
     meas = np.ascontiguousarray(measurements, dtype=np.float64)
     if meas.ndim != 3 or meas.shape[2] != model.N_MEAS or meas.shape[1] < 1:
         raise OdobenchError(f"ukf: measurements must have shape (S, T, 9), got {meas.shape}")
@@ -965,6 +1002,10 @@ def run_filters(
         raise OdobenchError("ukf: record_at must hold ascending sample indices (−1 at the end)")
 
     truth = np.zeros((0, 0, 3)) if truth is None else _array("truth", truth, (*meas.shape[:2], 3))
+    if order is not None:
+        order = np.ascontiguousarray(order, dtype=np.int64)
+        if order.shape != (n,) or not np.array_equal(np.sort(order), np.arange(n)):
+            raise OdobenchError(f"ukf: order must be a permutation of the {n} filters")
 
     poses = np.full((n, record_at.shape[1], model.N_STATE if full_state else 3), np.nan)
     diverged_at = np.full(n, -1, np.int64)
@@ -988,6 +1029,7 @@ def run_filters(
         diverged_at,
         truth,
         stats,
+        order,
     )
     lost_at = stats[0].astype(np.int64)
     lost = lost_at >= 0  # a lost filter has no poses from its first step out of bounds on

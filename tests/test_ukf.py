@@ -30,7 +30,7 @@ def run(meas, q, r, r_xy, **kw):
         rows=kw.pop("rows", np.zeros(n, int)),
         q_diag=q,
         r_diag=r,
-        start_poses=np.zeros((len(meas), 3)),
+        start_poses=kw.pop("start_poses", np.zeros((len(meas), 3))),
         r_xy=r_xy,
         dt=DT,
         **kw,
@@ -62,108 +62,6 @@ def test_agrees_with_filterpy_and_the_reference_in_every_state(circle_meas, vehi
     assert np.hypot(*oracle[-1, :2]) > 10 and abs(oracle[-1, 2]) > 1
 
 
-def test_measurement_moments_from_the_covariance_equal_the_sums_over_the_sigma_points(vehicle):
-    """The kernel sums only the wheel speeds over the sigma points and takes the yaw-rate and
-    steering rows' mean, covariance and cross-covariance from P̃ (``lane_algebra.linear_rows``). On
-    random states and covariances, half of them with ε variances below the square root's floor
-    (P̃ ≠ P there), they equal numpy's weighted sums over the points of
-    ``sigma_points.sigma_points`` through ``model.observe``."""
-    from odobench.estimator import model, ukf
-    from odobench.estimator.sigma_points import sigma_points
-
-    c, n, m = ukf.C, ukf.N, ukf.M
-    rng = np.random.default_rng(7)
-    x = rng.normal(size=(n, c)) * [[1], [1], [1], [1.5], [0.4], [0.5], [0.3], [0.3], [0.3], [0.3]]
-    a = rng.normal(size=(c, n, n)) * 0.1
-    cov = a @ a.transpose(0, 2, 1) + 1e-4 * np.eye(n)
-    cov[: c // 2, 6:, :] *= 1e-4  # ε variances ~1e-9 rad²: floored at 1e-8
-    cov[: c // 2, :, 6:] *= 1e-4
-    r_diag = rng.uniform(1e-4, 1e-2, (m, c))
-    tril = np.tril_indices(n)
-    p = np.ascontiguousarray(cov[:, tril[0], tril[1]].T).ravel()
-    # the lanes' wheel positions (8, C): every lane the vehicle's
-    g = np.repeat(np.concatenate([vehicle.geometry.r_xy[:, 0], vehicle.geometry.r_xy[:, 1]]), c)
-    chol, ok = np.empty(ukf.NP * c), np.ones(c, np.bool_)
-    ukf.upper_factor(p, chol, ukf.SCALE, ukf.DIRECTION_VARIANCE_FLOOR, ok)
-    assert ok.all()
-    zs = np.empty(ukf.NS * ukf.ML * c)
-    ukf._observe(
-        x.ravel(),
-        chol,
-        zs,
-        g,
-        np.empty(ukf.TRIG * c),
-        np.empty(ukf.TRIG * c),
-        np.empty(n * c),
-        np.empty(c),
-    )
-    zm, szz, pxz = np.empty(m * c), np.empty(ukf.MP * c), np.empty(n * m * c)
-    ukf._moments(zs, r_diag.ravel(), zm, szz)
-    ukf.cross_covariance(chol, zs, pxz)
-    ukf.linear_rows(x.ravel(), p, r_diag.ravel(), zm, szz, pxz)
-    wm, wc, scale = ukf.WM, ukf.WC, ukf.SCALE
-    mtril = np.tril_indices(m)
-    for lane in range(c):
-        pts = sigma_points(x[:, lane], cov[lane], scale)
-        z = model.observe(pts, vehicle.geometry.r_xy)
-        mean = wm @ z
-        dz, dx = z - mean, pts - wm @ pts
-        s_ref = (dz * wc[:, None]).T @ dz + np.diag(r_diag[:, lane])
-        pxz_ref = (dx * wc[:, None]).T @ dz
-        np.testing.assert_allclose(zm.reshape(m, c)[:, lane], mean, rtol=0, atol=1e-13)
-        np.testing.assert_allclose(
-            szz.reshape(ukf.MP, c)[:, lane], s_ref[mtril], rtol=1e-10, atol=1e-16
-        )
-        np.testing.assert_allclose(pxz.reshape(n, m, c)[:, :, lane], pxz_ref, rtol=1e-9, atol=1e-16)
-
-
-def test_process_moments_with_v_and_omega_from_the_prior_equal_the_sums_over_the_points(vehicle):
-    """The kernel takes v's and ω's mean and covariances in the prediction from the prior (they
-    pass eq. 1 unchanged: ``ukf._process_moments``) and sums the other states over the sigma
-    points; on random states, covariances and wheel speeds this equals numpy's weighted sums
-    over ``model.process`` of ``sigma_points.sigma_points`` plus ``model.process_noise``."""
-    from odobench.estimator import model, ukf
-    from odobench.estimator.sigma_points import sigma_points
-
-    c, n, m = ukf.C, ukf.N, ukf.M
-    rng = np.random.default_rng(8)
-    x = rng.normal(size=(n, c)) * [[1], [1], [1], [1.5], [0.4], [0.5], [0.3], [0.3], [0.3], [0.3]]
-    a = rng.normal(size=(c, n, n)) * 0.05
-    cov = a @ a.transpose(0, 2, 1) + 1e-4 * np.eye(n)
-    z = rng.normal(size=(m, c)) * 0.5  # wheel speeds around the standstill gate's u₀ = 0.1 m/s
-    q_diag = rng.uniform(1e-6, 1e-3, (n, c))
-    tril = np.tril_indices(n)
-    p = np.ascontiguousarray(cov[:, tril[0], tril[1]].T).ravel()
-    # the lanes' wheel positions (8, C): every lane the vehicle's
-    g = np.repeat(np.concatenate([vehicle.geometry.r_xy[:, 0], vehicle.geometry.r_xy[:, 1]]), c)
-    centre, trig, gap = np.empty(ukf.TRIG * c), np.empty(ukf.TRIG * c), np.empty(c)
-    wb, we = np.empty(c), np.empty(4 * c)
-    ukf._centre_trig(x.ravel(), g, centre, gap, True)
-    ukf._shares(z.ravel(), gap, wb, we)
-    chol, ok = np.empty(ukf.NP * c), np.ones(c, np.bool_)
-    ukf.upper_factor(p, chol, ukf.SCALE, ukf.DIRECTION_VARIANCE_FLOOR, ok)
-    assert ok.all()
-    prop = np.empty(ukf.NS * n * c)
-    ukf._process(x.ravel(), chol, prop, g, DT, wb, we, centre, trig, np.empty(n * c))
-    qs = q_diag.copy()
-    qs[5] *= wb
-    mean, cov_out = np.empty(n * c), np.empty(ukf.NP * c)
-    ukf._process_moments(prop, x.ravel(), p, chol, qs.ravel(), mean, cov_out)
-    wm, wc, scale = ukf.WM, ukf.WC, ukf.SCALE
-    for lane in range(c):
-        holds = model.hold_shares(x[:, lane], vehicle.geometry.r_xy, z[:4, lane])
-        pts = model.process(
-            sigma_points(x[:, lane], cov[lane], scale), DT, vehicle.geometry.r_xy, holds
-        )
-        mu = wm @ pts
-        dev = pts - mu
-        p_ref = (dev * wc[:, None]).T @ dev + np.diag(model.process_noise(q_diag[:, lane], holds))
-        np.testing.assert_allclose(mean.reshape(n, c)[:, lane], mu, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(
-            cov_out.reshape(ukf.NP, c)[:, lane], p_ref[tril], rtol=1e-9, atol=1e-15
-        )
-
-
 @pytest.fixture(scope="module")
 def crab_meas():
     """(drive, 1 noisy repetition) of crab at β = +90° and then −90°, the steering stop."""
@@ -192,6 +90,101 @@ def test_agrees_with_filterpy_and_the_reference_in_crab_at_the_90_degree_stop(cr
     assert diverged_at == -1
     np.testing.assert_allclose(fast.poses[0, :, :3], poses, atol=1e-8, rtol=0)
     assert abs(oracle[-1, 1]) < 0.1 and np.ptp(oracle[:, 1]) > 2  # out 3 m and back
+
+
+def reference_steps(meas, q, r, start, r_xy, offset):
+    """The reference UKF over meas (T, 9) step by step: its states (T, 10), and per step
+    1 … T − 1 its NIS (T − 1,) (from S, the sums over the sigma points: the measurement
+    moments), the NEES (T − 1,) of its own (v, ω, β) less ``offset`` (3,) against its
+    posterior P (the process and update moments), and the smallest ε variance of its prior P
+    and posterior P (T − 1,) (whether the square root's floor is active)."""
+    from odobench.estimator import model
+    from odobench.estimator.reference import ReferenceUKF
+    from odobench.estimator.sigma_points import sigma_points
+
+    f = ReferenceUKF.start(r_xy, DT, q, r, start, meas[0])
+    states, nis, nees, eps_var = [f.x.copy()], [], [], []
+    for z in meas[1:]:
+        f.predict(z)
+        prior_eps = np.diag(f.p)[6:].min()
+        zs = model.observe(sigma_points(f.x, f.p, f.scale), r_xy)
+        dz = zs - f.wm @ zs
+        y = model.innovation(z, f.wm @ zs)
+        nis.append(y @ np.linalg.solve((dz * f.wc[:, None]).T @ dz + f.r, y))
+        f.update(z)
+        states.append(f.x.copy())
+        nees.append(offset @ np.linalg.solve(f.p[3:6, 3:6], offset))
+        eps_var.append(min(prior_eps, np.diag(f.p)[6:].min()))
+    return np.array(states), np.array(nis), np.array(nees), np.array(eps_var)
+
+
+def per_step_kernel(meas, q, r, start, r_xy, truth):
+    """The kernel's NIS and NEES at every step 1 … T − 1 of one filter over meas (T, 9): the
+    differences of the sums of T − 1 filters over the series cut to 2 … T samples."""
+    t = len(meas)
+    cut = np.arange(2, t + 1)
+    res = run_filters(
+        np.repeat(meas[None], t - 1, axis=0),
+        rows=np.arange(t - 1),
+        q_diag=np.tile(q, (t - 1, 1)),
+        r_diag=np.tile(r, (t - 1, 1)),
+        start_poses=np.tile(start, (t - 1, 1)),
+        r_xy=r_xy,
+        dt=DT,
+        lengths=cut,
+        record_at=np.zeros((t - 1, 1), np.int64),
+        truth=np.repeat(truth[None], t - 1, axis=0),
+    )
+    assert not res.failed_at.max() >= 0
+    np.testing.assert_array_equal(res.nis_count, cut - 1)
+    return np.diff(res.nis_sum, prepend=0.0), np.diff(res.nees_sum, prepend=0.0), res
+
+
+FLOORED_STEERING = "floored ε variances"
+GATED_RANDOM = "random σ's"
+
+
+@pytest.mark.parametrize("case", [FLOORED_STEERING, GATED_RANDOM])
+def test_every_step_agrees_with_the_reference_in_state_nis_and_nees(crab_meas, vehicle, case):
+    """The kernel sums only the wheel speeds over the sigma points and takes the other
+    measurement rows' and v's and ω's moments from the covariance (``linear_rows``,
+    ``_process_moments``): step by step over the crab drive (standstill, the hold gate's
+    u₀ crossed both ways, the 90° stop), its states, its NIS (the measurement moments S) and
+    its NEES against a truth off its own (v, ω, β) by a known offset (the posterior P) equal
+    the reference UKF's, which sums everything over the points. Floored: steering read exactly
+    and σ_ε tiny, so that the ε variances lie below the square root's floor (P̃ ≠ P) at every
+    step; random: σ's off Table 1 by up to 10× each, a start pose away from the origin."""
+    from odobench.estimator import model
+    from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR
+
+    drive, noisy = crab_meas
+    r_xy = vehicle.geometry.r_xy
+    meas = noisy[0, :600].copy()
+    if case == FLOORED_STEERING:
+        q, r = TABLE1.q_diag(), TABLE1.r_diag()
+        q[model.EPS], r[5:] = 1e-12, 1e-10
+        meas[:, 5:] = drive.steer[:600]
+        start = np.zeros(3)
+    else:
+        sigmas = TABLE1.tuned() * 10 ** np.random.default_rng(2).uniform(-1, 1, 7)
+        (q,), (r,) = noise_diagonals(sigmas[None])
+        start = np.array([3.0, -2.0, 0.7])
+    offset = np.array([0.01, 0.002, 0.003])
+    states, nis, nees, eps_var = reference_steps(meas, q, r, start, r_xy, offset)
+    floored = eps_var < DIRECTION_VARIANCE_FLOOR
+    assert floored.all() if case == FLOORED_STEERING else not floored.any()
+    holds = [model.standstill_gate(z) for z in meas[1:]]
+    assert min(holds) < 0.05 and max(holds) > 0.95 and np.sum(np.abs(np.diff(holds))) > 1.5
+    truth = states[:, 3:6] - offset
+    fast = run(meas[None], q[None], r[None], r_xy, full_state=True, truth=truth[None],
+               start_poses=start[None])  # fmt: skip
+    np.testing.assert_allclose(fast.poses[0], states, rtol=0, atol=1e-10)
+    kernel_nis, kernel_nees, _ = per_step_kernel(meas, q, r, start, r_xy, truth)
+    np.testing.assert_allclose(kernel_nis, nis, rtol=1e-8, atol=3e-9)
+    moving = np.abs(truth[1:, 0]) >= model.HOLD_SPEED  # the kernel's NEES counts these steps
+    assert 200 < moving.sum() < len(moving)
+    np.testing.assert_allclose(kernel_nees[moving], nees[moving], rtol=1e-8)
+    np.testing.assert_array_equal(kernel_nees[~moving], 0.0)
 
 
 def test_each_filter_of_a_batch_gets_exactly_its_solo_result(circle_meas, vehicle):
@@ -251,18 +244,6 @@ def test_threads_take_the_longest_filters_first_in_blocks_dealt_round_robin():
     np.testing.assert_array_equal(lengths[alone], np.sort(lengths)[::-1])
 
 
-def test_the_lane_replay_of_bench_schedule_knows_its_answers():
-    """C lanes take the next filter as their own ends; the chunk runs to its last lane."""
-    from odobench.commands.bench import _lane_span
-    from odobench.estimator.lane_algebra import C
-
-    assert _lane_span(np.full(C, 10)) == 10
-    assert _lane_span(np.full(C + 1, 10)) == 20  # one filter waits for a lane
-    short_first = np.array([1] * (C - 1) * 100 + [100])
-    assert _lane_span(short_first) == 198  # 98 or 99 steps of short ones, then 100 on one lane
-    assert _lane_span(short_first[::-1]) == 100  # longest first: the short ones fill in
-
-
 def test_threads_change_nothing_and_one_signature_serves_every_call(circle_meas, vehicle):
     """Chunks on 1 or 2 threads give the same bits (lanes never mix, chunks write their own
     rows); read-only inputs and compile_kernel's tiny call reuse the one compiled signature."""
@@ -289,7 +270,7 @@ def test_threads_change_nothing_and_one_signature_serves_every_call(circle_meas,
     np.testing.assert_array_equal(serial.diverged_at, threaded.diverged_at)
     assert serial.filter_steps == threaded.filter_steps
     ukf.compile_kernel()
-    assert len(ukf._filter_chunk.signatures) == 1
+    assert len(ukf.compiled_signatures()) == 1
 
 
 def test_shared_measurements_through_rows(circle_meas, vehicle):
