@@ -476,28 +476,6 @@ def test_a_cell_of_two_sweeps_has_two_dask_keys():
     assert task_key(a) == task_key(SMALL.tasks()[1])
 
 
-def test_timed_tasks_on_a_local_cluster_change_no_result_and_time_every_task(small, tmp_path):
-    """bench sweep's timing wrapper: the results of the untimed run, one record per task."""
-    from odobench.optimize.tuning.sweep_task import run_task
-    from odobench.optimize.tuning.task_timeline import TimedTask, summarize, timeline
-
-    times = tmp_path / "timeline"
-    times.mkdir()
-    with connect(None, workers=2, processes=False) as client:
-        start = time.time()
-        summary = run_sweep(
-            SMALL, tmp_path / "s", client=client, task_fn=TimedTask(str(times), run_task)
-        )
-        end = time.time()
-    assert summary == {"ran": 2, "skipped": 0, "failed": {}}
-    same_results(tmp_path / "s", small, SMALL)
-    records = timeline(times)
-    assert sorted(r["task"] for r in records) == sorted(t.name for t in SMALL.tasks())
-    parts = summarize(records, start, end, workers=2, cells=1)
-    assert 0 < parts["busy_share"] <= 1 and 0 < parts["cpu_over_wall"] <= 1.01
-    assert 0 <= parts["first_start_s"] and 0 <= parts["tail_s"] <= end - start
-
-
 def _monitor_intervals(dask_worker=None, dask_scheduler=None) -> dict:
     """The monitors' intervals a Dask server runs: its configuration's (read as a worker
     process starts) and its loop's tick and system monitor callbacks (ms)."""

@@ -24,7 +24,6 @@ COMMANDS = {
     "view": ("view", "write a rerun recording of test cases and their estimates"),
     "realdrive": ("realdrive", "run the odometry on a logged real drive"),
     "example-log": ("example_log", "write the example real-drive log from a simulated run"),
-    "bench": ("bench", "benchmarks (JSON)"),
 }
 
 

@@ -1,11 +1,9 @@
 """How much CPU time the hypervisor gave to other guests while a benchmark ran: the ``steal``
 column of Linux's ``/proc/stat``, as a share of all CPU time over an interval.
 
-On a shared virtual machine a benchmark's wall time moves with the host's load (on the
-development machine the same code ran 40 % slower from one run to the next while about a
-quarter of the busy core's time was stolen); a timing published with its steal share says
-which runs saw a loaded host. None where the kernel does not report it (not Linux, or no
-access).
+On a shared virtual machine a benchmark's wall time moves with the host's load; a timing
+published with its steal share says which runs saw a loaded host. None where the kernel does
+not report it (not Linux, or no access).
 """
 
 from pathlib import Path
@@ -28,10 +26,11 @@ def parse_cpu_times(text: str) -> tuple[int, ...]:
     raise ValueError("/proc/stat: no aggregate cpu line")
 
 
-def cpu_times() -> tuple[int, ...] | None:
-    """This machine's CPU times now, or None where ``/proc/stat`` cannot be read."""
+def cpu_times(path: Path = PROC_STAT) -> tuple[int, ...] | None:
+    """The machine's CPU times (clock ticks) read from ``path`` now, or None where it cannot be
+    read or holds no aggregate cpu line with a steal column."""
     try:
-        return parse_cpu_times(PROC_STAT.read_text())
+        return parse_cpu_times(Path(path).read_text())
     except (OSError, ValueError):
         return None
 
@@ -45,3 +44,8 @@ def steal_share(before: tuple[int, ...] | None, after: tuple[int, ...] | None) -
     delta = [b - a for a, b in zip(before[: STEAL + 1], after[: STEAL + 1], strict=True)]
     total = sum(delta)
     return delta[STEAL] / total if total > 0 else None
+
+
+def rounded(share: float | None) -> float | None:
+    """A share as the JSON reports it: 3 decimals, None kept."""
+    return None if share is None else round(share, 3)
