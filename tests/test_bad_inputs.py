@@ -235,9 +235,10 @@ def test_bad_drive_columns(drives, column, value, match):
 SUBCOMMAND = {"make_datasets": "datasets", "compare_datasets": "compare"}  # script -> command
 
 
-def script(name: str, *args, cwd=None) -> subprocess.CompletedProcess:
-    """A script in its own process (where a second process is the point: locks)."""
-    cmd = [sys.executable, str(ROOT / "scripts" / f"{name}.py"), *map(str, args)]
+def command(name: str, *args, cwd=None) -> subprocess.CompletedProcess:
+    """``python -m odobench COMMAND`` in its own process (where a second process is the point:
+    locks)."""
+    cmd = [sys.executable, "-m", "odobench", name, *map(str, args)]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=cwd)
 
 
@@ -367,12 +368,12 @@ def test_a_run_directory_has_one_writer(tmp_path):
     out = tmp_path / "busy"
     claim_directory(out)
     try:
-        r = script("simulate", "spin", "--out", out)
+        r = command("simulate", "spin", "--out", out)
         assert r.returncode == 2 and "in use by another odobench run" in r.stderr
         assert not any(out.iterdir())
     finally:
         release_directory(out)
-    assert script("simulate", "spin", "--out", out).returncode == 0
+    assert command("simulate", "spin", "--out", out).returncode == 0
 
 
 def test_a_log_with_two_time_columns(tmp_path):

@@ -1,5 +1,5 @@
-"""`odobench simulate` end to end: files, JSON summary, and errors that write nothing; the
-script wrapper and the console command as real processes."""
+"""`odobench simulate` end to end: files, JSON summary, and errors that write nothing;
+``python -m odobench`` and the console command as real processes."""
 
 import json
 import subprocess
@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "simulate.py"
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture
@@ -20,10 +20,10 @@ def run(odobench_cli):
 @pytest.mark.parametrize(
     "command",
     [
-        [sys.executable, str(SCRIPT)],
+        [sys.executable, "-m", "odobench", "simulate"],
         [str(Path(sys.executable).with_name("odobench")), "simulate"],
     ],
-    ids=["script", "console command"],
+    ids=["python -m odobench", "console command"],
 )
 def test_the_script_and_the_console_command_run_in_their_own_process(tmp_path, command):
     r = subprocess.run(
@@ -106,7 +106,7 @@ def test_bad_sensor_options_write_nothing(tmp_path, args, message, run):
     assert not out.exists()
 
 
-EXAMPLE = SCRIPT.parents[1] / "examples" / "spin-reverse-crab.toml"
+EXAMPLE = ROOT / "examples" / "spin-reverse-crab.toml"
 
 
 def test_maneuver_file_writes_its_drive(tmp_path, run):
