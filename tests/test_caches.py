@@ -35,10 +35,13 @@ def test_drive_cache_defaults_to_the_user_cache_and_odobench_cache_wins(monkeypa
 
 def test_importing_odobench_leaves_numba_alone():
     code = (
-        "import os, sys, odobench\n"
-        "print('numba' in sys.modules, sorted(k for k in os.environ if k.startswith('NUMBA_')))"
+        "import os, sys\n"
+        "numba_env = lambda: {k: v for k, v in os.environ.items() if k.startswith('NUMBA_')}\n"
+        "before = numba_env()\n"
+        "import odobench\n"
+        "print('numba' in sys.modules, numba_env() == before)"
     )
-    assert _python(code) == "False []"
+    assert _python(code) == "False True"
 
 
 def test_numba_caches_in_the_user_cache_unless_numba_cache_dir_is_set(tmp_path):

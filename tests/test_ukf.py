@@ -135,9 +135,9 @@ def per_step_kernel(meas, q, r, start, r_xy, truth):
         record_at=np.zeros((t - 1, 1), np.int64),
         truth=np.repeat(truth[None], t - 1, axis=0),
     )
-    assert not res.failed_at.max() >= 0
+    assert (res.failed_at < 0).all()
     np.testing.assert_array_equal(res.nis_count, cut - 1)
-    return np.diff(res.nis_sum, prepend=0.0), np.diff(res.nees_sum, prepend=0.0), res
+    return np.diff(res.nis_sum, prepend=0.0), np.diff(res.nees_sum, prepend=0.0)
 
 
 FLOORED_STEERING = "floored ε variances"
@@ -153,7 +153,8 @@ def test_every_step_agrees_with_the_reference_in_state_nis_and_nees(crab_meas, v
     its NEES against a truth off its own (v, ω, β) by a known offset (the posterior P) equal
     the reference UKF's, which sums everything over the points. Floored: steering read exactly
     and σ_ε tiny, so that the ε variances lie below the square root's floor (P̃ ≠ P) at every
-    step; random: σ's off Table 1 by up to 10× each, a start pose away from the origin."""
+    step; random: σ's off Table 1 by up to 10× each, a start pose away from the origin. The
+    tolerances fail a reference whose covariance weights are off by 1e-7 or mean weights by 1e-8."""
     from odobench.estimator import model
     from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR
 
@@ -179,7 +180,7 @@ def test_every_step_agrees_with_the_reference_in_state_nis_and_nees(crab_meas, v
     fast = run(meas[None], q[None], r[None], r_xy, full_state=True, truth=truth[None],
                start_poses=start[None])  # fmt: skip
     np.testing.assert_allclose(fast.poses[0], states, rtol=0, atol=1e-10)
-    kernel_nis, kernel_nees, _ = per_step_kernel(meas, q, r, start, r_xy, truth)
+    kernel_nis, kernel_nees = per_step_kernel(meas, q, r, start, r_xy, truth)
     np.testing.assert_allclose(kernel_nis, nis, rtol=1e-8, atol=3e-9)
     moving = np.abs(truth[1:, 0]) >= model.HOLD_SPEED  # the kernel's NEES counts these steps
     assert 200 < moving.sum() < len(moving)
