@@ -7,7 +7,8 @@ fl, fr, rl, rr (rad). Wheel contact points ``r_xy`` (4, 2) m relative to the COG
 This is the readable numpy version; it broadcasts over leading axes (a state (10,) or sigma
 points (k, 10)). ``estimator.ukf`` implements the same arithmetic in a compiled kernel.
 
-Choices beyond the paper, and why:
+Choices beyond the paper, and why (what each measurably changes: the table of deviations in
+docs/method.md):
 
 - **Branches of β and ε.** Eq. 1g's arctan folds ε into ±90°, and β is likewise a direction
   folded into ±90°. At the ±90° steering stop (crab driving) a fold would flip ε by 180°
@@ -30,74 +31,58 @@ Choices beyond the paper, and why:
   w = |u|² / (|u|² + u₀²) · z²/(z² + u₀²) of its eq.-1g step, u being the contact-point speed
   of *each sigma point itself*, z the largest |wheel speed| of the sample being filtered (the
   encoders count over exactly the interval the step predicts) and u₀ = ``HOLD_SPEED``
-  (0.1 m/s). The encoder gate is needed because v̂ lags a stop by ~0.1 s with Table 1's σ's:
-  with the state's u alone, ε kept 77–87 % of a step towards straight ahead while the wheels
-  re-steered at rest, 50° off the steering readings each step; those innovations, through
-  the v–ε covariance, held v̂ at 0.1–0.19 m/s with every wheel reading 0 (DSA
-  ``narrow-turn-left-8m``, UM7 gyro noise), and the spin that followed settled on
-  v̂ = 3.7 m/s, ω̂ = 0.42 rad/s (gyro 0.50), ε 8° off — 33 m and 83° at the end. Gated: 4 cm.
+  (0.1 m/s). The encoder gate is needed because v̂ lags a stop by ~0.1 s with Table 1's σ's
+  (see "What Table 1 leaves" below): with the state's u alone, ε keeps taking most of a step
+  towards straight ahead while the wheels re-steer at rest, far off the steering readings;
+  those innovations, through the v–ε covariance, hold v̂ above 0 with every wheel reading 0,
+  and the spin that follows settles on a wrong v̂, ω̂ and ε.
   *Per sigma point, not from the mean state:* w(u)·∠u is a smooth function of (v, β, ω) whose
   slope in u is bounded by ~1/u₀, whereas the direction ∠u alone turns by 1/|u| per m/s; with
-  one share from the mean for all points, every sigma point near rest got that 1/|u| slope.
-  Traced on DSA ``parallel-right-r5`` (Table 1, noise-free; the numbers of this paragraph
-  were measured with the lower Cholesky factor, see below), pulling away backwards from a
-  stop onto a preset arc: v̂ lags the speed ramp by ~0.1 s (v gain ≈ 0.1 per step with
-  σ_wheel-speed 0.2 m/s) while ω̂ follows the gyro, so the mean state's ICR is wrong by a
-  factor 2–3 in the first 0.2 s; sigma points 0.1 m/s apart in v then predicted ε 1–11° apart,
-  and in 0.2 s (t = 8.46–8.64 s) the steering channels' corrections, through that nonlinear
-  ε–(x, v, ω, θ) covariance, moved the position 4.4 cm (error 0.07 -> 3.6 cm) and θ by −0.17°,
-  and pushed ω̂ below the gyro; the end error was 0.21° (0.5 of the position bound). Per
-  sigma point with u₀ = 0.1 m/s: 0.002°. Over DSA (noise-free) the worst end heading went
-  0.21° -> 0.04°, the worst position 0.56 -> 0.37 of 2 cm + 0.5 % of distance; with the UM7
-  gyro's noise alone DSA's median mean end error 0.44 -> 0.19 cm, its maximum 6.8 -> 3.6 cm
-  (``parallel-right-long``: its ratio to the median grows, 15 -> 19, since the median fell
-  more). u₀ = 0.05 per sigma point left 0.14° on ``parallel-{right,left}-r5``. DSE is not
-  helped (0.33° worst; that is the tyre slip angle, see ``tests/test_filter_states.py``), and
-  DSE-05 went 0.15 -> 0.31°. β moves by the share smoothstep((g − 0.8) / 0.16) of its
-  step, g = (λ₁ − λ₂)/(λ₁ + λ₂) ∈ [0, 1] the eigenvalue gap of the mean state's N: g = 1 for
-  a rigid motion, ≈ 0.99 with a few degrees of steering noise, 0.48 for rotation on the spot
-  (φ undetermined). A held β does not spread: σ_β² enters Q by the same share
-  (``process_noise``), since Q_β models the error of an f_β step that is not taken.
+  one share from the mean for all points, every sigma point near rest gets that 1/|u| slope.
+  Pulling away from a stop onto a preset arc, v̂ lags the speed ramp while ω̂ follows the gyro,
+  so the mean state's ICR is far off for the first moments; sigma points a little apart in v
+  then predict ε degrees apart, and the steering channels' corrections, through that nonlinear
+  ε–(x, v, ω, θ) covariance, move the position and θ and push ω̂ below the gyro. The smooth
+  share per point keeps those corrections small.
+  β moves by the share smoothstep((g − 0.8) / 0.16) of its step, g = (λ₁ − λ₂)/(λ₁ + λ₂) ∈
+  [0, 1] the eigenvalue gap of the mean state's N: g = 1 for a rigid motion, ≈ 0.99 with a few
+  degrees of steering noise, 0.48 for rotation on the spot (φ undetermined). A held β does not
+  spread: σ_β² enters Q by the same share (``process_noise``), since Q_β models the error of an
+  f_β step that is not taken.
 - **One branch of β for all sigma points.** (v, β) and (−v, β ± π) are one motion. Taking each
-  sigma point's f_β line on the branch nearest its *own* β keeps any π-offset among them: after
-  20 s of stops and a spin on the spot, σ_β had grown to 57° unobserved, its sigma points
-  (±√10 σ) lay π apart, and they stayed so once moving, predicting opposite wheel speeds; v̂
-  then followed the reversal of ``garage-right-90`` from the wrong side and ended 1.89 m off.
-  The line is taken on the branch nearest the *mean* β (``Holds.beta_branch``), so a moving
-  filter's β spread is that of f_β(ε) alone: 1.89 m -> 4 cm.
+  sigma point's f_β line on the branch nearest its *own* β keeps any π-offset among them:
+  through stops and a spin on the spot σ_β grows unobserved until its sigma points
+  (±√10 σ_β) lie π apart, and they stay so once moving, predicting opposite wheel speeds; v̂
+  then follows a reversal from the wrong side. The line is taken on the branch nearest the
+  *mean* β (``Holds.beta_branch``), so a moving filter's β spread is that of f_β(ε) alone.
 - **Start.** x, y, θ: the known start pose; ε: the first steering readings; β: f_β of them; ω:
   the first yaw rate; v: the least-squares speed of the first wheel speeds. That wheel sample
   may have no interval of its own (an encoder's first sample, a segment cut from a drive), so
   v starts with the variance σ_wheel-speed²/4 + ``START_SPEED_SD``² (1 m/s): the first
-  updates, not the first sample, set v. A segment starting at 1.2 m/s with a first sample of 0
-  ends within 1 cm of the one with a correct first sample.
+  updates, not the first sample, set v (``tests/test_filter_states.py`` checks what a first
+  sample of 0 costs on a start at speed).
 - **What Table 1 leaves, and the square root.** With σ_v = 0.01 m/s per step against
   σ_wheel-speed = 0.2 m/s (four wheels: 0.1), v's gain is ≈ 0.1 per step: v̂ lags a speed ramp
   by ~0.1 s while ω̂ follows the gyro. The lag alone is harmless (a scalar Kalman filter on v
-  with the same q and r, integrated along the true heading, ends ``parallel-right-long`` 0.05 cm
-  off), but eq. 1g predicts ε from the lagging v̂ and the current ω̂, so pulling away onto a
-  preset arc the steering innovations reach 1–2°. How the filter spreads them onto x depends on
-  the sigma points' square root (``sigma_points.regularized_sqrt``). With the lower Cholesky
-  factor (x, y, θ first, so the points of the pose columns also carry v, ω, β, ε by their
-  correlations) the steering channels moved x by −2.2 cm in 0.4 s (``ReferenceUKF`` on
-  ``parallel-right-long``, noise-free, t = 11.2–11.6 s; over 11–12 s the corrections of x were
-  −3.3 cm against a +3.6 cm shortfall of the lagging prediction); every parallel pull-away
-  added ~1.2 cm, the case ended 3.5 cm off, and with the UM7 gyro's noise alone DSA's worst
-  mean end error was 18.5 × the median. With the upper factor (P = U Uᵀ, U upper triangular:
-  the points of U's first three columns move the pose only) the steering channels move x by
-  −0.8 cm there (−3.2 cm against +3.6 cm), the case ends 0.29 cm off, DSA's worst noise-free
-  end position is 0.37 cm (was 3.52; heading 0.045°, was 0.040°), and the UM7-gyro ratio is
-  2.7 on DSA and 1.4 on DSE (``tests/test_filter_states.py``). On the reference maneuvers it is
-  4.0, where the gyro-only dead reckoning itself gives 3.6 (the circle is five times longer than
-  the rest) and the filter ends the circle closer than dead reckoning does. Table 1's e_r,p on
-  held-out real-um7 noise (8 repetitions, seed 0) moved DSA 0.01699 -> 0.01582, DSE 0.003623 ->
-  0.003624. The upper factor also lets the kernel skip those six points' propagation of the
-  non-pose states (issue 17).
+  with the same q and r, integrated along the true heading, ends a parallel pull-away
+  practically on the truth), but eq. 1g predicts ε from the lagging v̂ and the current ω̂, so
+  pulling away onto a preset arc the steering innovations grow to degrees. How the filter
+  spreads them onto x depends on the sigma points' square root
+  (``sigma_points.regularized_sqrt``). With the lower Cholesky factor (x, y, θ first) the
+  points of the pose columns also carry v, ω, β, ε by their correlations, so the steering
+  channels correct x through them and every parallel pull-away adds to the position error.
+  With the upper factor (P = U Uᵀ, U upper triangular) the points of U's first three columns
+  move the pose only, and the steering channels move x far less. ``tests/test_filter_states.py``
+  checks what is left with the UM7 gyro's noise alone: on DSA and on DSE no case's mean end
+  error exceeds 3 × the median. The reference maneuvers are not held to that: there the
+  gyro-only dead reckoning itself exceeds it (the circle is five times longer than the rest),
+  and the filter ends the circle closer than dead reckoning does. The upper factor also lets
+  the kernel skip those six points' propagation of the non-pose states.
 - **Lost filters** (``out_of_bounds``, applied by ``estimator.ukf``): a filter whose state stays
   finite but leaves what its own measurements allow physically for ``LOST_STEPS`` steps in a
   row is lost from the first of them: |v| above twice the largest wheel speed + 0.5 m/s, |ω|
   above twice the gyro + 0.5 rad/s, or a 10 cm position jump in one step. A windowed NIS
-  against its χ² bound was not used: tuned σ's are not honest covariances (Table 1's
+  against its χ² bound is not used: tuned σ's are not honest covariances (Table 1's
   σ_wheel-speed of 0.2 m/s is far above a 3840-PPR encoder's noise, so NIS sits far below 9 on
   a filter that tracks well, and far above it on overconfident swarm particles that still
   track), so such a bound flags by tuning, not by track. NIS and NEES are reported instead.
@@ -107,11 +92,10 @@ Choices beyond the paper, and why:
   spread passes ±90° breaks that and the filter diverges.) The steering innovation is a plain
   difference too: a steering sensor measures the joint angle δ, not a line mod π — δ = +89°
   and −91° point the wheel, rolling forwards, in opposite directions, and eq. 2a's wheel
-  speed changes sign between them. Wrapping it into ±90° (and folding ε back by π beyond
-  ±100°, as an earlier version did) let a filter in crab at β = 90° take a noisy reading of
-  94.6° for −85.4°: ε and then β swung to −90° with v̂ still positive, and the filter drove
-  the other way (DSA ``crab-left-2m``, DSE-tuned σ's, real-um7, one of 8 repetitions:
-  1.64 m off at the end, the other seven 1 cm). With plain differences: 0.3 cm.
+  speed changes sign between them. Wrapping it into ±90° (or folding ε back by π beyond
+  ±100°) would let a filter in crab at β = 90° take a noisy reading just past 90° for one just
+  past −90°: ε and then β swing to −90° with v̂ still positive, and the filter drives the other
+  way (``tests/test_filter_states.py`` crabs with readings past ±90°).
 """
 
 from typing import NamedTuple
