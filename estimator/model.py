@@ -140,8 +140,9 @@ def turn_towards(previous, dir_x, dir_y, share=1.0):
 
 
 def rigid_direction(eps, r_xy):
-    """f_β's core: the COG velocity direction line φ (rad, mod π) that best fits the wheel
-    directions eps (..., 4) rad to a rigid motion, and the eigenvalue gap g ∈ [0, 1]."""
+    """f_β's core: the COG velocity direction line φ (...) rad (mod π) that best fits the wheel
+    directions eps (..., 4) rad at the contact points r_xy (4, 2) m to a rigid motion, and the
+    eigenvalue gap g (...) ∈ [0, 1]."""
     c, s = np.cos(eps), np.sin(eps)
     m = r_xy[:, 0] * c + r_xy[:, 1] * s
     mm = np.sum(m * m, axis=-1) + MM_FLOOR
@@ -155,9 +156,10 @@ def rigid_direction(eps, r_xy):
 
 
 def f_beta(eps, r_xy, beta_branch, beta_previous=None, share=1.0):
-    """β from the four wheel directions (eq. 1f): the line φ of ``rigid_direction`` taken on the
-    branch nearest ``beta_branch`` (rad; the mean state's β, the same for every sigma point),
-    reached by ``share`` of the step from ``beta_previous`` (default: ``beta_branch``)."""
+    """β (...) rad from the wheel directions eps (..., 4) rad (eq. 1f): the line φ of
+    ``rigid_direction`` taken on the branch nearest ``beta_branch`` (rad; the mean state's β,
+    the same for every sigma point), reached by ``share`` of the step from ``beta_previous``
+    (default: ``beta_branch``)."""
     phi, _ = rigid_direction(eps, r_xy)
     target = beta_branch + wrap_half_pi(phi - beta_branch)
     previous = beta_branch if beta_previous is None else beta_previous
@@ -193,15 +195,16 @@ def hold_shares(state, r_xy, wheel_speeds) -> Holds:
 
 
 def process_noise(q_diag, holds: Holds):
-    """Q (10,) of one step: σ_β² enters by the share β moves (a held β does not spread)."""
+    """Q's diagonal (10,) of one step from q_diag (10,) variances: σ_β² enters by the share β
+    moves (a held β does not spread)."""
     q = np.array(q_diag, dtype=float)
     q[BETA] *= holds.beta
     return q
 
 
 def process(state, dt: float, r_xy, holds: Holds):
-    """Eq. 1: state (..., 10) at step k -> (..., 10) at k + 1 (dt s); holds: ``hold_shares`` of
-    the mean state."""
+    """Eq. 1: state (..., 10) at step k -> (..., 10) at k + 1 (dt s); r_xy (4, 2) m; holds:
+    ``hold_shares`` of the mean state."""
     beta_share, eps_share, beta_branch = holds
     x, y, theta, v, omega, beta = (state[..., i] for i in range(6))
     eps = state[..., EPS]
@@ -222,7 +225,7 @@ def process(state, dt: float, r_xy, holds: Holds):
 
 
 def observe(state, r_xy):
-    """Eq. 2: state (..., 10) -> predicted measurement (..., 9)."""
+    """Eq. 2: state (..., 10) -> predicted measurement (..., 9) (m/s, rad/s, rad); r_xy (4, 2) m."""
     v, omega, beta = state[..., V, None], state[..., OMEGA, None], state[..., BETA, None]
     eps = state[..., EPS]
     out = np.empty((*state.shape[:-1], N_MEAS))
@@ -245,12 +248,13 @@ def mean_x(sigmas, wm):
 
 
 def add_x(x, dx):
-    """x + dx (every component moves continuously)."""
+    """State x (10,) + correction dx (10,) (every component moves continuously)."""
     return x + dx
 
 
 def initial_state(start_pose, first_measurement, r_xy):
-    """The state that starts the odometry (10,).
+    """The state that starts the odometry (10,), from start_pose (3,) (x, y m, θ rad), the
+    first measurement (9,) and r_xy (4, 2) m.
 
     Pose: the known start pose (x, y, θ). ε: the first steering measurements. β: f_β of
     those (branch nearest 0). ω: the first yaw-rate measurement. v: the least-squares speed
@@ -267,9 +271,10 @@ def initial_state(start_pose, first_measurement, r_xy):
 
 
 def initial_covariance(q_diag, r_diag):
-    """P0 (10, 10): the motion-model variances for the known pose; σ_wheel-speed² / 4 +
-    ``START_SPEED_SD``² for v (one sample of four wheels, which may not hold: see the module
-    notes), σ_yaw-rate² for ω, σ_steer² for β and each ε (they come from measurements)."""
+    """P0 (10, 10) from q_diag (10,) and r_diag (9,) variances: the motion-model ones for the
+    known pose; σ_wheel-speed² / 4 + ``START_SPEED_SD``² for v (one sample of four wheels, which
+    may not hold: see the module notes), σ_yaw-rate² for ω, σ_steer² for β and each ε (they
+    come from measurements)."""
     q, r = np.asarray(q_diag), np.asarray(r_diag)
     v0 = r[0] / 4 + START_SPEED_SD**2
     return np.diag(np.concatenate([q[0:3], [v0, r[4], r[5]], r[5:9]]))
