@@ -2,8 +2,8 @@
 physics step in place of MuJoCo's contact friction.
 
 MuJoCo's soft friction constraint lets the contact point creep in proportion to the force, with
-the contact's time constant (``solref``): the wheels trailed the chassis by 60 ms
-(models/README.md). The tyre contact in MuJoCo is therefore frictionless (``condim = 1``, the
+the contact's time constant (``solref``): with it the wheels trail the chassis (measured:
+models/README.md). The tyre contact in MuJoCo is therefore frictionless (``condim = 1``, the
 normal force only) and the horizontal tyre force comes from here, per wheel, in the wheel
 (steering module) frame x along the wheel plane, y to the left:
 
@@ -39,7 +39,7 @@ then computes exactly the model above):
 
 Left out (parking speeds on a flat floor): bore torque, rolling resistance,
 camber, load-dependent friction and the nonlinear range below the limit (the brush model's
-rounding); the linear range is where a parking manoeuvre's slips lie (κ < 0.5 %, α < 0.5°).
+rounding); the linear range is where a parking manoeuvre's slips lie (models/README.md).
 """
 
 import math
