@@ -34,8 +34,7 @@ SCALAR_COLUMNS = ("t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate"
 WHEEL_COLUMNS = (
     "eps", "steer", "steer_deflection", "wheel_angle", "wheel_speed", "slip_angle", "slip_ratio",
 )  # fmt: skip
-# 2: meta.wheel_angle_before; 3: slip_angle, slip_ratio (the tyre of sim.tyre);
-# 4: steer_deflection and meta.world (the world the Drive was simulated in)
+# the file layout's version: a file of another one is refused on load (a cache simulates anew)
 FORMAT_VERSION = 4
 
 
