@@ -21,6 +21,9 @@ MOVING_M_S = 0.05
 
 @dataclass(frozen=True)
 class Coverage:
+    """coverage: share of feasible cells visited (0 … 1); homogeneity_cv: std / mean of the
+    visited cells' sample counts; visited_cells, feasible_cells: counts; samples: moving samples."""
+
     coverage: float
     homogeneity_cv: float
     visited_cells: int
@@ -38,6 +41,7 @@ def state_samples(drives: Sequence[Drive]) -> np.ndarray:
 
 
 def coverage(drives: Sequence[Drive], feasible: FeasibleSet, bins: int = 8) -> Coverage:
+    """The coverage of ``feasible`` by the drives' moving samples over ``bins``³ cells."""
     if not isinstance(bins, int) or bins < 2:
         raise OdobenchError(f"coverage: bins must be an integer >= 2, got {bins!r}")
     lim = np.array([feasible.v_max, feasible.omega_max, np.pi / 2])

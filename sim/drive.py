@@ -68,6 +68,7 @@ class SimulationResult:
 
     @property
     def realtime_factor(self) -> float:
+        """Simulated seconds per wall second."""
         return self.drive.duration / self.wall_time
 
 

@@ -123,10 +123,12 @@ class Drive:
 
     @property
     def duration(self) -> float:
+        """Time from the first row to the last (s)."""
         return float(self.t[-1] - self.t[0])
 
     @property
     def distance(self) -> float:
+        """Distance the COG travelled by the last row (m)."""
         return float(self.dist[-1])
 
     def segment(self, first: int, last: int, name: str) -> "Drive":

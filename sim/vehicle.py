@@ -41,10 +41,12 @@ class Geometry:
 
     @property
     def wheelbase(self) -> float:
+        """Front to rear contact points, left side (m)."""
         return float(self.r_xy[0, 0] - self.r_xy[2, 0])
 
     @property
     def track(self) -> float:
+        """Left to right contact points, front axle (m)."""
         return float(self.r_xy[0, 1] - self.r_xy[1, 1])
 
     @property
