@@ -9,7 +9,10 @@ from odobench.estimator.sigma_points import ALPHA, BETA, KAPPA, regularized_sqrt
 
 
 def filterpy_ukf(q_diag, r_diag, r_xy, dt: float, start_pose, first_measurement):
-    """A filterpy UKF started like ``run_filters`` starts; step it with ``step``."""
+    """A filterpy UKF started like ``run_filters`` starts; step it with ``step``.
+
+    q_diag (10,), r_diag (9,) variances; r_xy (4, 2) m; dt s; start_pose (3,) (x, y m, θ rad);
+    first_measurement (9,)."""
     from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
     _, _, scale = weights(model.N_STATE)
@@ -38,7 +41,8 @@ def filterpy_ukf(q_diag, r_diag, r_xy, dt: float, start_pose, first_measurement)
 
 
 def step(ukf, z, q_diag, r_xy) -> None:
-    """One filterpy predict + update on the measurement z (9,), with this step's holds and Q."""
+    """One filterpy predict + update on the measurement z (9,), with this step's holds and Q
+    (from q_diag (10,) variances; r_xy (4, 2) m)."""
     holds = model.hold_shares(ukf.x, r_xy, z)
     ukf.Q = np.diag(model.process_noise(q_diag, holds))
     ukf.predict(shares=holds)

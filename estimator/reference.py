@@ -36,6 +36,7 @@ class ReferenceUKF:
 
     @classmethod
     def start(cls, r_xy, dt, q_diag, r_diag, start_pose, first_measurement) -> "ReferenceUKF":
+        """Started at start_pose (3,) (x, y m, θ rad) from the first measurement (9,)."""
         x0 = model.initial_state(start_pose, first_measurement, r_xy)
         p0 = model.initial_covariance(q_diag, r_diag)
         return cls(np.asarray(r_xy), dt, np.asarray(q_diag), np.asarray(r_diag), x0, p0)
@@ -54,6 +55,7 @@ class ReferenceUKF:
         self.p = self._covariance(dev, dev) + np.diag(model.process_noise(self.q_diag, holds))
 
     def update(self, z: np.ndarray) -> None:
+        """Correct with the measurement z (9,)."""
         points = sigma_points(self.x, self.p, self.scale)
         zs = model.observe(points, self.r_xy)
         z_mean = self.wm @ zs
@@ -65,6 +67,7 @@ class ReferenceUKF:
         self.p = self.p - k @ s @ k.T
 
     def step(self, z: np.ndarray) -> None:
+        """Predict to and correct with the measurement z (9,); NotPositiveDefinite: it diverged."""
         self.predict(z)
         self.update(z)
         if not (np.all(np.isfinite(self.x)) and np.all(np.isfinite(self.p))):
@@ -72,9 +75,11 @@ class ReferenceUKF:
 
 
 def run_reference(measurements, q_diag, r_diag, start_pose, r_xy, dt):
-    """Filter one measurement series (T, 9) -> (poses (T, 3), diverged_at: step or −1).
+    """Filter one measurement series (T, 9) -> (poses (T, 3) x, y m, θ rad; diverged_at: step
+    or −1).
 
-    After a divergence the remaining poses are NaN.
+    q_diag (10,), r_diag (9,) variances; start_pose (3,); r_xy (4, 2) m; dt s. After a
+    divergence the remaining poses are NaN.
     """
     measurements = np.asarray(measurements, dtype=float)
     poses = np.full((len(measurements), 3), np.nan)

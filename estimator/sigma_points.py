@@ -41,9 +41,9 @@ class NotPositiveDefinite(ArithmeticError):
 
 
 def regularized_sqrt(a: np.ndarray, scale: float) -> np.ndarray:
-    """The sigma-point offsets Uᵀ (rows: the columns of U) of A = scale · P, symmetrized and
-    with the β, ε floor: U is the upper triangular factor A' = U Uᵀ (see the module notes), so
-    the k-th row returned is non-zero in its first k + 1 entries only.
+    """The sigma-point offsets Uᵀ (n, n) (rows: the columns of U) of A (n, n) = scale · P,
+    symmetrized and with the β, ε floor: U is the upper triangular factor A' = U Uᵀ (see the
+    module notes), so the k-th row returned is non-zero in its first k + 1 entries only.
 
     The call signature matches filterpy's ``sqrt_method`` (it is given (n + λ) P; its sigma
     points are x ± the rows).
@@ -62,6 +62,7 @@ def regularized_sqrt(a: np.ndarray, scale: float) -> np.ndarray:
 
 
 def sigma_points(x: np.ndarray, p: np.ndarray, scale: float) -> np.ndarray:
-    """(2n + 1, n) points x, x ± columns of U, U Uᵀ = scale · P (``regularized_sqrt``)."""
+    """(2n + 1, n) points x, x ± columns of U, U Uᵀ = scale · P (``regularized_sqrt``), from the
+    mean x (n,) and covariance p (n, n)."""
     u = regularized_sqrt(scale * p, scale)
     return np.concatenate([x[None], x + u, x - u])
