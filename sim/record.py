@@ -34,8 +34,7 @@ SCALAR_COLUMNS = ("t", "x", "y", "yaw", "v", "beta", "omega", "dist", "yaw_rate"
 WHEEL_COLUMNS = (
     "eps", "steer", "steer_deflection", "wheel_angle", "wheel_speed", "slip_angle", "slip_ratio",
 )  # fmt: skip
-# 2: meta.wheel_angle_before; 3: slip_angle, slip_ratio (the tyre of sim.tyre);
-# 4: steer_deflection and meta.world (the world the Drive was simulated in)
+# the file layout's version: a file of another one is refused on load (a cache simulates anew)
 FORMAT_VERSION = 4
 
 
@@ -124,10 +123,12 @@ class Drive:
 
     @property
     def duration(self) -> float:
+        """Time from the first row to the last (s)."""
         return float(self.t[-1] - self.t[0])
 
     @property
     def distance(self) -> float:
+        """Distance the COG travelled by the last row (m)."""
         return float(self.dist[-1])
 
     def segment(self, first: int, last: int, name: str) -> "Drive":
