@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from odobench import conventions
-from odobench.estimator.noise import TUNED as SIGMA_NAMES
 from odobench.estimator.noise import TABLE1
+from odobench.estimator.noise import TUNED as SIGMA_NAMES
 from odobench.optimize.report.sweep_report import TUNING_COLOURS, tuning_label
 from odobench.optimize.tuning.results import TaskResult
 from odobench.optimize.tuning.sweep_rows import SweepRow, cell_name
