@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Trace why one set of σ's validates worse than another: swap one σ at a time.
 
     odobench attribute --sensors real-bno055 --sigmas BAD/result.json
@@ -28,16 +27,11 @@ from odobench.commands.common import (
     world_from_args,
 )
 from odobench.errors import OdobenchError
-from odobench.optimize.tuning.attribution import attribute
-from odobench.optimize.tuning.evaluation import Evaluator
-from odobench.optimize.tuning.tune import load_sigmas, resolve_reps
+from odobench.optimize.studies import attribute
+from odobench.optimize.tuning.tune import load_sigmas
 from odobench.progress import say
-from odobench.sim.datasets import Dataset, load_dataset
-from odobench.sim.drive import default_vehicle
-from odobench.sim.files import write_json_atomic
+from odobench.sim.datasets import Dataset
 from odobench.sim.sensors.config import SensorConfig
-
-FORMAT_VERSION = 1
 
 
 def main(argv=None) -> int:
@@ -61,31 +55,27 @@ def main(argv=None) -> int:
     sigmas, label = load_sigmas(args.sigmas)
     reference, reference_label = load_sigmas(args.against, "--against")
     out = output_dir(args.out) if args.out else None  # writable before the filtering
-    dataset = Dataset.parse(args.dataset).value
-    cases = load_dataset(
-        dataset, cache=args.cache, progress=True, world=world_from_args(args)
-    ).cases
-    r_xy = default_vehicle().geometry.r_xy
-    reps, _ = resolve_reps(args.reps, cases, config, seed=args.seed, r_xy=r_xy)
-    evaluator = Evaluator(cases, config, reps=reps, seed=args.seed, purpose="validate", r_xy=r_xy)
-    found = attribute(evaluator, sigmas, reference)
-    record = {
-        "format_version": FORMAT_VERSION,
-        "sensors": config.name,
-        "dataset": dataset,
-        "sigmas": label,
-        "against": reference_label,
-        "seed": args.seed,
-        "reps": reps,
-        **found.to_json(),
-    }
-    if out is not None:
-        write_json_atomic(out / "attribute.json", record)
+    spec = attribute.AttributeSpec(
+        config=config,
+        dataset=Dataset.parse(args.dataset),
+        sigmas=sigmas,
+        label=label,
+        reference=reference,
+        reference_label=reference_label,
+        seed=args.seed,
+        reps=args.reps,
+        world=world_from_args(args),
+        out=out,
+        cache=args.cache,
+    )
+    outcome = attribute.run(spec)
+    record, found, reps = outcome.record, outcome.found, outcome.record["reps"]
+    dataset, n_cases = spec.dataset, outcome.test_cases
     if args.json:
         print(json.dumps(record, indent=2))
         return 0
     print(
-        f"{config.name} on {dataset} ({len(cases)} test cases × {reps} repetitions of "
+        f"{config.name} on {dataset} ({n_cases} test cases × {reps} repetitions of "
         f"held-out noise, seed {args.seed}): e_r,p {found.e_rp:.4g} with {label}, "
         f"{found.e_rp_reference:.4g} with {reference_label}"
     )
@@ -93,7 +83,7 @@ def main(argv=None) -> int:
     for name, value in found.swapped.items():
         print(f"  {name:20} e_r,p {value:.4g}  ({value / found.e_rp:.2f}×)")
     if args.cases:
-        print(f"mean end error, the {min(args.cases, len(cases))} test cases most worse:")
+        print(f"mean end error, the {min(args.cases, n_cases)} test cases most worse:")
         for case in found.cases[: args.cases]:
             print(
                 f"  {case['case']:30} {100 * case['end_pos_mean_m']:7.2f} cm against "

@@ -249,11 +249,6 @@ def seed_list(args) -> list[int]:
     return seeds
 
 
-def format_interval(v: dict) -> str:
-    """'median [lo, hi]' of an interval's JSON."""
-    return f"{v['median']:.3g} [{v['lo']:.3g}, {v['hi']:.3g}]"
-
-
 TUM_UNDER_OUT = Path("<OUT>/tum")  # --export-tum without DIR
 
 

@@ -30,13 +30,13 @@ from odobench.commands.common import (
     add_sensors_arg,
     add_tuning_args,
     add_world_arg,
-    format_interval,
     output_dir,
     seed_list,
     sensor_configs,
     settings_from_args,
     world_from_args,
 )
+from odobench.optimize.report.markdown import format_interval
 from odobench.optimize.studies import compare
 from odobench.optimize.studies.common import SeedStudySpec
 from odobench.optimize.tuning.results import CANDIDATES, COMPARISON_METRICS

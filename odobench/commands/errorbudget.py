@@ -27,12 +27,12 @@ from odobench.commands.common import (
     add_seeds_arg,
     add_tuning_args,
     add_world_arg,
-    format_interval,
     output_dir,
     seed_list,
     settings_from_args,
     world_from_args,
 )
+from odobench.optimize.report.markdown import format_interval
 from odobench.optimize.studies import errorbudget
 from odobench.progress import say
 from odobench.sim.sensors.config import SensorConfig

@@ -37,13 +37,13 @@ from odobench.commands.common import (
     add_sensors_arg,
     add_tuning_args,
     add_world_arg,
-    format_interval,
     output_dir,
     seed_list,
     sensor_configs,
     settings_from_args,
     world_from_args,
 )
+from odobench.optimize.report.markdown import format_interval
 from odobench.optimize.studies import optimizers
 from odobench.optimize.tuning.optimizers import OPTIMIZERS
 

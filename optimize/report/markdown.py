@@ -7,6 +7,12 @@ from odobench.optimize.tuning.metrics import EXPECTED, PENALTY_DEG, PENALTY_M
 from odobench.sim.datasets import PAPER_TABLE5
 from odobench.sim.files import write_text_atomic
 
+
+def format_interval(v: dict) -> str:
+    """'median [lo, hi]' of an interval's JSON."""
+    return f"{v['median']:.3g} [{v['lo']:.3g}, {v['hi']:.3g}]"
+
+
 PAPER_REAL_END = (0.11, 0.4)  # m, °: mean end errors of the paper's tuned real vehicle (UM7)
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from odobench.optimize.report.compare_report import dataset_samples
-from odobench.optimize.studies import budget, compare, errorbudget, optimizers
+from odobench.optimize.studies import budget, compare, errorbudget, factors, optimizers
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 
@@ -41,3 +41,15 @@ def test_error_budgets_regenerate(tmp_path, folder):
     published = RESULTS / "realworld" / folder
     report = json.loads((published / "errorbudget.json").read_text())
     _regenerated(list(errorbudget.render(tmp_path, report)), published)
+
+
+@pytest.mark.parametrize(("folder", "tuned_on"), [("factors", "DSE"), ("factors-untuned", "none")])
+def test_factor_ratios_regenerate_from_the_published_sweeps(
+    tmp_path, monkeypatch, folder, tuned_on
+):
+    monkeypatch.chdir(RESULTS.parent)  # factors.json names the sweeps as given
+    published = RESULTS / "realworld" / folder
+    sweeps = json.loads((published / "factors.json").read_text())["sweeps"]
+    spec = factors.FactorsSpec(tuple(Path(s) for s in sweeps), tuned_on=tuned_on)
+    factors.run(spec, tmp_path)
+    _regenerated([tmp_path / "factors.json", tmp_path / "factors.md"], published)
