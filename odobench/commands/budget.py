@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The budget study: how the tuning criterion converges over seeds, and what half or twice
 the default PSO iterations or noise repetitions give on held-out noise.
 

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Tune on DSE and on DSA with the same budget (PSO, or --optimizer), validate both (and
 Table 1) on both datasets with held-out noise, over several seeds: the paper's Fig. 18/19 per
 sensor configuration, and its claim that DSE cuts the tuning effort without losing accuracy.

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The error budget: what each error source of a world costs the DSE-tuned odometry on DSA.
 
     odobench errorbudget --sensors real-um7 --out runs/errorbudget [--world realistic]

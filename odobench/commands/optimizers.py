@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The optimizer study: PSO (the paper's), CMA-ES and random search at the same budget, over
 seeds and sensor configurations, on the same tuning noise per seed.
 

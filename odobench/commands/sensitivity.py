@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The paper's sensitivity analysis in full: every sensor-class cell tuned on DSE and on DSA
 and validated on both, a second seed on a subset, and the report with the paper's findings.
 

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Simulate maneuvers in MuJoCo and write their Drive files (NAME.npz) into --out.
 
     odobench simulate straight circle --out runs/sim [--json]
@@ -29,14 +28,12 @@ from odobench.commands.common import (
     world_from_args,
 )
 from odobench.errors import OdobenchError
-from odobench.optimize.tuning.tune import resolve_reps
-from odobench.progress import progress, say
-from odobench.sim.drive import default_vehicle, simulate
+from odobench.optimize.studies import simulate
+from odobench.progress import say
+from odobench.sim.drive import SimulationResult
 from odobench.sim.library import REFERENCE, maneuver_by_name
 from odobench.sim.maneuver_file import load_maneuver_file
 from odobench.sim.sensors.config import SensorConfig
-from odobench.sim.sensors.corrupt import corrupt
-from odobench.sim.sensors.measurements import measurement_path, save_measurements
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -69,7 +66,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def summary_row(result) -> dict:
+def summary_row(result: SimulationResult) -> dict:
     d = result.drive
     return {
         "maneuver": d.name,
@@ -107,36 +104,24 @@ def main(argv=None) -> int:
     names = args.names or ([] if args.maneuver_file else list(REFERENCE))
     maneuvers = [maneuver_by_name(n) for n in names]
     maneuvers += [load_maneuver_file(f) for f in args.maneuver_file]
-    seen = [m.name for m in maneuvers]
-    twice = sorted({n for n in seen if seen.count(n) > 1})
-    if twice:
-        raise OdobenchError(f"maneuver names given twice (one Drive file each): {twice}")
+    spec = simulate.SimulateSpec(  # checks the names before the directory is claimed
+        maneuvers=tuple(maneuvers),
+        out=args.out,
+        world=world_from_args(args),
+        config=config,
+        reps=args.reps,
+        seed=args.seed,
+    )
     output_dir(args.out)  # writable and ours before any simulating
-    world = world_from_args(args)
-    results = [
-        simulate(m, world=world) for m in progress(maneuvers, desc="simulating", unit="maneuver")
-    ]
-    reps = args.reps
-    if config is not None:
-        r_xy = default_vehicle().geometry.r_xy
-        drives = [r.drive for r in results]
-        reps, _ = resolve_reps(args.reps, drives, config, seed=args.seed, r_xy=r_xy)
-    measurements = [
-        corrupt(r.drive, config, seed=args.seed, reps=reps) if config else None for r in results
-    ]
-    for r, meas in zip(results, measurements, strict=True):
-        r.drive.save(args.out / f"{r.drive.name}.npz")
-        if meas is not None:
-            path = measurement_path(args.out, r.drive, config)
-            save_measurements(path, meas, r.drive, config, seed=args.seed)
-    rows = [summary_row(r) for r in results]
+    done = simulate.run(spec)
+    rows = [summary_row(r) for r in done.results]
     if args.json:
         described = {
             "format_version": JSON_FORMAT_VERSION,
             "sensors": config.name if config else None,
-            "world": world.label(),
+            "world": spec.world.label(),
             "seed": args.seed if config else None,
-            "reps": reps if config else None,
+            "reps": done.reps if config else None,
             "maneuvers": rows,
         }
         print(json.dumps(described, indent=2))

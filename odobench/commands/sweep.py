@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The sensitivity analysis: tune and validate every sensor-class combination on Dask.
 
     odobench sweep --out runs/sweep [--wheel 1,5 --steer 1-5 --gyro 3-8]

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Tune the UKF's 7 noise σ's with PSO (or CMA-ES, random search) on a dataset (paper VI).
 
     odobench tune --sensors real-um7 --dataset DSE --out runs/tune

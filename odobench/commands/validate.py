@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Validate noise σ's on a dataset with held-out noise (never the tuning seeds).
 
     odobench validate --sensors real-um7 --sigmas (table1 | DIR/result.json)
