@@ -100,7 +100,7 @@ def test_crab_at_plus_and_minus_90_degrees(states_drives, vehicle):
     vel = np.stack([s[:, 3] * np.cos(s[:, 5]), s[:, 3] * np.sin(s[:, 5])], axis=1)
     true = np.stack([d.v * np.cos(d.beta), d.v * np.sin(d.beta)], axis=1)
     # the branch is right (no reversed velocity); the tolerance is the ~0.06 m/s the contact
-    # model's wheel speeds lag the chassis by (the ground-truth issue 12)
+    # model's wheel speeds lag the chassis by (models/README.md)
     assert np.all(np.sum(vel[crab] * true[crab], axis=1) > 0.5)  # reversed: −0.8
     assert np.abs(vel[crab] - true[crab]).max() < 0.08
     pos, yaw = end_error(d, res.poses)
@@ -144,7 +144,7 @@ def test_a_start_while_moving_does_not_rest_on_the_first_wheel_sample(states_dri
         res = filter_states(d, m, vehicle, start)
         pos, yaw = end_error(d, res.poses)
         dist = d.dist[-1] - d.dist[start]
-        # yaw: 0.1° is the goal; the wheel lag of the contact model (issue 12) costs ~0.2° on
+        # yaw: 0.1° is the goal; the wheel lag of the contact model (models/README.md) costs ~0.2° on
         # this arc with perfectly consistent filter arithmetic
         assert pos.max() < 0.02 + 0.005 * dist and yaw.max() < 0.3
         ends.append(pos.max())
@@ -214,8 +214,8 @@ def test_noise_free_signals_end_on_the_truth_on_every_case(drives, datasets, veh
 @pytest.mark.parametrize("dataset", ["DSA", "DSE"])
 def test_um7_gyro_noise_alone_no_case_exceeds_three_medians(datasets, vehicle, dataset):
     """Each test case's mean end error over 4 repetitions of the UM7 gyro's noise (wheels and
-    steering perfect) is at most 3 × the median over the dataset's cases: DSA 2.7, DSE 1.4
-    (estimator/model.py, "What Table 1 leaves"; with the lower Cholesky factor DSA was 18.5)."""
+    steering perfect) is at most 3 × the median over the dataset's cases (estimator/model.py,
+    "What Table 1 leaves"; the upper square-root factor is what keeps it so)."""
     pos, _ = end_errors_of_cases(datasets[dataset].cases, vehicle, gyro_noise=True)
     means = pos.mean(axis=1)
     assert means.max() <= 3 * np.median(means), datasets[dataset].cases[int(means.argmax())].name

@@ -3,7 +3,7 @@
 Known answers: each calibration draw has its documented spread and its own stream; compliance
 steer is the aligning torque over the linkage's stiffness; the ideal world's plant is the
 MJCF's to the last bit; in the realistic world dead reckoning from measured signals with the
-nominal geometry no longer closes, by far more than in the ideal world.
+nominal geometry does not close, by far more than in the ideal world.
 """
 
 import math
