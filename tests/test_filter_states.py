@@ -144,8 +144,8 @@ def test_a_start_while_moving_does_not_rest_on_the_first_wheel_sample(states_dri
         res = filter_states(d, m, vehicle, start)
         pos, yaw = end_error(d, res.poses)
         dist = d.dist[-1] - d.dist[start]
-        # yaw: 0.1° is the goal; the wheel lag of the contact model (models/README.md) costs ~0.2° on
-        # this arc with perfectly consistent filter arithmetic
+        # yaw: 0.1° is the goal; the wheel lag of the contact model (models/README.md) costs
+        # ~0.2° on this arc with perfectly consistent filter arithmetic
         assert pos.max() < 0.02 + 0.005 * dist and yaw.max() < 0.3
         ends.append(pos.max())
     assert ends[1] < ends[0] + 0.01  # a 0 first sample costs at most 1 cm
