@@ -5,13 +5,13 @@ import time
 
 
 def run(repeat: int) -> dict:
-    from odobench.sim.datasets import load_dataset
+    from odobench.sim.datasets import VALIDATED_ON, load_dataset
 
     walls = []
     for _ in range(repeat):
         with tempfile.TemporaryDirectory() as cache:
             start = time.perf_counter()
-            sizes = {name: load_dataset(name, cache=cache) for name in ("DSA", "DSE")}
+            sizes = {name: load_dataset(name, cache=cache) for name in VALIDATED_ON}
             walls.append(time.perf_counter() - start)
     simulated = sum(d.duration for ds in sizes.values() for d in ds.sources)
     return {
