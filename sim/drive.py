@@ -22,7 +22,7 @@ from odobench.sim.controller import servo_commands
 from odobench.sim.kinematics import fold_direction, hold_where_undefined, twist_from_velocity
 from odobench.sim.maneuver import Maneuver
 from odobench.sim.record import Drive, DriveMeta
-from odobench.sim.tyre import tyre_forces
+from odobench.sim.tyre import compiled_tyre_forces
 from odobench.sim.vehicle import Vehicle
 from odobench.sim.world import World
 from odobench.versions import versions
@@ -111,6 +111,7 @@ class Physics:
             self.deflection, self.slip,
         )  # fmt: skip
         step1, step2, ctrl_now = mujoco.mj_step1, mujoco.mj_step2, d.ctrl
+        tyre_forces = compiled_tyre_forces()
         for k in range(len(ctrl)):
             step1(m, d)
             tyre_forces(*args)

@@ -42,6 +42,7 @@ camber, load-dependent friction and the nonlinear range below the limit (the bru
 rounding); the linear range is where a parking manoeuvre's slips lie (models/README.md).
 """
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 
@@ -50,9 +51,6 @@ import numba
 import numpy as np
 
 from odobench.errors import OdobenchError
-from odobench.estimator import compile_settings
-
-compile_settings.apply()  # before the first @numba.njit: numba reads its settings there
 
 GRAVITY = 9.81  # m/s², turns a wheel load into the corner mass of the standstill damping
 SLIP_SPEED_FLOOR = 0.01  # m/s, below this wheel speed the recorded slip ratio's denominator is held
@@ -109,7 +107,15 @@ class TyreParams:
         return np.array(list(asdict(self).values()), dtype=np.float64)
 
 
-@numba.njit(cache=True)
+@functools.cache
+def compiled_tyre_forces():
+    """``tyre_forces`` compiled, created at its first use rather than at import: numba fixes
+    its code generator's settings when its first compiled function is created, and those are
+    the filter kernel's to choose (``estimator.compile_settings``). Kept on disk where numba
+    has a cache directory (the kernel's settings give it one), else compiled per process."""
+    return numba.njit(cache=bool(numba.config.CACHE_DIR))(tyre_forces)
+
+
 def tyre_forces(
     params,
     effects,
@@ -135,7 +141,7 @@ def tyre_forces(
     slip,
 ):
     """Tyre forces of the current state into ``xfrc_applied`` (of the wheel bodies), and the
-    steering linkages' spring into ``qfrc_applied``.
+    steering linkages' spring into ``qfrc_applied``; run compiled (``compiled_tyre_forces``).
 
     params: (6,) TyreParams.array(); effects: (4,) VehicleEffects.array(); radius: m; dt: the
     physics step (s); qpos, qvel, sensordata, site_xpos, site_xmat, xipos, xfrc_applied,

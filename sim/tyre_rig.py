@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from odobench.sim.tyre import TyreParams, tyre_forces
+from odobench.sim.tyre import TyreParams, compiled_tyre_forces
 from odobench.sim.vehicle import MODELS_DIR, VehicleEffects
 
 RIG_SCENE = MODELS_DIR / "rig" / "tyre_rig.xml"
@@ -87,6 +87,7 @@ class TyreRig:
         d.ctrl[:] = (speed, steer, wheel_speed / self.radius)
         x, force, load, slips = (np.empty(n), np.empty((n, 2)), np.empty(n), np.empty((n, 2)))
         b = self.wheel_body[0]
+        tyre_forces = compiled_tyre_forces()
         for k in range(n):
             mujoco.mj_step1(m, d)
             tyre_forces(*args)

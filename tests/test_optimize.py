@@ -195,9 +195,9 @@ def test_swapping_the_one_sigma_that_differs_gives_the_reference_bit_for_bit(
 
 
 def test_attribute_command_small_real_run(tmp_path, datasets, odobench_cli, monkeypatch):
-    from odobench.commands import attribute as attribute_command
+    from odobench.optimize.studies import attribute as attribute_study
 
-    few_cases(monkeypatch, attribute_command, datasets)
+    few_cases(monkeypatch, attribute_study, datasets)
     reference = tmp_path / "ref.json"
     sigmas = TABLE1.tuned() * np.array([1, 1, 1, 1, 0.1, 1, 1])
     write_json_atomic(reference, {"sigmas": dict(zip(TUNED, sigmas.tolist(), strict=True))})
@@ -499,7 +499,7 @@ def test_tune_and_validate_commands_small_real_run(
 
 
 def few_cases(monkeypatch, module, datasets, n={"DSE": 2, "DSA": 3}):  # noqa: B006
-    """The command in ``module`` loads the first few cases of each dataset (fast runs)."""
+    """The study in ``module`` loads the first few cases of each dataset (fast runs)."""
     few = {d: SimpleNamespace(cases=datasets[d].cases[:k]) for d, k in n.items()}
     monkeypatch.setattr(
         module, "load_dataset", lambda name, **kw: few[getattr(name, "value", name)]
@@ -514,11 +514,11 @@ def test_compare_over_seeds_is_paired_and_summarized(
     three candidates are validated in one call on that seed's validation noise, each dataset
     with the repetitions its tuning chose (--reps auto); seeds differ; intervals bracket the
     medians; the typed result reads its own JSON back."""
-    from odobench.commands import compare
-    from odobench.optimize.tuning import studies
+    from odobench.optimize.studies import common
+    from odobench.optimize.studies import compare as compare_study
     from odobench.optimize.tuning.results import COMPARISON_FORMAT_VERSION
 
-    datasets = few_cases(monkeypatch, compare, datasets)
+    datasets = few_cases(monkeypatch, common, datasets)
     chosen = {len(datasets["DSE"].cases): 1, len(datasets["DSA"].cases): 2}
     monkeypatch.setattr(tune_module, "choose_reps", lambda cases, *a, **k: (chosen[len(cases)], []))
     calls = []
@@ -527,7 +527,7 @@ def test_compare_over_seeds_is_paired_and_summarized(
         calls.append((config.name, len(cases), reps, seed, sigmas.shape))
         return tune_module.validate(cases, config, sigmas, reps=reps, seed=seed, **kwargs)
 
-    monkeypatch.setattr(studies, "validate", spy)
+    monkeypatch.setattr(compare_study, "validate", spy)
     out = tmp_path / "cmp"
     cfgs = ("W5-S3-G6",)  # --sensors repeated: test_commands_refuse_bad_input, and the study
     r = odobench_cli(
@@ -625,10 +625,10 @@ def test_a_longer_pso_run_passes_through_the_shorter_one(datasets):
 
 
 def test_budget_study_small_real_run(tmp_path, drive_cache, datasets, odobench_cli, monkeypatch):
-    from odobench.commands import budget
+    from odobench.optimize.studies import common
     from odobench.optimize.tuning.results import BUDGETS, BudgetStudyResult
 
-    few_cases(monkeypatch, budget, datasets)
+    few_cases(monkeypatch, common, datasets)
 
     out = tmp_path / "budget"
     r = odobench_cli(
