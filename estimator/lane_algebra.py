@@ -9,7 +9,7 @@ generator writes each nest out at import: every row, column and packed index bec
 constant, the only loop left runs over the lanes (LLVM vectorizes it), and the sums run in
 registers. The generated code performs the same IEEE operations in the same order as the
 loops (the same multiply-adds to contract), so its results are the same to the last bit;
-tests/test_lane_algebra.py runs each against its loops.
+tests/estimator/test_lane_algebra.py runs each against its loops.
 
 Packed lower triangles: entry (r, c), r ≥ c, is row r (r + 1) / 2 + c.
 """

@@ -59,8 +59,8 @@ docs/method.md):
   the first yaw rate; v: the least-squares speed of the first wheel speeds. That wheel sample
   may have no interval of its own (an encoder's first sample, a segment cut from a drive), so
   v starts with the variance σ_wheel-speed²/4 + ``START_SPEED_SD``² (1 m/s): the first
-  updates, not the first sample, set v (``tests/test_filter_states.py`` checks what a first
-  sample of 0 costs on a start at speed).
+  updates, not the first sample, set v (``tests/estimator/test_filter_states.py`` checks what
+  a first sample of 0 costs on a start at speed).
 - **What Table 1 leaves, and the square root.** With σ_v = 0.01 m/s per step against
   σ_wheel-speed = 0.2 m/s (four wheels: 0.1), v's gain is ≈ 0.1 per step: v̂ lags a speed ramp
   by ~0.1 s while ω̂ follows the gyro. The lag alone is harmless (a scalar Kalman filter on v
@@ -72,11 +72,12 @@ docs/method.md):
   points of the pose columns also carry v, ω, β, ε by their correlations, so the steering
   channels correct x through them and every parallel pull-away adds to the position error.
   With the upper factor (P = U Uᵀ, U upper triangular) the points of U's first three columns
-  move the pose only, and the steering channels move x far less. ``tests/test_filter_states.py``
-  checks what is left with the UM7 gyro's noise alone: on DSA and on DSE no case's mean end
-  error exceeds 3 × the median. The reference maneuvers are not held to that: there the
-  gyro-only dead reckoning itself exceeds it (the circle is five times longer than the rest),
-  and the filter ends the circle closer than dead reckoning does. The upper factor also lets
+  move the pose only, and the steering channels move x far less.
+  ``tests/estimator/test_filter_states.py`` checks what is left with the UM7 gyro's noise
+  alone: on DSA and on DSE no case's mean end error exceeds 3 × the median. The reference
+  maneuvers are not held to that: there the gyro-only dead reckoning itself exceeds it (the
+  circle is five times longer than the rest), and the filter ends the circle closer than dead
+  reckoning does. The upper factor also lets
   the kernel skip those six points' propagation of the non-pose states.
 - **Lost filters** (``out_of_bounds``, applied by ``estimator.ukf``): a filter whose state stays
   finite but leaves what its own measurements allow physically for ``LOST_STEPS`` steps in a
@@ -95,7 +96,7 @@ docs/method.md):
   speed changes sign between them. Wrapping it into ±90° (or folding ε back by π beyond
   ±100°) would let a filter in crab at β = 90° take a noisy reading just past 90° for one just
   past −90°: ε and then β swing to −90° with v̂ still positive, and the filter drives the other
-  way (``tests/test_filter_states.py`` crabs with readings past ±90°).
+  way (``tests/estimator/test_filter_states.py`` crabs with readings past ±90°).
 """
 
 from typing import NamedTuple

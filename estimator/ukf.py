@@ -15,7 +15,7 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
   measurements read ω and ε directly (eq. 2), and v, ω pass eq. 1 unchanged, so their means,
   covariances and cross-covariances come from the covariance itself (``linear_rows``,
   ``_process_moments``) — the same numbers in exact arithmetic, other last bits than the sums
-  (filterpy and the reference agree to 1e-8; tests/test_ukf.py checks the filter's states,
+  (filterpy and the reference agree to 1e-8; tests/estimator/test_ukf.py checks the filter's states,
   NIS and NEES against the reference step by step, floored direction variances included);
 - every filter has its own Q and R and reads its measurements through ``rows``, so
   P particles × R repetitions share R measurement series without copies;

@@ -104,7 +104,7 @@ def repetition_intervals(values) -> dict[str, Estimate]:
     the independent units (a repetition is resampled with all its cases), the cases are the
     fixed test set. One repetition gives zero-width intervals. Nominal 90 %; with 8
     repetitions of 35 cases the interval of a lognormal mean covers it ~82 % of the time
-    (tests/test_seeds.py): few units make a percentile bootstrap a little narrow."""
+    (tests/optimize/test_seeds.py): few units make a percentile bootstrap a little narrow."""
     x = np.asarray(values, dtype=float)
     if x.ndim != 2 or x.size == 0:
         raise OdobenchError(f"repetition_intervals: expected (cases, reps) values, got {x.shape}")

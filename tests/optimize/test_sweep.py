@@ -26,7 +26,7 @@ from odobench.optimize.tuning.sweep import (
 )
 from odobench.optimize.tuning.sweep_rows import SweepRow
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TINY = dict(particles=2, iterations=1, reps=1, seed=3)
 SPEC = SweepSpec(wheel=(1, 5), steer=(2, 5), gyro=(3, 6), **TINY)  # 2 × 2 × 2
 SMALL = SweepSpec(wheel=(5,), steer=(2,), gyro=(3,), **TINY)  # 1 cell: 2 tasks (none, DSE)

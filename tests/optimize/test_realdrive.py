@@ -26,7 +26,7 @@ from odobench.sim.drive import default_vehicle
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.sensors.corrupt import corrupt
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples"
 
 

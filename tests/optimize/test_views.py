@@ -20,7 +20,7 @@ from odobench.optimize.tuning.metrics import PENALTY_M, pose_errors
 from odobench.sim.figures import pyplot
 from odobench.sim.sensors.config import SensorConfig
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def read_columns(path: Path, store=None) -> dict:

@@ -15,7 +15,7 @@ from odobench.optimize.realdrive.reallog import read_geometry, read_log, read_ma
 from odobench.sim.files import write_json_atomic
 from odobench.sim.record import Drive
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples"
 GEOMETRY = (EXAMPLE / "geometry.toml").read_text()
 MARKS = """accuracy_m = 0.002

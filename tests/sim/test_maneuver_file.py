@@ -13,7 +13,7 @@ from odobench.sim.drive import simulate
 from odobench.sim.maneuver import Hold, Stop
 from odobench.sim.maneuver_file import load_maneuver_file
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "spin-reverse-crab.toml"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "spin-reverse-crab.toml"
 
 HOLD = """
 [[steps]]

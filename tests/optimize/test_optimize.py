@@ -41,7 +41,7 @@ from odobench.sim.files import write_json_atomic
 from odobench.sim.sensors.config import SensorConfig
 from odobench.sim.world import load_world
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 UM7 = SensorConfig.parse("real-um7")
 
 

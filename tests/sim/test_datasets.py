@@ -17,7 +17,7 @@ from odobench.sim.dse import DSEParams, dse_maneuver, split_segments
 from odobench.sim.feasible import FeasibleSet, feasible_set_for
 from odobench.sim.maneuver import Hold, planned_path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
