@@ -100,6 +100,7 @@ def test_records_of_several_workers_come_back_by_start_time(tmp_path):
     assert [r["task"] for r in timeline(tmp_path)] == ["a", "b"]
 
 
+@pytest.mark.slow  # real tasks on a LocalCluster; the stand-in clocks above check the records
 def test_timed_tasks_on_a_local_cluster_change_no_result_and_time_every_task(tmp_path, datasets):
     """The sweep part's timing wrapper: the results of the untimed run, one record per task."""
     from odobench.optimize.tuning.sweep import SweepSpec, connect, run_sweep
