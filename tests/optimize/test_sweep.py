@@ -159,14 +159,14 @@ def test_a_resumed_grid_fills_in_around_the_cells_it_has():
 
 def relabelled(directory: Path):
     """A task function for tests of the bookkeeping: every task gets the result the one-cell
-    sweep in ``directory`` computed for its tuning, under the task's own name and cell (real
-    numbers, not this cell's); it records the tasks it ran."""
+    sweep in ``directory`` computed for its tuning, under the task's own name, cell and seed
+    (real numbers, not this cell's); it records the tasks it ran."""
 
     def task_fn(task):
         task_fn.ran.append(task.name)
         path = directory / "tasks" / f"{task_name(SMALL.cells[0], task.tuned_on)}.json"
         result = TaskResult.from_json(json.loads(path.read_text()), str(path))
-        return replace(result, name=task.name, cell=task.cell)
+        return replace(result, name=task.name, cell=task.cell, seed=task.seed)
 
     task_fn.ran = []
     return task_fn
