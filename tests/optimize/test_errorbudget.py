@@ -33,31 +33,55 @@ def test_the_entries_are_the_ends_and_each_source_both_ways():
     }
 
 
-@pytest.fixture(scope="module")
-def budget(tmp_path_factory, drive_cache):
+def _run(tmp_path_factory, drive_cache, sources, seeds):
     world = load_world("realistic")
-    chosen = [e for e in entries(world) if e.source in (None, "rolling_radius")]
-    tasks = [BudgetTask("W5-S2-G4", e, s, **TINY) for e in chosen for s in (0, 1)]
+    chosen = [e for e in entries(world) if e.label in sources]
+    tasks = [BudgetTask("W5-S2-G4", e, s, **TINY) for e in chosen for s in seeds]
     out = tmp_path_factory.mktemp("errorbudget")
     tuned, fixed = run_error_budget(tasks, out, cache=drive_cache)
     return tasks, out, tuned, fixed
 
 
-def test_a_budget_runs_resumes_and_pairs(budget, drive_cache):
-    tasks, out, payloads, fixed = budget
-    assert len(payloads) == len(fixed) == len(tasks) == 8
+@pytest.fixture(scope="module")
+def one_seed(tmp_path_factory, drive_cache):
+    """The whole world and one source left out, on one seed."""
+    return _run(tmp_path_factory, drive_cache, ("all", "without:rolling_radius"), (0,))
+
+
+@pytest.fixture(scope="module")
+def budget(tmp_path_factory, drive_cache):
+    """Both ends and one source both ways, on two seeds."""
+    labels = ("all", "paper", "only:rolling_radius", "without:rolling_radius")
+    return _run(tmp_path_factory, drive_cache, labels, (0, 1))
+
+
+def test_a_budget_runs_and_resumes_and_fixes_the_whole_worlds_sigmas(one_seed, drive_cache):
+    tasks, out, payloads, fixed = one_seed
+    assert len(payloads) == len(fixed) == len(tasks) == 2
     files = sorted((out / "tasks").glob("*.json")) + sorted((out / "fixed").glob("*.json"))
     stamps = [f.stat().st_mtime_ns for f in files]
     again = run_error_budget(tasks, out, cache=drive_cache)  # everything from the files
     assert again == (payloads, fixed) and [f.stat().st_mtime_ns for f in files] == stamps
-    # the fixed σ's are the whole world's of the same seed; the whole world's own is its tuning
+    # the fixed σ's are the whole world's; the whole world's own is its tuning
     for t in tasks:
-        assert fixed[t.name]["sigmas"] == payloads[f"all.seed-{t.seed}"]["sigmas"]
+        assert fixed[t.name]["sigmas"] == payloads["all.seed-0"]["sigmas"]
     assert fixed["all.seed-0"]["validation"] == payloads["all.seed-0"]["validation"]
     for t in tasks:
         row = payloads[t.name]["validation"]
         assert row["end_pos_mean_m"] > 0 and np.isfinite(row["e_rp"])
         assert payloads[t.name]["world"]["hash"] == t.entry.world.content_hash
+    # the same σ's in a world without the source: only the source differs
+    assert (
+        fixed["without-rolling_radius.seed-0"]["validation"] != payloads["all.seed-0"]["validation"]
+    )
+
+
+@pytest.mark.slow  # eight tunings; the one-seed budget above runs in the default suite
+def test_the_summary_pairs_every_entry_on_its_own_seed(budget):
+    tasks, out, payloads, fixed = budget
+    assert len(payloads) == len(fixed) == len(tasks) == 8
+    for t in tasks:
+        assert fixed[t.name]["sigmas"] == payloads[f"all.seed-{t.seed}"]["sigmas"]
     summary = summarize(tasks, payloads, fixed)
     assert summary["only:rolling_radius"]["paired_to"] == "paper"
     assert summary["without:rolling_radius"]["paired_to"] == "all"
@@ -82,8 +106,8 @@ def test_a_budget_runs_resumes_and_pairs(budget, drive_cache):
     np.testing.assert_allclose(fixed_ratio, np.array(a) / np.array(b))
 
 
-def test_a_task_file_of_another_task_is_refused(budget):
-    tasks, out, _, _ = budget
+def test_a_task_file_of_another_task_is_refused(one_seed):
+    tasks, out, _, _ = one_seed
     folder = BudgetDir(out)
     path = folder.task_path(tasks[0])
     payload = json.loads(path.read_text())
