@@ -131,6 +131,7 @@ ROOTS = {  # package -> its folder (pyproject's package-dir)
 # optional or heavy dependencies a function may import where it needs them
 LAZY = ("matplotlib", "rerun", "distributed", "dask", "pyswarms", "cmaes", "rosbags", "filterpy")
 LAZY += ("llvmlite",)  # the kernel's compile settings ask the host's CPU features
+LAZY += ("scipy",)  # scipy.stats takes most of a second to import: only where a bootstrap runs
 
 
 def _modules() -> dict[str, Path]:

@@ -22,7 +22,7 @@ def _fmt(x: float) -> str:
 
 def case_table(cases: dict) -> list[str]:
     """Markdown lines: one row per test case, worst first (by the tuned filter's mean end
-    position error). cases: label ('table1', 'tuned') -> rows as ``optimize.report.views.CaseRow``
+    position error). cases: label ('table1', 'tuned') -> rows as ``optimize.studies.views.CaseRow``
     dicts, in the same case order."""
     pairs = sorted(
         zip(cases["tuned"], cases["table1"], strict=True),

@@ -9,7 +9,6 @@ the two share cancels in their ratio.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import bootstrap
 
 from odobench.errors import OdobenchError
 
@@ -41,6 +40,8 @@ def median_interval(values) -> Interval:
     m = float(np.median(x))
     if x.size == 1 or np.ptp(x) == 0:
         return Interval(m, m, m)
+    from scipy.stats import bootstrap  # scipy.stats takes most of a second to import
+
     res = bootstrap(
         (x,),
         np.median,
