@@ -15,7 +15,7 @@ C, N, M, ML = la.C, la.N, la.M, la.ML
 NP, MP = N * (N + 1) // 2, M * (M + 1) // 2
 SCALE = weights(N)[2]
 WC = weights(N)[1]
-JIT = dict(error_model="numpy", fastmath=FLAGS)
+JIT = dict(error_model="numpy", fastmath=FLAGS, cache=True)  # the loops compile once
 
 
 @numba.njit(**JIT)

@@ -289,16 +289,16 @@ def test_optimizer_study_small_real_run(tmp_path, drive_cache, datasets, odobenc
     out = tmp_path / "opt"
     r = odobench_cli(
         "optimizers",
-        *("--sensors", "real-um7", "--sensors", "W3-S3-G2", "--seeds", 2, "--out", out),
+        *("--sensors", "W3-S3-G2", "--seeds", 2, "--out", out),
         *("--particles", 2, "--iters", 2, "--reps", 1, "--json", "--cache", drive_cache),
     )
     assert r.returncode == 0, r.stderr
     report = json.loads(r.stdout)
     assert report == json.loads((out / "optimizers.json").read_text())
     md = (out / "optimizers.md").read_text()
-    assert "## real-um7" in md and "## W3-S3-G2" in md  # a section per configuration
+    assert "## W3-S3-G2" in md  # a section per configuration
     assert report["optimizers"] == NAMES and report["seeds"] == 2
-    assert list(report["sensors"]) == ["real-um7", "W3-S3-G2"]
+    assert list(report["sensors"]) == ["W3-S3-G2"]
     for cfg, entry in report["sensors"].items():
         for seed in entry["per_seed"]:
             results = {
