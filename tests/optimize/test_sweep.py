@@ -7,7 +7,7 @@ import shutil
 import subprocess
 import sys
 import time
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import pytest
@@ -101,7 +101,7 @@ def test_local_cluster_gives_exactly_the_serial_results(serial, tmp_path):
         "lost_share",
         "nis_mean",
         "nees_mean",
-    } <= set(rows[0])
+    } <= set(asdict(rows[0]))
     header = (tmp_path / "results.csv").read_text().splitlines()[0].split(",")
     assert {"diverged_share", "lost_share", "nis_mean", "nees_mean"} <= set(header)
 
