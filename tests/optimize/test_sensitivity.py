@@ -332,7 +332,7 @@ def test_the_command_end_to_end_on_a_tiny_real_sweep(tmp_path, datasets, odobenc
     out = tmp_path / "sens"
     args = (
         "--out", out, "--wheel", "5", "--steer", "2", "--gyro", "3", "--subset", "W5-S2",
-        "--particles", "2", "--iters", "1", "--reps", "1", "--workers", "1", "--json",
+        "--particles", "2", "--iters", "1", "--reps", "1", "--workers", "2", "--json",
     )  # fmt: skip
     r = odobench_cli("sensitivity", *args)
     assert r.returncode == 0, r.stderr
