@@ -41,6 +41,9 @@ PARTS = {
     "datasets": "DSA + DSE from a cold cache",
     "sweep": "cells per hour at the default budget on a LocalCluster of 1 and 2 workers, 4 real "
     "cells end to end (about 10 minutes), the wall time split by each task's timing",
+    "analysis": "CPU seconds and wall of 2 real cells of the full analysis (both tunings, the "
+    "untuned row, both validations) on 1 and 2 workers, the 200-cell estimate; with --against "
+    "REF the same cells with REF's code, alternately, and their paired ratio (an hour or more)",
 }
 
 
@@ -55,12 +58,16 @@ def parser() -> argparse.ArgumentParser:
         epilog=f"parts:\n{listed}",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("parts", nargs="*", metavar="PART", help="parts to run (default: all)")
+    p.add_argument(
+        "parts", nargs="*", metavar="PART", help="parts to run (default: all but analysis)"
+    )
     p.add_argument("--json", action="store_true", help="JSON only (no progress lines)")
     p.add_argument(
         "--repeat", type=int, default=5, help="runs per measurement; the best counts (default 5)"
     )
     p.add_argument("--figures", type=Path, help="folder for the parts' figures (tyre)")
+    p.add_argument("--against", metavar="REF", help="analysis: a git commit to compare with")
+    p.add_argument("--pairs", type=int, default=1, help="analysis: runs of each (default 1)")
     return p
 
 
@@ -74,6 +81,8 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"unknown part(s) {unknown}; known: {list(PARTS)}")
     if args.repeat < 1:
         p.error(f"--repeat must be >= 1, got {args.repeat}")
+    if args.pairs < 1:
+        p.error(f"--pairs must be >= 1, got {args.pairs}")
     import numpy as np
 
     results = {
@@ -86,11 +95,13 @@ def main(argv: list[str] | None = None) -> int:
         "date": time.strftime("%Y-%m-%d"),
     }
     steal = results["host_steal_share"] = {}
-    for part in args.parts or list(PARTS):
+    for part in args.parts or [p for p in PARTS if p != "analysis"]:
         if not args.json:
             print(f"benchmarking {part} ...", file=sys.stderr)
         module = importlib.import_module(f"bench.parts.{part}")
         extra = {"figures": args.figures} if part == "tyre" else {}
+        if part == "analysis":
+            extra = {"against": args.against, "pairs": args.pairs}
         before = cpu_times()
         results.update(module.run(args.repeat, **extra))
         steal[part] = rounded(steal_share(before, cpu_times()))
