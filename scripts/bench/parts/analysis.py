@@ -6,10 +6,10 @@ the rusage of waited-for children), its wall time and the 200-cell estimate from
 With ``--against REF`` the same cells also run with REF's code — a git worktree of REF in a
 temporary folder, imported through ``checkout_boot``, with its own numba cache — alternately
 with this checkout's (REF first in odd pairs), and each pair's ratio REF / this of CPU
-seconds and of wall is reported with their median: the figure BENCHMARKS.md records. This
-checkout then runs in the ``ideal`` world (REF may predate worlds: its one world is that
-one, but for the 1/f gyro bias). Each checkout first runs the cells once at a tiny budget (its
-kernel compiled, its Drives cached), untimed.
+seconds and of wall is reported with their median: the figure BENCHMARKS.md records. Both
+then run in the ``ideal`` world (a REF before worlds runs its one world, which is that one but
+for the 1/f gyro bias). Each checkout first runs the cells once at a tiny budget (its kernel
+compiled, its Drives cached), untimed.
 """
 
 import json
