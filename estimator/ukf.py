@@ -29,6 +29,7 @@ The arithmetic is that of ``estimator.reference`` (and so of filterpy 2.0 with t
   memory is O(filters × grid), not O(filters × samples).
 """
 
+import fcntl
 import hashlib
 import math
 import os
@@ -842,10 +843,34 @@ def _filter_all(
         shares = thread_shares(lengths[rows], threads)
     else:
         shares = deal_blocks(order, threads)
+    _load_or_compile(
+        (meas, rows, lengths, q, r, start, record_at, g, dt, shares[0], out, div, truth, stats)
+    )
     if threads == 1:
         return share(shares[0])
     with ThreadPoolExecutor(threads) as pool:
         return sum(pool.map(share, shares))
+
+
+def _load_or_compile(arguments: tuple) -> None:
+    """``_filter_chunk`` for these arguments' types, loaded from numba's cache or compiled,
+    under an exclusive lock on a file in ``kernel_folder()``: processes of one machine that
+    share the cache (a node's Dask workers) compile it once, and the others wait and load it
+    (numba's cache has no lock: side by side each would compile, minutes and gigabytes each).
+    Without a writable kernel folder the kernel compiles unlocked."""
+    if _filter_chunk.signatures:
+        return  # this process has it
+    types = tuple(numba.typeof(a) for a in arguments)
+    try:
+        folder = kernel_folder()
+        folder.mkdir(parents=True, exist_ok=True)
+        lock = open(folder / "ukf.compile.lock", "a")  # held across the compile
+    except OSError:
+        _filter_chunk.compile(types)
+        return
+    with lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        _filter_chunk.compile(types)
 
 
 @dataclass(frozen=True)
@@ -919,6 +944,12 @@ def compile_kernel() -> None:
         r_xy=np.ones((4, 2)),
         dt=conventions.SAMPLE_TIME,
     )
+
+
+def compiled_here() -> bool:
+    """Whether this process compiled the kernel rather than loading it from numba's cache
+    (False before its first run)."""
+    return sum(_filter_chunk.stats.cache_misses.values()) > 0
 
 
 def compiled_signatures() -> list[str]:

@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import odobench
 from odobench.estimator import ukf
 from odobench.sim import cache
@@ -76,6 +78,8 @@ def test_the_kernel_is_cached_in_its_folder_outside_the_source_tree():
 IMPORT_THEN_RUN = """
 import numpy as np
 from pathlib import Path
+
+import pytest
 from odobench.estimator import ukf
 folder = ukf.kernel_folder()
 print(sorted(p.name for p in folder.iterdir()))
@@ -126,3 +130,24 @@ def test_a_new_cache_folder_is_created_and_stamped(tmp_path):
     folder = tmp_path / "numba" / "estimator_x"
     ukf.drop_stale_kernels(folder)
     assert [p.name.startswith("ukf.deps-") for p in folder.iterdir()] == [True]
+
+
+COMPILE_AND_SAY = """
+from odobench.estimator import ukf
+ukf.compile_kernel()
+print(ukf.compiled_here())
+"""
+
+
+@pytest.mark.slow  # one cold compile (minutes, ~2 GB) with three processes waiting on it
+def test_processes_sharing_a_cold_cache_compile_the_kernel_once(tmp_path):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", COMPILE_AND_SAY], env=env, stdout=subprocess.PIPE, text=True
+        )
+        for _ in range(4)
+    ]
+    said = [p.communicate(timeout=1200)[0].strip() for p in procs]
+    assert all(p.returncode == 0 for p in procs)
+    assert sorted(said) == ["False", "False", "False", "True"]  # one compiled, three loaded
