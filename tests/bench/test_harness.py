@@ -21,7 +21,9 @@ def bench(*args) -> subprocess.CompletedProcess:
 def test_help_lists_every_part_and_a_wrong_part_is_refused():
     from bench.__main__ import PARTS
 
-    assert list(PARTS) == ["sim", "tyre", "sensors", "ukf", "tune", "schedule", "datasets", "sweep"]
+    assert list(PARTS) == [
+        *("sim", "tyre", "sensors", "ukf", "tune", "schedule", "datasets", "sweep", "analysis")
+    ]
     shown = bench("--help")
     assert shown.returncode == 0, shown.stderr
     listed = [line.split()[0] for line in shown.stdout.split("parts:\n")[1].splitlines()]
