@@ -5,8 +5,9 @@ the rusage of waited-for children), its wall time and the 200-cell estimate from
 
 With ``--against REF`` the same cells also run with REF's code — a git worktree of REF in a
 temporary folder, imported through ``checkout_boot``, with its own numba cache — alternately
-with this checkout's (REF first in odd pairs), and each pair's ratio REF / this of CPU
-seconds and of wall is reported with their median: the figure BENCHMARKS.md records. Both
+with this checkout's (this one first in the first pair, REF first in the next, and so on),
+and each pair's ratio REF / this of CPU seconds and of wall is reported with their median:
+the figure BENCHMARKS.md records. ``--pairs`` runs of each (of this one alone without REF). Both
 then run in the ``ideal`` world (a REF before worlds runs its one world, which is that one but
 for the 1/f gyro bias). Each checkout first runs the cells once at a tiny budget (its kernel
 compiled, its Drives cached), untimed.
@@ -92,7 +93,7 @@ def run(repeat: int, against: str | None = None, pairs: int = 1) -> dict:
             out = {"grid": GRID, "budget": "default", "world": world or "default", "runs": {}}
             for workers in workers_list:
                 mine, theirs = [], []
-                for k in range(pairs if ref else 1):
+                for k in range(pairs):
                     order = (
                         [(None, mine), (ref, theirs)]
                         if k % 2 == 0
