@@ -133,17 +133,13 @@ class Evaluator:
         """Filter-steps one configuration costs (every case × repetition)."""
         return int((self.lengths - 1).sum())
 
-    def evaluate(self, q_diag: np.ndarray, r_diag: np.ndarray, *, nees: bool = True) -> Evaluation:
-        """Score P configurations given by Q, R diagonals (P, 10), (P, 9); nees=False skips the
-        NEES against the truth (nees_mean NaN: a tuner's cost does not read it, and the kernel's
-        per-step check against the truth is scalar code)."""
+    def kernel_arguments(self, q_diag: np.ndarray, r_diag: np.ndarray, *, nees: bool) -> dict:
+        """The keyword arguments of ``run_filters`` that score P configurations (Q, R
+        diagonals (P, 10), (P, 9)): every series once per configuration, by series, then
+        configuration (the kernel schedules them longest first)."""
         n_conf, n_series = len(q_diag), len(self.lengths)
-        # poses and errors on the grid, several arrays of (P, K, G+1, 3)
-        grid_bytes = n_conf * n_series * self.record_at.shape[1] * 3 * 8 * 6
-        check_memory(grid_bytes, f"{n_conf} configurations × {n_series} series")
-        # filters by series, then configuration (the kernel schedules them longest first)
-        result = run_filters(
-            self.measurements,
+        return dict(
+            measurements=self.measurements,
             rows=np.repeat(np.arange(n_series), n_conf),
             q_diag=np.tile(q_diag, (n_series, 1)),
             r_diag=np.tile(r_diag, (n_series, 1)),
@@ -154,6 +150,16 @@ class Evaluator:
             record_at=self.record_at,
             truth=self.twist if nees else None,
         )
+
+    def evaluate(self, q_diag: np.ndarray, r_diag: np.ndarray, *, nees: bool = True) -> Evaluation:
+        """Score P configurations given by Q, R diagonals (P, 10), (P, 9); nees=False skips the
+        NEES against the truth (nees_mean NaN: a tuner's cost does not read it, and the kernel's
+        per-step check against the truth is scalar code)."""
+        n_conf, n_series = len(q_diag), len(self.lengths)
+        # poses and errors on the grid, several arrays of (P, K, G+1, 3)
+        grid_bytes = n_conf * n_series * self.record_at.shape[1] * 3 * 8 * 6
+        check_memory(grid_bytes, f"{n_conf} configurations × {n_series} series")
+        result = run_filters(**self.kernel_arguments(q_diag, r_diag, nees=nees))
         # (P, K, …) in C order as before: numpy sums pairwise only along a contiguous axis
         poses = np.ascontiguousarray(result.poses.reshape(n_series, n_conf, -1, 3).swapaxes(0, 1))
         pos, yaw = pose_errors(poses, self.truth)

@@ -43,23 +43,12 @@ def tune_call():
 
 def kernel_arguments(ev, sigmas: np.ndarray) -> dict:
     """The keyword arguments of the ``run_filters`` call that ``ev.evaluate_sigmas(sigmas,
-    nees=False)`` makes: every series once per configuration, by series, then configuration.
-    ``same_call`` checks a result of them against that evaluation."""
+    nees=False)`` makes (``Evaluator.kernel_arguments``); ``same_call`` checks a result of
+    them against that evaluation."""
     from odobench.estimator.noise import noise_diagonals
 
     q, r = noise_diagonals(np.atleast_2d(sigmas))
-    n_series = len(ev.lengths)
-    return dict(
-        measurements=ev.measurements,
-        rows=np.repeat(np.arange(n_series), len(q)),
-        q_diag=np.tile(q, (n_series, 1)),
-        r_diag=np.tile(r, (n_series, 1)),
-        start_poses=ev.start,
-        r_xy=ev.filter_r_xy,
-        dt=ev.dt,
-        lengths=ev.lengths,
-        record_at=ev.record_at,
-    )
+    return ev.kernel_arguments(q, r, nees=False)
 
 
 def same_call(result, evaluation) -> bool:
