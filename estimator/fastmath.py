@@ -1,9 +1,9 @@
 """sin/cos and atan written out for numba, so that loops over filters vectorize.
 
 numba's math.sin and math.atan2 call libm per element (no SIMD: PyPI's llvmlite carries no
-SVML). These branch-free versions inline into a loop over filters, which LLVM then compiles to
-AVX-512/AVX2 vector code. Accuracy: within 2 ulp of libm for |x| < 10⁵ rad (tests check
-1e-15), from fdlibm's kernel polynomials and Cephes' atan.
+SVML). These branch-free versions are small enough for LLVM to inline into a loop over
+filters, which it then compiles to AVX-512/AVX2 vector code. Accuracy: within 2 ulp of libm
+for |x| < 10⁵ rad (tests check 1e-15), from fdlibm's kernel polynomials and Cephes' atan.
 """
 
 import math
@@ -44,7 +44,7 @@ _PIO4 = 7.85398163397448309616e-01
 _PI = 3.14159265358979323846
 
 
-@numba.njit(inline="always", cache=True, error_model="numpy", fastmath=FLAGS)
+@numba.njit(cache=True, error_model="numpy", fastmath=FLAGS)
 def sincos(x):
     """(sin x, cos x) for one float."""
     j = math.floor(x * _TWO_OVER_PI + 0.5)
@@ -61,7 +61,7 @@ def sincos(x):
     return sn, cs
 
 
-@numba.njit(inline="always", cache=True, error_model="numpy", fastmath=FLAGS)
+@numba.njit(cache=True, error_model="numpy", fastmath=FLAGS)
 def atan(x):
     """arctan x for one float (±inf give ±π/2)."""
     a = abs(x)
@@ -77,7 +77,7 @@ def atan(x):
     return -y if x < 0.0 else y
 
 
-@numba.njit(inline="always", cache=True, error_model="numpy", fastmath=FLAGS)
+@numba.njit(cache=True, error_model="numpy", fastmath=FLAGS)
 def atan_quotient(an, ad):
     """arctan(an / ad) for an, ad ≥ 0 (ad = 0: π/2), in parts (head, t, num, den) with
     arctan = head + t + t · num / den: Cephes' range reduction picks the quotient t from an
@@ -95,7 +95,7 @@ def atan_quotient(an, ad):
     return base + extra, t, z * p, qq
 
 
-@numba.njit(inline="always", cache=True, error_model="numpy", fastmath=FLAGS)
+@numba.njit(cache=True, error_model="numpy", fastmath=FLAGS)
 def atan2(y, x):
     """arctan2(y, x) for one pair of floats, as numpy's (atan2(0, 0) = 0); two divisions."""
     ax, ay = abs(x), abs(y)

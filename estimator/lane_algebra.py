@@ -7,7 +7,9 @@ kernel's time: every term of a sum loads and stores ``tmp``, and LLVM unrolls th
 copy loops into scalar moves it cannot vectorize (it cannot tell numba's arrays apart). So a
 generator writes each nest out at import: every row, column and packed index becomes a
 constant, the only loop left runs over the lanes (LLVM vectorizes it), and the sums run in
-registers. The generated code performs the same IEEE operations in the same order as the
+registers (but for the covariance update of ``correct``, whose 55 × 9 written-out terms cost most
+of its compile: there the sum over the measurements is a constant loop, which LLVM unrolls).
+The generated code performs the same IEEE operations in the same order as the
 loops (the same multiply-adds to contract), so its results are the same to the last bit;
 tests/estimator/test_lane_algebra.py runs each against its loops.
 
@@ -49,14 +51,14 @@ def _read_state(m: int) -> int:
 
 
 def _compile(name: str, args: str, body: list[str], doc: str):
-    """njit (inlined into the kernel) the function ``name(args)`` with the generated body; its
+    """njit (linked into the kernel) the function ``name(args)`` with the generated body; its
     source is registered with linecache, so tracebacks and numba's messages can show it."""
     source = f"def {name}({args}):\n    {doc!r}\n" + "".join(f"    {line}\n" for line in body)
     filename = f"<odobench.estimator.lane_algebra.{name}>"
     linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
     scope = {"math": math, "np": np, "C": C}
     exec(compile(source, filename, "exec"), scope)
-    return numba.njit(inline="always", error_model="numpy", fastmath=FLAGS)(scope[name])
+    return numba.njit(error_model="numpy", fastmath=FLAGS)(scope[name])
 
 
 def _pivot(lines: list[str], value: str, piv: str) -> None:
@@ -175,13 +177,18 @@ def _correct_source() -> list[str]:
         f"            acc += u[(a * {M} + m) * C + i] * y[m * C + i]",
         "        x[a * C + i] = acc",
     ]
-    for a in range(N):
-        lines.append("for i in range(C):")
-        lines += [f"    g{m} = u[{(a * M + m) * C} + i]" for m in range(M)]
-        for b in range(a + 1):
-            lines.append(f"    acc = p[{packed(a, b) * C} + i]")
-            lines += [f"    acc -= g{m} * u[{(b * M + m) * C} + i]" for m in range(M)]
-            lines.append(f"    p[{packed(a, b) * C} + i] = acc")
+    # P's update as loops: written out (55 × 9 lines) it took 5 of its 6 s of compile, for no
+    # throughput (LLVM unrolls the constant m loop into the same multiply-adds)
+    lines += [
+        f"for a in range({N}):",
+        "    for b in range(a + 1):",
+        "        ab = (a * (a + 1) // 2 + b) * C",
+        "        for i in range(C):",
+        "            acc = p[ab + i]",
+        f"            for m in range({M}):",
+        f"                acc -= u[(a * {M} + m) * C + i] * u[(b * {M} + m) * C + i]",
+        "            p[ab + i] = acc",
+    ]
     return lines
 
 

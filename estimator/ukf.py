@@ -33,6 +33,8 @@ import fcntl
 import hashlib
 import math
 import os
+import subprocess
+import sys
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -75,6 +77,15 @@ INV_PI = 1.0 / math.pi
 BETA_LO, BETA_HI = model.BETA_GAP
 BETA_ROW = model.BETA
 JIT = dict(cache=True, error_model="numpy", fastmath=FLAGS)
+# numba inlines these into their callers (its IR-level inlining, the most expensive part of a
+# compile): helpers called per lane inside a lane loop, whose call LLVM's inliner would keep
+# (the loop then stays scalar: −15 % of the kernel's throughput for _turn_held and
+# _rigid_direction), and those whose constant arguments fix their loops' bounds. The rest —
+# the step's stages, the scalar per-filter code and fastmath — are compiled each on its own
+# and linked into ``_filter_chunk``, where LLVM inlines what it chooses: a cold compile of
+# 29 s and 0.3 GB instead of 2 min and 2.1 GB with everything inlined by numba, at the same
+# throughput (BENCHMARKS.md, "compile").
+INLINED = dict(inline="always", **JIT)
 
 
 def kernel_folder() -> Path:
@@ -141,22 +152,22 @@ def _drop_stale_kernels_once() -> None:
 
 # Python's max and min are calls that keep LLVM from vectorizing a loop over lanes; these
 # selects return what they return (the first argument unless the second is larger / smaller).
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _max(a, b):
     return b if b > a else a
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _min(a, b):
     return b if b < a else a
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _wrap_half_pi(a):
     return a - math.pi * math.floor(a * INV_PI + 0.5)  # a multiplication: no divider
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INLINED)
 def _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g, i):
     """φ (rad, mod π) and the eigenvalue gap of f_β from the wheel directions' sin/cos of
     lane i; g (8, C) = the lanes' (rx0..rx3, ry0..ry3)."""
@@ -176,7 +187,7 @@ def _rigid_direction(s0, s1, s2, s3, c0, c1, c2, c3, g, i):
     return phi, gap
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _shares(z, gap, wb, we):
     """model.hold_shares for every lane from its measurement z (M, C) and f_β's eigenvalue gap
     (C,) at the centre's directions (``_centre_trig``): wb (C,) the share of β, we (C,) the
@@ -189,7 +200,7 @@ def _shares(z, gap, wb, we):
         wb[i] = u * u * (3.0 - 2.0 * u)
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INLINED)
 def _turn_held(previous, sp, cp, dir_x, dir_y, gate):
     """model.turn_towards for one angle with known sin/cos, by the point's own share
     |u|² / (|u|² + u₀²) of its contact-point velocity u = (dir_x, dir_y), times the encoder
@@ -212,7 +223,7 @@ SIN_E, COS_E, SIN_B, COS_B, PHI = 0, 4, 8, 9, 10
 TRIG = 11
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INLINED)
 def _point(x, chol, k, sign, pt):
     """pt (N, C): sigma point x + sign · (column k of U) (chol: ``upper_factor``). Column k is
     non-zero in rows 0 … k only, and only those are written: pt's rows after k must hold x's
@@ -223,14 +234,14 @@ def _point(x, chol, k, sign, pt):
             pt[r * C + i] = x[r * C + i] + sign * col[r * C + i]
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INLINED)
 def _points_from(x, pt):
     """pt = x: the rows that ``_point`` for ascending k leaves as they are."""
     for r in range(N * C):
         pt[r] = x[r]
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _point_trig(pt, k, g, trig, with_phi):
     """trig (TRIG, C): the direction terms of the sigma point pt along U's column k, φ only
     ``with_phi`` (eq. 2 does not need it). Only the terms of the states up to k are computed:
@@ -264,14 +275,14 @@ def _point_trig(pt, k, g, trig, with_phi):
             )
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INLINED)
 def _trig_from(centre, trig):
     """trig = centre: the terms that ``_point_trig`` for ascending k leaves as they are."""
     for r in range(TRIG * C):
         trig[r] = centre[r]
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _process_point(pt, trig, out, g, dt, wb, we, branch):
     """model.process of the sigma point pt (N, C) into out (N, C), its direction terms given
     (trig); branch: the mean states (β's branch). Rows 3, 4 (v, ω: unchanged) are not
@@ -302,7 +313,7 @@ def _process_point(pt, trig, out, g, dt, wb, we, branch):
         out[9 * C + i] = _turn_held(e3, s3, c3, vc - ry3 * w, vs + rx3 * w, gate)
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _centre_trig(x, g, centre, gap, with_phi):
     """The direction terms (TRIG, C) of the centre point x, and (``with_phi``: for the
     propagation) φ and f_β's eigenvalue gap (C,); without, φ is left as it was (eq. 2 does
@@ -334,7 +345,7 @@ def _centre_trig(x, g, centre, gap, with_phi):
             )
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
     """model.process of the sigma points x, x ± columns of U (chol: ``upper_factor``) for
     every lane into out (NS, N, C). U's column k leaves the states after k at the centre's
@@ -376,7 +387,7 @@ def _process(x, chol, out, g, dt, wb, we, centre, trig, pt):
             _process_point(pt, trig, out[o : o + N * C], g, dt, wb, we, x)
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _observe(x, chol, out, g, centre, trig, pt, gap):
     """The wheel speeds of model.observe (its first ML rows) at the sigma points x, x ± columns
     of U (chol: ``upper_factor``) for every lane into out (NS, ML, C); eq. 2 does not read
@@ -395,7 +406,7 @@ def _observe(x, chol, out, g, centre, trig, pt, gap):
             _observe_point(pt, trig, out[q : q + ML * C], g)
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _observe_point(pt, trig, out, g):
     """The wheel speeds of model.observe (ML, C) at the sigma point pt (N, C), its direction
     terms given."""
@@ -414,7 +425,7 @@ def _observe_point(pt, trig, out, g):
         out[3 * C + i] = v * (c3 * cb + s3 * sb) + w * (rx3 * s3 - ry3 * c3)
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INLINED)
 def _centre_deviations(pts, n, s, mean, first):
     """Row s of the sigma points pts (NS, n, C): D_j = pts_j − pts_0 in place for j ≥ 1, the
     centre's entry turned into μ = Σ_j WM_j D_j, and the mean pts_0 + μ into mean (the points
@@ -437,7 +448,7 @@ def _centre_deviations(pts, n, s, mean, first):
         pts[s * C + i] = mu
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INLINED)
 def _deviation_sum(pts, n, a, b, pose, out, ab):
     """out[ab] = WC_1 Σ_j D_aj D_bj + (Σ_j WC_j − 2) μ_a μ_b over the points along U's columns
     3 … N − 1, and along columns 0–2 as well in the ``pose`` block (those differ from the
@@ -459,7 +470,7 @@ def _deviation_sum(pts, n, a, b, pose, out, ab):
         out[ab + i] = WC[1] * acc + MU_WEIGHT * pts[a * C + i] * pts[b * C + i]
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _moments(pts, noise, mean, out):
     """Weighted mean (ML, C) and covariance (packed, + diag(noise)) of the predicted wheel
     speeds pts (NS, ML, C), taken about the centre point: with D_j = pts_j − pts_0,
@@ -477,13 +488,13 @@ def _moments(pts, noise, mean, out):
             out[aa + i] += noise[a * C + i]
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**INLINED)
 def _passed_through(r):
     """State r passes eq. 1 unchanged (v and ω: random walks)."""
     return r == model.V or r == model.OMEGA
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _process_moments(pts, x, prior, chol, noise, mean, out):
     """Weighted mean (N, C) and covariance (packed, + diag(noise)) of the propagated sigma
     points pts (NS, N, C) (``_process``), as ``_moments``: the points along U's columns 0–2
@@ -524,7 +535,7 @@ def _process_moments(pts, x, prior, chol, noise, mean, out):
             out[aa + i] += noise[a * C + i]
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _initial(meas, row, start, qt, rt, g, x, p, i):
     """model.initial_state / initial_covariance of lane i, which filters series ``row``."""
     z = meas[row, 0]
@@ -562,7 +573,7 @@ def _initial(meas, row, start, qt, rt, g, x, p, i):
         p[(a * (a + 1) // 2 + a) * C + i] = diag[a]
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _nis(y, out):
     """out (C,) = yᵀy of the whitened innovations y = L⁻¹ (z − ẑ) (M, C): the NIS."""
     for i in range(C):
@@ -572,7 +583,7 @@ def _nis(y, out):
             out[i] += y[m * C + i] * y[m * C + i]
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _nees(x, p, i, v, w, b):
     """NEES of lane i's (v, ω, β) against the truth (v, w, b), the truth taken on the branch of
     β̂ ((v, β) and (−v, β ± π) are one motion); P's 3 × 3 block solved by Cholesky."""
@@ -595,7 +606,7 @@ def _nees(x, p, i, v, w, b):
     return y0 * y0 + y1 * y1 + y2 * y2
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _checks(x, x_old, p, z, dt, ok, finite, oob):
     """Per lane (C,): finite — ok and every state and variance finite; oob — model.out_of_bounds:
     the state leaves what its wheels and gyro allow. Branch-free, so that the loops over lanes
@@ -785,7 +796,7 @@ def _filter_chunk(
     return steps
 
 
-@numba.njit(inline="always", **JIT)
+@numba.njit(**JIT)
 def _record(x, row, record_at, next_g, t, out, f, i, n_record):
     """Write lane i's state (its first out.shape[2] components) as filter f's at every grid
     point due at its time t."""
@@ -824,8 +835,9 @@ def _filter_all(
     each thread keeps its C lanes busy (``_filter_chunk`` releases the GIL). Threads from Python
     rather than ``prange``: a parallel kernel links its callees in as weak symbols, which a
     process that compiled them resolves to its own separately optimized copies and one that
-    loads the cache to the cached ones — the two differed in the last bits. One njit entry
-    with every helper inlined leaves no symbol to resolve: a cold run equals a warm one."""
+    loads the cache to the cached ones — the two differed in the last bits. Without a
+    parallel kernel a cold run equals a warm one (tests/estimator/test_ukf.py checks it, with
+    the helpers from numba's cache and compiled afresh)."""
     # a read-only input would be another signature, i.e. another full compile
     meas, rows, lengths, q, r, start, record_at, g, truth = (
         a if a.flags.writeable else a.copy()
@@ -853,24 +865,55 @@ def _filter_all(
 
 
 def _load_or_compile(arguments: tuple) -> None:
-    """``_filter_chunk`` for these arguments' types, loaded from numba's cache or compiled,
-    under an exclusive lock on a file in ``kernel_folder()``: processes of one machine that
-    share the cache (a node's Dask workers) compile it once, and the others wait and load it
-    (numba's cache has no lock: side by side each would compile, minutes and gigabytes each).
-    Without a writable kernel folder the kernel compiles unlocked."""
+    """``_filter_chunk`` for these arguments' types, loaded from numba's cache; where the cache
+    lacks it, a child process compiles it into the cache first, so that every process runs the
+    cached code. A process that compiles the kernel itself runs other code than one that loads
+    it: the callees LLVM leaves as calls resolve there to their separately optimized copies,
+    and the last bits differed. The child runs under an exclusive lock on a file in
+    ``kernel_folder()``: processes of one machine that share the cache (a node's Dask workers)
+    compile it once, and the others wait and load it (numba's cache has no lock: side by side
+    each would compile). Where the cache cannot hold it (no writable kernel folder, or the
+    child failed), this process compiles it."""
+    global _compiled
     if _filter_chunk.signatures:
         return  # this process has it
     types = tuple(numba.typeof(a) for a in arguments)
+    if not _cached(types):
+        try:
+            folder = kernel_folder()
+            folder.mkdir(parents=True, exist_ok=True)
+            lock = open(folder / "ukf.compile.lock", "a")  # held across the compile
+        except OSError:
+            lock = None
+        if lock is not None:
+            with lock:
+                fcntl.flock(lock, fcntl.LOCK_EX)
+                if not _cached(types):
+                    _compiled = True
+                    subprocess.run([sys.executable, "-c", _COMPILE_IN_CHILD], capture_output=True)
+    _filter_chunk.compile(types)  # from the cache, or here where the cache has none
+
+
+# the child of ``_load_or_compile``: the tiny call of ``compile_kernel``, compiled in-process
+_COMPILE_IN_CHILD = (
+    "from odobench.estimator import ukf\nukf._in_child = True\nukf.compile_kernel()\n"
+)
+_in_child = False  # this process is that child: it compiles the kernel itself
+_compiled = False  # this process had the kernel compiled (by its child, or itself)
+
+
+def _cached(types: tuple) -> bool:
+    """Whether numba's cache holds ``_filter_chunk`` for these argument types and this CPU
+    (its index, read as numba reads it; False in the child, which must compile, or where
+    numba's cache internals are not what this expects)."""
+    if _in_child:
+        return True  # the child compiles in-process: no second child
     try:
-        folder = kernel_folder()
-        folder.mkdir(parents=True, exist_ok=True)
-        lock = open(folder / "ukf.compile.lock", "a")  # held across the compile
-    except OSError:
-        _filter_chunk.compile(types)
-        return
-    with lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        _filter_chunk.compile(types)
+        cache = _filter_chunk._cache
+        key = cache._index_key(types, _filter_chunk.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:  # another numba: the child finds out, at a second's cost
+        return False
 
 
 @dataclass(frozen=True)
@@ -928,8 +971,8 @@ def _array(name, value, shape, dtype=np.float64):
 
 
 def compile_kernel() -> None:
-    """Compile the kernel (or load it from numba's cache) with one tiny call: minutes and
-    about 2 GB once per machine and source folder, then a second (stale cached kernels are
+    """Compile the kernel (or load it from numba's cache) with one tiny call: about 30 s and
+    0.3 GB once per machine and source folder, then a second (stale cached kernels are
     dropped first: ``drop_stale_kernels``). Run it once before starting
     processes that share this machine's cache (a sweep's local workers), so that they load
     the kernel instead of compiling it side by side."""
@@ -947,9 +990,9 @@ def compile_kernel() -> None:
 
 
 def compiled_here() -> bool:
-    """Whether this process compiled the kernel rather than loading it from numba's cache
-    (False before its first run)."""
-    return sum(_filter_chunk.stats.cache_misses.values()) > 0
+    """Whether this process had the kernel compiled (by the child of ``_load_or_compile``, or
+    itself) rather than finding it in numba's cache (False before its first run)."""
+    return _compiled or sum(_filter_chunk.stats.cache_misses.values()) > 0
 
 
 def compiled_signatures() -> list[str]:

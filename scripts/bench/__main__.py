@@ -39,6 +39,8 @@ PARTS = {
     "schedule": "that call's lanes busy and its speed with the filters longest first against "
     "short first, timed alternately",
     "datasets": "DSA + DSE from a cold cache",
+    "compile": "the kernel's cold compile in a fresh numba cache: its time and peak memory alone "
+    "and in the first odobench validate, against the same command warm",
     "sweep": "cells per hour at the default budget on a LocalCluster of 1 and 2 workers, 4 real "
     "cells end to end (about 10 minutes), the wall time split by each task's timing",
     "analysis": "CPU seconds and wall of 2 real cells of the full analysis (both tunings, the "

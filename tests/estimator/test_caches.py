@@ -139,7 +139,7 @@ print(ukf.compiled_here())
 """
 
 
-@pytest.mark.slow  # one cold compile (minutes, ~2 GB) with three processes waiting on it
+@pytest.mark.slow  # one cold compile (half a minute) with three processes waiting on it
 def test_processes_sharing_a_cold_cache_compile_the_kernel_once(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     procs = [

@@ -375,7 +375,9 @@ def test_bad_input_is_refused(vehicle, change, match):
 @pytest.mark.slow
 def test_a_freshly_compiled_kernel_and_a_cached_one_give_the_same_bits(tmp_path):
     """The first run (numba compiling) and a later one (numba's cache) of the same evaluation
-    agree to the last bit: a cold start must reproduce a warm one."""
+    agree to the last bit: a cold start must reproduce a warm one; and so does a kernel
+    compiled anew with its helpers from other modules (fastmath) loaded from the cache, as after
+    a change to ukf.py alone (numba links their cached bitcode)."""
     import subprocess
     import sys
 
@@ -395,11 +397,16 @@ def test_a_freshly_compiled_kernel_and_a_cached_one_give_the_same_bits(tmp_path)
         "print(hashlib.sha1(np.ascontiguousarray(r.poses).tobytes()).hexdigest())\n"
     )
     env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
-    runs = [
-        subprocess.run(
+
+    def run() -> str:
+        return subprocess.run(
             [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
         ).stdout
-        for _ in range(2)
-    ]
+
+    cold, warm = run(), run()
     assert any((tmp_path / "numba").rglob("*.nbi"))  # the second run read the first's cache
-    assert runs[0] == runs[1]
+    for cached in (tmp_path / "numba").rglob("ukf.*.nb*"):
+        cached.unlink()  # fastmath's stay
+    assert any((tmp_path / "numba").rglob("fastmath.*.nbi"))
+    recompiled = run()
+    assert cold == warm == recompiled
