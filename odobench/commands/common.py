@@ -39,20 +39,22 @@ def reps_arg(text: str) -> int | str:
 
 
 def add_tuning_args(
-    p: argparse.ArgumentParser, reps_auto: bool = True, optimizer: bool = True
+    p: argparse.ArgumentParser,
+    reps_auto: bool = True,
+    optimizer: bool = True,
+    budget: tuple[int, int] = (TuneSettings.iterations, TuneSettings.reps),
 ) -> None:
     """--particles, --iters, --optimizer, --reps, --seed; ``reps_auto`` False where a fixed
     count is needed (the sweep, the budget study), ``optimizer`` False where the command
-    takes its optimizers otherwise (the optimizer study)."""
+    takes its optimizers otherwise (the optimizer study); ``budget``: the default iterations
+    and repetitions (the sweep's are the analysis's, ``SweepSpec``)."""
     p.add_argument(
         "--particles",
         type=int,
         default=TuneSettings.particles,
         help="points per iteration (PSO's swarm, CMA-ES' population, random search's batch)",
     )
-    p.add_argument(
-        "--iters", type=int, default=TuneSettings.iterations, help="optimizer iterations"
-    )
+    p.add_argument("--iters", type=int, default=budget[0], help="optimizer iterations")
     if optimizer:
         p.add_argument(
             "--optimizer",
@@ -61,10 +63,10 @@ def add_tuning_args(
             help="tuning optimizer (pso is the paper's)",
         )
     if reps_auto:
-        p.add_argument("--reps", type=reps_arg, default=TuneSettings.reps, help=REPS_HELP)
+        p.add_argument("--reps", type=reps_arg, default=budget[1], help=REPS_HELP)
     else:
         p.add_argument(
-            "--reps", type=int, default=TuneSettings.reps, help="noise repetitions per test case"
+            "--reps", type=int, default=budget[1], help="noise repetitions per test case"
         )
     p.add_argument("--seed", type=int, default=TuneSettings.seed, help="experiment seed")
 

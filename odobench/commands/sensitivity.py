@@ -2,7 +2,7 @@
 and validated on both, a second seed on a subset, and the report with the paper's findings.
 
     odobench sensitivity --out runs/sensitivity [--wheel 1-5 --steer 1-5 --gyro 1-8]
-        [--seed 0 --second-seed 1 --subset W3-S3] [--particles 16 --iters 20 --reps 8]
+        [--seed 0 --second-seed 1 --subset W3-S3] [--particles 16 --iters 10 --reps 4]
         [--workers N | --scheduler tcp://HOST:PORT] [--report-only] [--json]
 
 Two sweeps (``odobench sweep``'s tasks, resumable: running the command again runs only what
@@ -92,7 +92,7 @@ def main(argv=None) -> int:
         "--report-only", action="store_true", help="write the report from the results there"
     )
     add_json_arg(p, help="print the findings as JSON")
-    add_tuning_args(p, reps_auto=False)
+    add_tuning_args(p, reps_auto=False, budget=(SweepSpec.iterations, SweepSpec.reps))
     args = p.parse_args(argv)
     grid, subset = specs(args)
     # the command that runs (and resumes) this analysis: without the output-only flags

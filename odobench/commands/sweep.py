@@ -1,7 +1,7 @@
 """The sensitivity analysis: tune and validate every sensor-class combination on Dask.
 
     odobench sweep --out runs/sweep [--wheel 1,5 --steer 1-5 --gyro 3-8]
-        [--tune-on DSE|DSA|DSE,DSA] [--particles 16 --iters 20 --reps 8 --seed 0]
+        [--tune-on DSE|DSA|DSE,DSA] [--particles 16 --iters 10 --reps 4 --seed 0]
         [--optimizer pso|cmaes|random]
         [--scheduler tcp://HOST:PORT | --workers N] [--json]
 
@@ -39,7 +39,7 @@ def main(argv=None) -> int:
     p.add_argument("--scheduler", help="address of an existing Dask scheduler")
     p.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
     add_json_arg(p, help="print the run summary and findings")
-    add_tuning_args(p, reps_auto=False)
+    add_tuning_args(p, reps_auto=False, budget=(SweepSpec.iterations, SweepSpec.reps))
     args = p.parse_args(argv)
     spec = SweepSpec(
         wheel=tuple(parse_classes(args.wheel, "wheel", WHEEL_PPR)),

@@ -940,6 +940,7 @@ class SweepSummary:
     tasks_done: int
     tuning_wall_s: float
     tasks_path: Path
+    validation_reps: int  # the validations' repetitions (the probes and traces use them too)
 
 
 @dataclass(frozen=True)
@@ -1039,7 +1040,9 @@ def write_publication(out: Path, data: SensitivityData) -> dict:
     class_map = class_map_figure(rows, out / "classes_DSA.png") if rows else None
     subset = data.subset
     wheels, steers = sorted({c[0] for c in subset.cells}), sorted({c[1] for c in subset.cells})
-    entries = standing_out(rows, band, data.grid.tasks_path, data.grid.seed, data.grid.reps)
+    entries = standing_out(
+        rows, band, data.grid.tasks_path, data.grid.seed, data.grid.validation_reps
+    )
     result = {
         **{k: data.provenance[k] for k in ("command", "code", "versions", "machine")},
         "budget": _spec_text(data.grid),
@@ -1297,8 +1300,11 @@ def _report(
 
 
 def _spec_text(spec: SweepSummary) -> str:
+    validation = (
+        f", {spec.validation_reps} repetitions" if spec.validation_reps != spec.reps else ""
+    )
     return (
         f"{spec.optimizer} {spec.particles} particles × {spec.iterations} iterations × "
         f"{spec.reps} repetitions, tuned on {' and '.join(spec.tune_on)}, validated on DSA and "
-        f"DSE with held-out noise (each cell its own seed, from sweep seed {spec.seed})"
+        f"DSE with held-out noise{validation} (each cell its own seed, from sweep seed {spec.seed})"
     )

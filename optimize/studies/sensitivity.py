@@ -37,6 +37,7 @@ from odobench.optimize.tuning.sweep import (
     rows_of,
     run_sweep,
     stored_results,
+    with_stored_budget,
 )
 from odobench.progress import say
 from odobench.sim.datasets import Dataset, load_dataset
@@ -93,6 +94,12 @@ def check(spec: SensitivitySpec) -> bool:
 
 
 def run(spec: SensitivitySpec) -> SensitivityResult:
+    if spec.report_only:  # the budgets the directories hold, not today's defaults
+        spec = replace(
+            spec,
+            grid=with_stored_budget(spec.grid, spec.directory("grid")),
+            subset=with_stored_budget(spec.subset, spec.directory("subset")),
+        )
     legacy = check(spec)
     spec.out.mkdir(parents=True, exist_ok=True)
     if not spec.report_only:
@@ -145,6 +152,7 @@ def _summary(spec: SensitivitySpec, which: str, results: dict[str, TaskResult]) 
         ),
         # the trace commands name the task files as seen from the report's folder
         tasks_path=Path(os.path.relpath(spec.directory(which) / "tasks", spec.out)),
+        validation_reps=sweep.validation_reps,
     )
 
 
@@ -175,9 +183,9 @@ def _data(spec: SensitivitySpec) -> SensitivityData:
     base_rows = [r for r in rows if r.cell in keep]
     bands = seed_bands(base_rows, seed_rows)
     band = None if bands is None else bands["e_rp"]
-    entries = standing_out(rows, band, summary.tasks_path, summary.seed, summary.reps)
+    entries = standing_out(rows, band, summary.tasks_path, summary.seed, summary.validation_reps)
     tyre_radius = default_vehicle().geometry.tyre_radius
-    seed, reps, bars = spec.grid.seed, spec.grid.reps, spec.progress
+    seed, reps, bars = spec.grid.seed, spec.grid.validation_reps, spec.progress
     common = probes.probe_common_scale(
         [t for t in tasks if tuple(t.cell) in keep], spec.out, seed, reps, cases, bars
     )
@@ -221,7 +229,7 @@ def _stored_data(spec: SensitivitySpec) -> SensitivityData:
     keep = {tuple(c) for c in spec.subset.cells}
     bands = seed_bands([r for r in rows if r.cell in keep], seed_rows)
     band = None if bands is None else bands["e_rp"]
-    entries = standing_out(rows, band, summary.tasks_path, summary.seed, summary.reps)
+    entries = standing_out(rows, band, summary.tasks_path, summary.seed, summary.validation_reps)
     return SensitivityData(
         grid=summary,
         subset=_summary(spec, "subset", subset),

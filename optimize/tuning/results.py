@@ -534,10 +534,23 @@ class OptimizerStudyResult:
         )
 
 
+# held-out noise repetitions per test case a sweep validates on, whatever its tuning's budget:
+# every budget of a cell is validated on the same noise
+VALIDATION_REPS = 8
+
+
+def _with_validation_reps(budget):
+    """A task file's budget; one written before validation had repetitions of its own was
+    validated with its tuning's."""
+    if isinstance(budget, dict) and "validation_reps" not in budget and "reps" in budget:
+        return {**budget, "validation_reps": budget["reps"]}
+    return budget
+
+
 @dataclass(frozen=True)
 class SweepTask:
     """One sweep task: tune the cell [wheel, steer, gyro] on ``tuned_on`` (or not: "none")
-    with the budget, validate on DSA and DSE."""
+    with the budget, validate on DSA and DSE with ``validation_reps`` repetitions."""
 
     name: str
     cell: tuple[int, int, int]
@@ -549,10 +562,16 @@ class SweepTask:
     optimizer: str = "pso"  # optimizers.OPTIMIZERS
     world: str = "realistic"  # a world's name or file (sim.world.load_world)
     world_hash: str = ""  # its content hash: a task file of another world is another task's
+    validation_reps: int = VALIDATION_REPS
 
     @property
     def budget(self) -> dict:
-        return {"particles": self.particles, "iterations": self.iterations, "reps": self.reps}
+        return {
+            "particles": self.particles,
+            "iterations": self.iterations,
+            "reps": self.reps,
+            "validation_reps": self.validation_reps,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -606,7 +625,7 @@ class TaskResult:
             cell=tuple(get("cell")),
             tuned_on=get("tuned_on"),
             seed=get("seed"),
-            budget=get("budget"),
+            budget=_with_validation_reps(get("budget")),
             tuning=get("tuning"),
             sigmas=sigmas,
             validation=get("validation"),

@@ -29,13 +29,18 @@ import re
 import sys
 from collections.abc import Callable, Iterable
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from odobench.errors import OdobenchError
 from odobench.estimator.ukf import compile_kernel
 from odobench.optimize.tuning.metrics import SCALARS
-from odobench.optimize.tuning.results import FORMAT_VERSION, SweepTask, TaskResult
+from odobench.optimize.tuning.results import (
+    FORMAT_VERSION,
+    VALIDATION_REPS,
+    SweepTask,
+    TaskResult,
+)
 from odobench.optimize.tuning.sweep_rows import (
     COLUMNS,
     SweepRow,
@@ -83,18 +88,22 @@ def parse_classes(text: str | None, kind: str, valid: Iterable[int]) -> list[int
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """The grid, the tuning datasets, the PSO budget and the validation repetitions."""
+    """The grid, the tuning datasets, the tuning budget and the validation repetitions. The
+    budget is the analysis's: 16 particles × 10 iterations × 4 repetitions, a quarter of a
+    single tuning's default (``TuneSettings``), as good on the seed band's cells
+    (results/analysis-budget/); every budget validates on ``validation_reps``."""
 
     wheel: tuple[int, ...]
     steer: tuple[int, ...]
     gyro: tuple[int, ...]
     tune_on: tuple[Tuning, ...] = (Tuning.DSE,)  # the tunings that run an optimizer
     particles: int = 16
-    iterations: int = 20
-    reps: int = 8
+    iterations: int = 10
+    reps: int = 4
     seed: int = 0
     optimizer: str = "pso"  # optimizers.OPTIMIZERS
     world: str = DEFAULT_WORLD  # a world's name or file (sim.world.load_world)
+    validation_reps: int = VALIDATION_REPS
 
     def __post_init__(self):
         for kind, values, table in (
@@ -117,6 +126,7 @@ class SweepSpec:
             seed=self.seed,
             optimizer=self.optimizer,
         )
+        TuneSettings(reps=self.validation_reps)  # the same bounds: refuses a bad count
 
     @property
     def cells(self) -> list[tuple[int, int, int]]:
@@ -135,6 +145,7 @@ class SweepSpec:
                 optimizer=self.optimizer,
                 world=self.world,
                 world_hash=self.world_hash,
+                validation_reps=self.validation_reps,
             )
             for cell in self.cells
             for tuned_on in (Tuning.NONE.value, *(Tuning(t).value for t in self.tune_on))
@@ -206,7 +217,7 @@ class SweepDir:
         if manifest.exists():
             try:
                 found = json.loads(manifest.read_text())["identity"]
-                found = {"optimizer": "pso", **found}  # older sweeps were all PSO's
+                found = stored_identity(found)
             except (json.JSONDecodeError, KeyError, TypeError):
                 raise OdobenchError(
                     f"sweep directory '{self.path}': unreadable sweep.json"
@@ -374,6 +385,29 @@ def spread_order(
     return order
 
 
+# a task's cost against its cell's others: a DSA tuning the most (DSA holds 2.65× DSE's
+# samples), the untuned row (two validations alone) the least
+TASK_WEIGHT = {Tuning.DSA: 2, Tuning.DSE: 1, Tuning.NONE: 0}
+
+
+def longest_last_cells(todo: list[SweepTask], workers: int) -> list[SweepTask]:
+    """``todo`` (its cells in the order to run) with each cell's tasks longest first, and the
+    tasks of the last 2 · ``workers`` cells longest first among them all: the longest-first
+    rule of scheduling for the run's end, where a long tuning started last would leave the
+    other workers idle (``python scripts/bench task_timeline`` measures the busy share); before
+    it the cells stay whole, so a run cut short holds whole cells across the grid."""
+    cells = list(dict.fromkeys(tuple(t.cell) for t in todo))
+    tail = set(cells[-2 * workers :])
+
+    def weight(t: SweepTask) -> int:
+        return -TASK_WEIGHT[Tuning(t.tuned_on)]
+
+    head = [t for t in todo if tuple(t.cell) not in tail]
+    rank = {cell: i for i, cell in enumerate(cells)}
+    head.sort(key=lambda t: (rank[tuple(t.cell)], weight(t)))
+    return head + sorted((t for t in todo if tuple(t.cell) in tail), key=weight)
+
+
 def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn) -> dict:
     sweep.start()
     tasks = spec.tasks()
@@ -387,7 +421,9 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
     used = [c for c in spec.cells if c not in waiting or c in begun]
     order = [c for c in spec.cells if c in begun] + spread_order(fresh, done=used)
     rank = {cell: i for i, cell in enumerate(order)}
-    todo.sort(key=lambda t: rank[tuple(t.cell)])  # a cell's tasks stay together, in order
+    todo.sort(key=lambda t: rank[tuple(t.cell)])  # a cell's tasks stay together
+    workers = len(client.nthreads()) if client is not None else 1
+    todo = longest_last_cells(todo, workers)
     failed: dict[str, str] = {}
     bar = progress_bar(total=len(todo), desc="sweep tasks", unit="task", enabled=progress)
     if client is None:
@@ -401,9 +437,9 @@ def _run_tasks(sweep: SweepDir, spec: SweepSpec, client, progress: bool, task_fn
         # dask and distributed load only where tasks go to a cluster (heavy dependencies)
         from distributed import as_completed
 
-        # a LocalCluster's workers share this machine's kernel cache: compile once here, not
-        # once per worker side by side (each compile needs ~2.5 GB); a scheduler's workers
-        # (client.cluster None) compile their own, wherever they run
+        # a LocalCluster's workers share this machine's kernel cache: compile it here before
+        # they start (they would wait on the compile's lock otherwise, their first tasks
+        # delayed); a scheduler's workers (client.cluster None) share their nodes' caches
         if getattr(client, "cluster", None) is not None:
             compile_kernel()
         # a key names the whole task (a cell of another sweep seed or budget is another task:
@@ -521,3 +557,27 @@ def dashboard_link(client) -> str | None:
     except (KeyError, AttributeError, OSError):  # a remote scheduler without a dashboard
         return None
     return link or None
+
+
+def stored_identity(found: dict) -> dict:
+    """A sweep.json's identity in today's terms: older sweeps were all PSO's and validated with
+    their tuning's repetitions."""
+    found = {"optimizer": "pso", **found}
+    if "validation_reps" not in found and "reps" in found:
+        found["validation_reps"] = found["reps"]
+    return found
+
+
+BUDGET_FIELDS = ("particles", "iterations", "reps", "validation_reps", "optimizer")
+
+
+def with_stored_budget(spec: SweepSpec, directory: Path) -> SweepSpec:
+    """``spec`` with the budget its directory's sweep.json records (``spec`` itself where
+    there is none, or it is unreadable): a report renders what a directory holds, whatever
+    budget the command's defaults name today."""
+    try:
+        found = json.loads((Path(directory) / "sweep.json").read_text(encoding="utf-8"))
+        stored = stored_identity(found["identity"])
+        return replace(spec, **{k: stored[k] for k in BUDGET_FIELDS if k in stored})
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError):
+        return spec

@@ -20,7 +20,7 @@ def _cases(dataset: str, world: str):
 
 def run_task(task: SweepTask) -> TaskResult:
     """Tune the task's cell on its dataset (Table 1 for "none") with its budget and validate
-    the σ's on DSA and DSE."""
+    the σ's on DSA and DSE (``validation_reps`` repetitions)."""
     threads = numba.get_num_threads()
     numba.set_num_threads(1)  # parallelism comes from the workers
     try:
@@ -54,7 +54,12 @@ def _run(task: SweepTask) -> TaskResult:
         }
     validation = {
         on: validate(
-            _cases(on, task.world), config, sigmas, reps=task.reps, seed=task.seed, r_xy=r_xy
+            _cases(on, task.world),
+            config,
+            sigmas,
+            reps=task.validation_reps,
+            seed=task.seed,
+            r_xy=r_xy,
         ).criteria.row()
         for on in VALIDATED_ON
     }

@@ -5,14 +5,20 @@
 
 A cell of the analysis: tuned on DSE and on DSA at the default budget, and untuned, each
 validated on DSA and DSE (``SweepSpec(tune_on=("DSE", "DSA"))``). ``--world`` is passed where
-the checkout's sweep knows worlds (a checkout before them runs its one world).
+the checkout's sweep knows worlds (a checkout before them runs its one world). Each task is
+timed on its worker (``bench.task_timeline``): the JSON carries the workers' busy share and
+the tail, in the order the checkout's sweep runs its tasks.
 """
 
 import argparse
 import dataclasses
 import json
+import sys
+import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # ``bench``, for the workers too
 
 
 def main() -> None:
@@ -37,12 +43,17 @@ def main() -> None:
         kw.update(zip(("particles", "iterations", "reps"), budget, strict=True))
     if args.world and "world" in {f.name for f in dataclasses.fields(SweepSpec)}:
         kw["world"] = args.world
+    from bench.task_timeline import TimedTask, summarize, timeline
+    from odobench.optimize.tuning.sweep_task import run_task
+
     spec = SweepSpec(**kw)
     start = time.perf_counter()
-    with connect(None, args.workers) as client:
-        connected = time.perf_counter()
-        ran = run_sweep(spec, args.out, client=client)["ran"]
-        tasks_done = time.perf_counter()
+    with tempfile.TemporaryDirectory() as times, connect(None, args.workers) as client:
+        connected, t0 = time.perf_counter(), time.time()
+        timed = TimedTask(times, run_task)
+        ran = run_sweep(spec, args.out, client=client, task_fn=timed)["ran"]
+        tasks_done, t1 = time.perf_counter(), time.time()
+        parts = summarize(timeline(Path(times)), t0, t1, args.workers, len(spec.cells))
     print(
         json.dumps(
             {
@@ -51,6 +62,9 @@ def main() -> None:
                 "tasks": ran,
                 "wall_s": tasks_done - start,
                 "tasks_wall_s": tasks_done - connected,
+                "budget": [spec.particles, spec.iterations, spec.reps],
+                "busy_share": parts["busy_share"],
+                "tail_s": parts["tail_s"],
             }
         )
     )

@@ -20,6 +20,7 @@ from odobench.optimize.tuning.sweep import (
     SweepDir,
     SweepSpec,
     connect,
+    longest_last_cells,
     parse_classes,
     run_sweep,
     spread_order,
@@ -172,12 +173,18 @@ def relabelled(directory: Path):
     return task_fn
 
 
+def in_run_order(cells: list, tail: int = 2) -> list[str]:
+    """The tasks of ``cells`` (in spread order) as one worker runs them: each cell's tuning
+    before its untuned row, and in the last ``tail`` cells every tuning before the rows."""
+    head = [task_name(c, t) for c in cells[:-tail] for t in ("DSE", "none")]
+    return head + [task_name(c, t) for t in ("DSE", "none") for c in cells[-tail:]]
+
+
 def test_a_sweep_runs_its_cells_in_the_spread_order(small, tmp_path):
     recompute = relabelled(small)
     first = tmp_path / "first"
     assert run_sweep(SPEC, first, task_fn=recompute)["ran"] == 16
-    expected = [task_name(c, t) for c in spread_order(SPEC.cells) for t in ("none", "DSE")]
-    assert recompute.ran == expected
+    assert recompute.ran == in_run_order(spread_order(SPEC.cells))
     # resumed: a begun cell's missing task first, then the rest spread around what is done
     resumed = tmp_path / "resumed"
     shutil.copytree(first, resumed)
@@ -191,9 +198,7 @@ def test_a_sweep_runs_its_cells_in_the_spread_order(small, tmp_path):
     recompute = relabelled(small)
     run_sweep(SPEC, resumed, task_fn=recompute)
     rest = [c for c in SPEC.cells if c not in (whole, begun)]
-    expected = [task_name(begun, "DSE")] + [
-        task_name(c, t) for c in spread_order(rest, done=[whole, begun]) for t in ("none", "DSE")
-    ]
+    expected = [task_name(begun, "DSE"), *in_run_order(spread_order(rest, done=[whole, begun]))]
     assert recompute.ran == expected
     assert (resumed / "results.csv").read_text() == (first / "results.csv").read_text()
 
@@ -528,3 +533,14 @@ def test_a_monitor_interval_the_user_set_is_kept():
     with dask.config.set({"distributed.admin.tick.interval": "50ms"}):
         kept = quiet_monitors()
     assert "distributed.admin.tick.interval" not in kept and len(kept) == len(QUIET_MONITORS) - 1
+
+
+def test_the_last_cells_run_longest_first_on_every_worker():
+    """Two workers: the last four cells' DSA tunings, then their DSE tunings, then their
+    untuned rows; the cells before stay whole, each longest first."""
+    spec = SweepSpec(wheel=(1,), steer=(1,), gyro=(1, 2, 3, 4, 5), tune_on=("DSE", "DSA"))
+    todo = spec.tasks()  # cell by cell: none, DSE, DSA
+    names = [t.name for t in longest_last_cells(todo, workers=2)]
+    first = [task_name((1, 1, 1), t) for t in ("DSA", "DSE", "none")]
+    tail = [task_name((1, 1, g), t) for t in ("DSA", "DSE", "none") for g in (2, 3, 4, 5)]
+    assert names == first + tail
