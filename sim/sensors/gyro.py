@@ -6,18 +6,22 @@ the spec's constant plus each repetition's residual bias (``sim.sensors.fleet``)
 Conventions (IEEE 952, two-sided rate PSD S(f)):
 
 - ARW N: S = N², per-sample σ = N / √Δt; Allan deviation N / √τ.
-- Bias instability: S(f) = B² / (2π f) over the band [1 / band, Nyquist], made by shaping
-  white noise in the frequency domain (a true 1/f spectrum, not a first-order Markov
-  stand-in). Each test case and repetition is cut from its own realization of the whole
-  band (``World.flicker_band_s``, an hour in the named worlds), so the drift slower than the
-  case shifts it like a bias, as on a vehicle: a minutes-long case sees the slow part as a
-  different offset in every repetition. Its Allan deviation is flat at √(2 ln 2 / π) · B ≈
-  0.664 B for τ inside the band; the spec's ``bis`` is that floor.
+- Bias instability: S(f) = B² / (2π f) over the band [1 / band, Nyquist] (a true 1/f
+  spectrum, not a first-order Markov stand-in). Each test case and repetition is a stretch
+  of its own realization of the whole band (``World.flicker_band_s``, an hour in the named
+  worlds), so the drift slower than the case shifts it like a bias, as on a vehicle: a
+  minutes-long case sees the slow part as a different offset in every repetition. Its Allan
+  deviation is flat at √(2 ln 2 / π) · B ≈ 0.664 B for τ inside the band; the spec's ``bis``
+  is that floor. The band's realization is white noise shaped over the band's period L; a
+  case of n ≪ L samples is drawn from the same distribution of its n samples (their
+  covariance, from the band's spectrum) by circulant embedding in about 2n (Davies and
+  Harte), not by shaping all L samples of each repetition.
 - RRW K: the bias walks with increments K √Δt; Allan deviation K √(τ / 3).
 """
 
 import math
 from collections.abc import Sequence
+from functools import lru_cache
 
 import numpy as np
 import scipy.fft
@@ -33,9 +37,55 @@ def white_rate_noise(z: np.ndarray, arw: float, sample_time: float) -> np.ndarra
 
 
 def flicker_length(n: int, sample_time: float, band_s: float) -> int:
-    """Length of the white noise the flicker of n samples is shaped from: the band's period
-    (at least n), a fast FFT size."""
+    """The period L of the band's realization of n samples: the band's period (at least n),
+    a fast FFT size."""
     return scipy.fft.next_fast_len(max(n, math.ceil(band_s / sample_time)), real=True)
+
+
+@lru_cache(maxsize=64)
+def _band_covariance(bis: float, sample_time: float, n_fft: int) -> np.ndarray:
+    """(n_fft,) the autocovariance (rad²/s²) over lags 0 … n_fft − 1 of ``flicker_rate_noise``
+    shaped over n_fft samples: the inverse transform of its squared gain."""
+    return np.fft.irfft(flicker_gain(bis, sample_time, n_fft) ** 2, n_fft)
+
+
+@lru_cache(maxsize=64)
+def flicker_embedding(bis: float, sample_time: float, n: int, band_s: float) -> np.ndarray:
+    """(m,) the eigenvalues of a circulant of size m whose top-left n × n block is the
+    covariance of n consecutive samples of the band's 1/f noise (``flicker_rate_noise`` over
+    ``flicker_length``): its first row the autocovariance up to lag m / 2, mirrored. m is the
+    smallest fast FFT size ≥ 2n whose eigenvalues are all ≥ 0, doubled until they are; at
+    the band's period it is the band's own circulant, exact by construction."""
+    n_fft = flicker_length(n, sample_time, band_s)
+    cov = _band_covariance(bis, sample_time, n_fft)
+    m = scipy.fft.next_fast_len(2 * n)
+    while m < n_fft:
+        row = np.concatenate([cov[: m // 2 + 1], cov[1 : m - m // 2][::-1]])
+        eig = np.fft.fft(row).real
+        if eig.min() >= -1e-12 * eig.max():
+            return np.maximum(eig, 0.0)
+        m = scipy.fft.next_fast_len(2 * m)
+    return np.fft.fft(cov).real.clip(0.0)
+
+
+def embedded_flicker(z: np.ndarray, eig: np.ndarray, n: int) -> np.ndarray:
+    """z: (..., 2, m) standard normals -> (..., n) 1/f rate noise (rad/s): the first n samples
+    of the real part of the transform of √(eig / m) (z₀ + i z₁), a Gaussian vector with the
+    circulant's covariance (``flicker_embedding``), so its first n samples have the band's."""
+    m = eig.size
+    w = np.sqrt(eig / m) * (z[..., 0, :] + 1j * z[..., 1, :])
+    return scipy.fft.fft(w, axis=-1).real[..., :n]
+
+
+def flicker_gain(bis: float, sample_time: float, n_fft: int) -> np.ndarray:
+    """(n_fft // 2 + 1,) the gain that shapes unit white noise of n_fft samples into 1/f rate
+    noise with Allan floor ``bis`` (rad/s) over [1 / (n_fft Δt), Nyquist]."""
+    b = bis / BIS_FLOOR_PER_B
+    freqs = np.fft.rfftfreq(n_fft, sample_time)
+    gain = np.zeros_like(freqs)
+    # White noise of unit variance has the flat two-sided PSD Δt; scale it to B²/(2π f).
+    gain[1:] = np.sqrt(b * b / (2 * math.pi * freqs[1:]) / sample_time)
+    return gain
 
 
 def flicker_rate_noise(z: np.ndarray, bis: float, sample_time: float, n: int) -> np.ndarray:
@@ -43,11 +93,7 @@ def flicker_rate_noise(z: np.ndarray, bis: float, sample_time: float, n: int) ->
     ``bis`` (rad/s) over the band [1 / (L Δt), Nyquist]. Shaped over the FFT length L, then
     cut to its first n samples (the realization is stationary: any n would do)."""
     n_fft = z.shape[-1]
-    b = bis / BIS_FLOOR_PER_B
-    freqs = np.fft.rfftfreq(n_fft, sample_time)
-    gain = np.zeros_like(freqs)
-    # White noise of unit variance has the flat two-sided PSD Δt; scale it to B²/(2π f).
-    gain[1:] = np.sqrt(b * b / (2 * math.pi * freqs[1:]) / sample_time)
+    gain = flicker_gain(bis, sample_time, n_fft)
     return scipy.fft.irfft(scipy.fft.rfft(z, axis=-1) * gain, n_fft, axis=-1)[..., :n]
 
 
@@ -85,8 +131,8 @@ def measure_yaw_rate(
     if spec.arw > 0:
         out = out + white_rate_noise(normals(arw_g, shape), spec.arw, sample_time)
     if spec.bis > 0:
-        z = normals(bis_g, (flicker_length(n, sample_time, band_s),))
-        out = out + flicker_rate_noise(z, spec.bis, sample_time, n)
+        eig = flicker_embedding(float(spec.bis), float(sample_time), n, float(band_s))
+        out = out + embedded_flicker(normals(bis_g, (2, eig.size)), eig, n)
     if rrw and spec.rrw > 0:
         out = out + rate_random_walk(normals(rrw_g, shape), spec.rrw, sample_time)
     return quantize(out, spec.resolution)

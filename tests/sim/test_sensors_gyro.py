@@ -10,7 +10,12 @@ import pytest
 from scipy.signal import welch
 
 from odobench.sim.sensors.config import BIS_FLOOR_PER_B, GyroSpec, deg_per_h, deg_per_sqrt_h
-from odobench.sim.sensors.gyro import measure_yaw_rate
+from odobench.sim.sensors.gyro import (
+    flicker_embedding,
+    flicker_length,
+    flicker_rate_noise,
+    measure_yaw_rate,
+)
 
 DT = 0.01
 N = int(3600 / DT)  # one hour at 100 Hz, standing still
@@ -114,3 +119,20 @@ def test_a_test_cases_mean_bias_has_the_spread_of_the_whole_band():
     assert means.std() == pytest.approx(expected, rel=0.12)
     # the case's own band alone (the record as the lowest frequency) leaves far less
     assert predicted_mean_sd(b, n, n * DT) < 0.5 * expected
+
+
+def test_a_cases_stretch_is_embedded_with_the_bands_covariance():
+    """The circulant that draws a case's n samples (about 2n, not the band's hour) holds the
+    autocovariance of the band's shaped noise at every lag below n: the n samples have the
+    distribution of n consecutive samples of the band's realization."""
+    bis, n = deg_per_h(17.0), 4200
+    eig = flicker_embedding(bis, DT, n, BAND)
+    assert eig.size < 3 * n and eig.min() >= 0.0
+    embedded_cov = np.fft.ifft(eig).real[:n]
+    n_fft = flicker_length(n, DT, BAND)
+    # the shaping's covariance from its own impulse response, not from the embedding's code
+    h = flicker_rate_noise(np.eye(1, n_fft, 0)[0], bis, DT, n_fft)
+    band_cov = np.array([h @ np.roll(h, -k) for k in (0, 1, 10, 100, 1000, n - 1)])
+    np.testing.assert_allclose(
+        embedded_cov[[0, 1, 10, 100, 1000, n - 1]], band_cov, rtol=1e-9, atol=1e-12 * band_cov[0]
+    )
