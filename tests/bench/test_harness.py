@@ -22,7 +22,8 @@ def test_help_lists_every_part_and_a_wrong_part_is_refused():
     from bench.__main__ import PARTS
 
     assert list(PARTS) == [
-        *("sim", "tyre", "sensors", "ukf", "tune", "schedule", "datasets", "sweep", "analysis")
+        *("sim", "tyre", "sensors", "ukf", "tune", "schedule", "datasets", "compile", "sweep"),
+        "analysis",
     ]
     shown = bench("--help")
     assert shown.returncode == 0, shown.stderr

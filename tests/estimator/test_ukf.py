@@ -153,8 +153,9 @@ def test_every_step_agrees_with_the_reference_in_state_nis_and_nees(crab_meas, v
     its NEES against a truth off its own (v, ω, β) by a known offset (the posterior P) equal
     the reference UKF's, which sums everything over the points. Floored: steering read exactly
     and σ_ε tiny, so that the ε variances lie below the square root's floor (P̃ ≠ P) at every
-    step; random: σ's off Table 1 by up to 10× each, a start pose away from the origin. The
-    tolerances fail a reference whose covariance weights are off by 1e-7 or mean weights by 1e-8."""
+    step; random: σ's off Table 1 by up to 10× each (a draw whose track stays in bounds), a
+    start pose away from the origin. The tolerances fail a reference whose covariance weights
+    are off by 1e-7 or mean weights by 1e-8."""
     from odobench.estimator import model
     from odobench.estimator.sigma_points import DIRECTION_VARIANCE_FLOOR
 
@@ -167,11 +168,17 @@ def test_every_step_agrees_with_the_reference_in_state_nis_and_nees(crab_meas, v
         meas[:, 5:] = drive.steer[:600]
         start = np.zeros(3)
     else:
-        sigmas = TABLE1.tuned() * 10 ** np.random.default_rng(2).uniform(-1, 1, 7)
+        sigmas = TABLE1.tuned() * 10 ** np.random.default_rng(3).uniform(-1, 1, 7)
         (q,), (r,) = noise_diagonals(sigmas[None])
         start = np.array([3.0, -2.0, 0.7])
     offset = np.array([0.01, 0.002, 0.003])
     states, nis, nees, eps_var = reference_steps(meas, q, r, start, r_xy, offset)
+    # the reference's own track stays within the physical bounds (a lost filter has no poses
+    # from its loss on: the kernel and the reference flag it alike, a draw like that compares
+    # only up to it)
+    assert not any(
+        model.out_of_bounds(states[t], states[t - 1], meas[t], DT) for t in range(1, len(meas))
+    )
     floored = eps_var < DIRECTION_VARIANCE_FLOOR
     assert floored.all() if case == FLOORED_STEERING else not floored.any()
     holds = [model.standstill_gate(z) for z in meas[1:]]
