@@ -5,11 +5,12 @@ seeds — a baseline budget and a candidate — compared row by row on their tun
 
 Each run directory holds seed_variation.csv (the seed band's cells at both seeds). For every
 tuned row (cell × seed × tuning on DSE or DSA × validation on DSA or DSE), the candidate's
-e_r,p over the baseline's: both validated on the same held-out noise (the cell's seed), so the
-ratio is paired. The yardstick is the baseline's own seed band (``report.sensitivity``'s: the
-90th percentile of how far the second seed moves a single e_r,p): the candidate is as good
-where at least ``WITHIN`` of its ratios lie inside that band and their median is not above 1
-beyond its interval. Writes DIR/comparison.json (every ratio, the band, the verdict),
+e_r,p over the baseline's, both validated on the cell's held-out noise stream (the same noise
+where both runs draw it with the same code), so the ratio is paired by cell and seed. The
+yardstick is the baseline's own seed band (``report.sensitivity``'s: the 90th percentile of
+how far the second seed moves a single e_r,p): the candidate is as good where at least
+``WITHIN`` of its ratios lie inside that band and their median is not above 1 beyond its
+interval. Writes DIR/comparison.json (every ratio, the band, the verdict),
 DIR/ratios.png and DIR/report.md.
 """
 
@@ -30,7 +31,10 @@ def _rows(directory: Path) -> dict:
 
 
 def _budget(directory: Path) -> dict:
-    identity = json.loads((directory / "seed-0" / "sweep.json").read_text())["identity"]
+    from odobench.optimize.tuning.sweep import stored_identity
+
+    found = json.loads((directory / "seed-0" / "sweep.json").read_text())["identity"]
+    identity = stored_identity(found)
     return {k: identity.get(k) for k in ("particles", "iterations", "reps", "validation_reps")}
 
 
@@ -135,8 +139,9 @@ def report(result: dict) -> str:
         "# Candidate budget against baseline, paired per row",
         "",
         f"Baseline {b['particles']} × {b['iterations']} iterations × {b['reps']} repetitions, "
-        f"candidate {c['particles']} × {c['iterations']} × {c['reps']}; both validated on "
-        f"{c['validation_reps']} repetitions of the same held-out noise per cell.",
+        f"candidate {c['particles']} × {c['iterations']} × {c['reps']}; validated on "
+        f"{b['validation_reps']} and {c['validation_reps']} repetitions of each cell's held-out "
+        "noise stream.",
         "",
         f"- rows: {result['rows']} (cells × seeds × tunings × validations)",
         f"- the baseline's seed band: ×{result['seed_band']:.2f}",

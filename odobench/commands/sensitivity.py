@@ -2,7 +2,7 @@
 and validated on both, a second seed on a subset, and the report with the paper's findings.
 
     odobench sensitivity --out runs/sensitivity [--wheel 1-5 --steer 1-5 --gyro 1-8]
-        [--seed 0 --second-seed 1 --subset W3-S3] [--particles 16 --iters 10 --reps 4]
+        [--seed 0 --second-seed 1 --subset W3-S3] [--particles 16 --iters 20 --reps 8]
         [--workers N | --scheduler tcp://HOST:PORT] [--report-only] [--json]
 
 Two sweeps (``odobench sweep``'s tasks, resumable: running the command again runs only what

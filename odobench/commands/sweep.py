@@ -1,7 +1,7 @@
 """The sensitivity analysis: tune and validate every sensor-class combination on Dask.
 
     odobench sweep --out runs/sweep [--wheel 1,5 --steer 1-5 --gyro 3-8]
-        [--tune-on DSE|DSA|DSE,DSA] [--particles 16 --iters 10 --reps 4 --seed 0]
+        [--tune-on DSE|DSA|DSE,DSA] [--particles 16 --iters 20 --reps 8 --seed 0]
         [--optimizer pso|cmaes|random]
         [--scheduler tcp://HOST:PORT | --workers N] [--json]
 

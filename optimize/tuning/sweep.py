@@ -88,18 +88,19 @@ def parse_classes(text: str | None, kind: str, valid: Iterable[int]) -> list[int
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """The grid, the tuning datasets, the tuning budget and the validation repetitions. The
-    budget is the analysis's: 16 particles × 10 iterations × 4 repetitions, a quarter of a
-    single tuning's default (``TuneSettings``), as good on the seed band's cells
-    (results/analysis-budget/); every budget validates on ``validation_reps``."""
+    """The grid, the tuning datasets, the tuning budget and the validation repetitions: every
+    budget validates on ``validation_reps``, so two budgets of a cell meet the same held-out
+    noise. The budget is a single tuning's (``TuneSettings``): a quarter of it (10 iterations
+    × 4 repetitions) tunes measurably worse on the seed band's cells
+    (results/analysis-budget/)."""
 
     wheel: tuple[int, ...]
     steer: tuple[int, ...]
     gyro: tuple[int, ...]
     tune_on: tuple[Tuning, ...] = (Tuning.DSE,)  # the tunings that run an optimizer
     particles: int = 16
-    iterations: int = 10
-    reps: int = 4
+    iterations: int = 20
+    reps: int = 8
     seed: int = 0
     optimizer: str = "pso"  # optimizers.OPTIMIZERS
     world: str = DEFAULT_WORLD  # a world's name or file (sim.world.load_world)
