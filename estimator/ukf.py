@@ -83,8 +83,8 @@ JIT = dict(cache=True, error_model="numpy", fastmath=FLAGS)
 # _rigid_direction), and those whose constant arguments fix their loops' bounds. The rest —
 # the step's stages, the scalar per-filter code and fastmath — are compiled each on its own
 # and linked into ``_filter_chunk``, where LLVM inlines what it chooses: a cold compile of
-# 29 s and 0.3 GB instead of 2 min and 2.1 GB with everything inlined by numba, at the same
-# throughput (BENCHMARKS.md, "compile").
+# about 27 s and 0.3 GB instead of 2 min and 2 GB with everything inlined by numba, at 0.98×
+# its throughput (BENCHMARKS.md).
 INLINED = dict(inline="always", **JIT)
 
 

@@ -395,8 +395,9 @@ def longest_last_cells(todo: list[SweepTask], workers: int) -> list[SweepTask]:
     """``todo`` (its cells in the order to run) with each cell's tasks longest first, and the
     tasks of the last 2 · ``workers`` cells longest first among them all: the longest-first
     rule of scheduling for the run's end, where a long tuning started last would leave the
-    other workers idle (``python scripts/bench task_timeline`` measures the busy share); before
-    it the cells stay whole, so a run cut short holds whole cells across the grid."""
+    other workers idle (the ``sweep`` and ``analysis`` benchmark parts measure the workers'
+    busy share); before it the cells stay whole, so a run cut short holds whole cells across
+    the grid."""
     cells = list(dict.fromkeys(tuple(t.cell) for t in todo))
     tail = set(cells[-2 * workers :])
 

@@ -53,9 +53,10 @@ def _band_covariance(bis: float, sample_time: float, n_fft: int) -> np.ndarray:
 def flicker_embedding(bis: float, sample_time: float, n: int, band_s: float) -> np.ndarray:
     """(m,) the eigenvalues of a circulant of size m whose top-left n × n block is the
     covariance of n consecutive samples of the band's 1/f noise (``flicker_rate_noise`` over
-    ``flicker_length``): its first row the autocovariance up to lag m / 2, mirrored. m is the
-    smallest fast FFT size ≥ 2n whose eigenvalues are all ≥ 0, doubled until they are; at
-    the band's period it is the band's own circulant, exact by construction."""
+    ``flicker_length``): its first row the autocovariance up to lag m / 2, mirrored. m starts
+    at the smallest fast FFT size ≥ 2n and doubles until every eigenvalue is ≥ 0 (to 1e-12 of
+    the largest); at the band's period it is the band's own circulant, exact by construction.
+    Read-only (cached per argument set)."""
     n_fft = flicker_length(n, sample_time, band_s)
     cov = _band_covariance(bis, sample_time, n_fft)
     m = scipy.fft.next_fast_len(2 * n)
@@ -63,9 +64,14 @@ def flicker_embedding(bis: float, sample_time: float, n: int, band_s: float) -> 
         row = np.concatenate([cov[: m // 2 + 1], cov[1 : m - m // 2][::-1]])
         eig = np.fft.fft(row).real
         if eig.min() >= -1e-12 * eig.max():
-            return np.maximum(eig, 0.0)
+            return _read_only(np.maximum(eig, 0.0))
         m = scipy.fft.next_fast_len(2 * m)
-    return np.fft.fft(cov).real.clip(0.0)
+    return _read_only(np.fft.fft(cov).real.clip(0.0))
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
 
 
 def embedded_flicker(z: np.ndarray, eig: np.ndarray, n: int) -> np.ndarray:
@@ -91,7 +97,9 @@ def flicker_gain(bis: float, sample_time: float, n_fft: int) -> np.ndarray:
 def flicker_rate_noise(z: np.ndarray, bis: float, sample_time: float, n: int) -> np.ndarray:
     """z: (..., L) standard normals -> (..., n) 1/f rate noise (rad/s) with Allan floor
     ``bis`` (rad/s) over the band [1 / (L Δt), Nyquist]. Shaped over the FFT length L, then
-    cut to its first n samples (the realization is stationary: any n would do)."""
+    cut to its first n samples (the realization is stationary: any n would do). The band's
+    definition; measurements draw a case's samples with ``embedded_flicker``, the same
+    distribution at a fraction of the cost."""
     n_fft = z.shape[-1]
     gain = flicker_gain(bis, sample_time, n_fft)
     return scipy.fft.irfft(scipy.fft.rfft(z, axis=-1) * gain, n_fft, axis=-1)[..., :n]
