@@ -177,8 +177,9 @@ def _correct_source() -> list[str]:
         f"            acc += u[(a * {M} + m) * C + i] * y[m * C + i]",
         "        x[a * C + i] = acc",
     ]
-    # P's update as loops: written out (55 × 9 lines) it took 5 of its 6 s of compile, for no
-    # throughput (LLVM unrolls the constant m loop into the same multiply-adds)
+    # P's update as loops: written out (55 × 9 lines) it took 5 of the function's 6 s of
+    # compile, at no cost in throughput (LLVM unrolls the constant m loop into the same
+    # multiply-adds)
     lines += [
         f"for a in range({N}):",
         "    for b in range(a + 1):",
