@@ -1,7 +1,7 @@
 """Is a cheaper tuning budget as good? Two ``odobench sensitivity`` runs of the same cells and
 seeds — a baseline budget and a candidate — compared row by row on their tuned e_r,p.
 
-    python scripts/compare_budgets.py BASELINE_DIR CANDIDATE_DIR --out DIR
+    python scripts/compare_budgets.py BASELINE_DIR CANDIDATE_DIR --out DIR [--revalidate]
 
 Each run directory holds seed_variation.csv (the seed band's cells at both seeds). For every
 tuned row (cell × seed × tuning on DSE or DSA × validation on DSA or DSE), the candidate's
@@ -12,6 +12,11 @@ how far the second seed moves a single e_r,p): the candidate is as good where at
 ``WITHIN`` of its ratios lie inside that band and their median is not above 1 beyond its
 interval. Writes DIR/comparison.json (every ratio, the band, the verdict),
 DIR/ratios.png and DIR/report.md.
+
+``--revalidate``: the baseline's tuned σ's (its task files, ``seed-*/tasks/``) validated again
+with this code first, into DIR/baseline-revalidated/: where the two runs were made by code
+that draws some noise otherwise, both sides then meet the same validation noise, and the
+JSON also gives how far the new draw alone moved the baseline's rows.
 """
 
 import argparse
@@ -36,6 +41,50 @@ def _budget(directory: Path) -> dict:
     found = json.loads((directory / "seed-0" / "sweep.json").read_text())["identity"]
     identity = stored_identity(found)
     return {k: identity.get(k) for k in ("particles", "iterations", "reps", "validation_reps")}
+
+
+def revalidate(baseline: Path, into: Path) -> None:
+    """Validate every task file of ``baseline``'s seed-*/tasks/ with this code, as its sweep
+    task did (the cell's seed, its validation repetitions, its world), into
+    into/seed_variation.csv; into/seed-0/sweep.json is the baseline's."""
+    import shutil
+
+    from odobench.optimize.tuning.results import TaskResult
+    from odobench.optimize.tuning.sweep_rows import SweepRow, write_rows
+    from odobench.optimize.tuning.sweep_task import _cases
+    from odobench.optimize.tuning.tune import validate
+    from odobench.sim.datasets import VALIDATED_ON
+    from odobench.sim.drive import default_vehicle
+    from odobench.sim.sensors.config import SensorConfig
+
+    r_xy = default_vehicle().geometry.r_xy
+    rows, seeds = [], []
+    for folder in sorted(baseline.glob("seed-*")):
+        for path in sorted((folder / "tasks").glob("*.json")):
+            task = TaskResult.from_json(json.loads(path.read_text()), str(path))
+            config = SensorConfig.from_classes(*task.cell)
+            for on in VALIDATED_ON:
+                cases = _cases(on, task.world["name"])
+                reps = task.budget["validation_reps"]
+                found = validate(cases, config, task.sigmas, reps=reps, seed=task.seed, r_xy=r_xy)
+                rows.append(SweepRow.of(task.cell, task.tuned_on, on, found.criteria.row()))
+                seeds.append(int(folder.name.removeprefix("seed-")))
+    (into / "seed-0").mkdir(parents=True, exist_ok=True)
+    shutil.copy(baseline / "seed-0" / "sweep.json", into / "seed-0" / "sweep.json")
+    write_rows(into / "seed_variation.csv", rows, seed=seeds)
+
+
+def redraw_movement(stored: Path, redrawn: Path) -> dict:
+    """How far validating the same σ's on the redrawn noise moved each row's e_r,p: the
+    median and the 90th percentile of |log ratio| as a factor, against the seed band."""
+    a, b = _rows(stored), _rows(redrawn)
+    ratios = [b[k].value("e_rp") / a[k].value("e_rp") for k in sorted(a) if k in b]
+    spread = np.abs(np.log10(ratios))
+    return {
+        "rows": len(ratios),
+        "median_factor": float(10 ** np.median(spread)),
+        "p90_factor": float(10 ** np.percentile(spread, 90)),
+    }
 
 
 def compare(baseline: Path, candidate: Path) -> dict:
@@ -164,8 +213,17 @@ def main(argv=None) -> int:
     p.add_argument("baseline", type=Path)
     p.add_argument("candidate", type=Path)
     p.add_argument("--out", type=Path, required=True)
+    p.add_argument(
+        "--revalidate", action="store_true", help="validate the baseline's σ's with this code"
+    )
     args = p.parse_args(argv)
-    result = compare(args.baseline, args.candidate)
+    baseline = args.baseline
+    if args.revalidate:
+        baseline = args.out / "baseline-revalidated"
+        revalidate(args.baseline, baseline)
+    result = compare(baseline, args.candidate)
+    if args.revalidate:
+        result["redraw_of_the_baseline"] = redraw_movement(args.baseline, baseline)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "comparison.json").write_text(json.dumps(result, indent=2) + "\n")
     figure(result, args.out / "ratios.png")

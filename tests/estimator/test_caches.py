@@ -132,10 +132,12 @@ def test_a_new_cache_folder_is_created_and_stamped(tmp_path):
     assert [p.name.startswith("ukf.deps-") for p in folder.iterdir()] == [True]
 
 
+# whether the process had the kernel compiled, and whether it compiled it itself (in-process
+# compiles would give other bits than the cache: ``ukf._load_or_compile``)
 COMPILE_AND_SAY = """
 from odobench.estimator import ukf
 ukf.compile_kernel()
-print(ukf.compiled_here())
+print(ukf.compiled_here(), sum(ukf._filter_chunk.stats.cache_misses.values()) > 0)
 """
 
 
@@ -150,4 +152,5 @@ def test_processes_sharing_a_cold_cache_compile_the_kernel_once(tmp_path):
     ]
     said = [p.communicate(timeout=1200)[0].strip() for p in procs]
     assert all(p.returncode == 0 for p in procs)
-    assert sorted(said) == ["False", "False", "False", "True"]  # one compiled, three loaded
+    # one had it compiled (by its child), three loaded it; none compiled in-process
+    assert sorted(said) == ["False False", "False False", "False False", "True False"]

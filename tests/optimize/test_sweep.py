@@ -24,6 +24,7 @@ from odobench.optimize.tuning.sweep import (
     parse_classes,
     run_sweep,
     spread_order,
+    stored_identity,
     task_name,
 )
 from odobench.optimize.tuning.sweep_rows import SweepRow
@@ -544,3 +545,19 @@ def test_the_last_cells_run_longest_first_on_every_worker():
     first = [task_name((1, 1, 1), t) for t in ("DSA", "DSE", "none")]
     tail = [task_name((1, 1, g), t) for t in ("DSA", "DSE", "none") for g in (2, 3, 4, 5)]
     assert names == first + tail
+
+
+def test_validation_repetitions_are_the_tasks_own_and_older_files_read_as_their_tunings():
+    """A budget of 2 repetitions validates on the spec's validation_reps, which its task and
+    budget carry; a task file or sweep.json from before validated with its tuning's."""
+    spec = SweepSpec(wheel=(1,), steer=(1,), gyro=(1,), reps=2, validation_reps=3, particles=2)
+    (task, *_) = spec.tasks()
+    assert task.validation_reps == 3 and task.budget["validation_reps"] == 3
+    assert stored_identity({"reps": 5})["validation_reps"] == 5
+    older = ROOT / "results" / "analysis-budget" / "baseline" / "seed-0" / "tasks"
+    payload = json.loads((older / "W3-S3-G1.DSA.json").read_text())
+    assert "validation_reps" not in payload["budget"]
+    budget = TaskResult.from_json(payload).budget
+    assert budget == {**payload["budget"], "validation_reps": payload["budget"]["reps"]}
+    with pytest.raises(OdobenchError, match="reps"):
+        SweepSpec(wheel=(1,), steer=(1,), gyro=(1,), validation_reps=0)
